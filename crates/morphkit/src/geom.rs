@@ -1,0 +1,147 @@
+//! Points, exact geometric predicates and barycentric coordinates.
+//!
+//! Coordinates are image pixels: x to the right, y down, the centre of the top-left pixel at
+//! (0, 0). The *orientation* of three points is the sign of
+//! `orient2d(a, b, c) = (b − a) × (c − a) = (b.x − a.x)(c.y − a.y) − (b.y − a.y)(c.x − a.x)`.
+//! It is positive when a → b → c turns counter-clockwise in a y-up frame, which is clockwise
+//! on screen in y-down image coordinates. Everywhere in morphkit "positively oriented" means
+//! `orient2d > 0` on the coordinates as given.
+//!
+//! [`orient2d`] and [`incircle`] are Shewchuk's adaptive-precision predicates (the `robust`
+//! crate): their sign is always exact, however close the points are to degenerate, for any
+//! finite coordinates whose products do not overflow (|x| ≲ 1e75).
+
+/// A point (or vector) in the plane, in pixels.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Point2 {
+    pub x: f64,
+    pub y: f64,
+}
+
+impl Point2 {
+    /// A point from its coordinates.
+    pub const fn new(x: f64, y: f64) -> Self {
+        Point2 { x, y }
+    }
+
+    /// True when both coordinates are finite (not NaN, not ±∞).
+    pub fn is_finite(self) -> bool {
+        self.x.is_finite() && self.y.is_finite()
+    }
+
+    /// Squared Euclidean distance to `other`.
+    pub fn distance_squared(self, other: Point2) -> f64 {
+        let (dx, dy) = (self.x - other.x, self.y - other.y);
+        dx * dx + dy * dy
+    }
+}
+
+impl From<[f64; 2]> for Point2 {
+    fn from([x, y]: [f64; 2]) -> Self {
+        Point2 { x, y }
+    }
+}
+
+impl From<Point2> for [f64; 2] {
+    fn from(p: Point2) -> Self {
+        [p.x, p.y]
+    }
+}
+
+#[inline(always)]
+fn coord(p: Point2) -> robust::Coord<f64> {
+    robust::Coord { x: p.x, y: p.y }
+}
+
+/// Twice the signed area of triangle (a, b, c), with an exact sign: positive when the
+/// triangle is positively oriented (see the module docs), zero exactly when the points are
+/// collinear.
+///
+/// ```
+/// use morphkit::geom::{orient2d, Point2};
+/// let (a, b, c) = (Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0));
+/// assert!(orient2d(a, b, c) > 0.0);
+/// assert!(orient2d(a, c, b) < 0.0);
+/// assert_eq!(orient2d(a, b, Point2::new(2.0, 0.0)), 0.0);
+/// ```
+#[inline(always)]
+pub fn orient2d(a: Point2, b: Point2, c: Point2) -> f64 {
+    robust::orient2d(coord(a), coord(b), coord(c))
+}
+
+/// Positive when `d` lies strictly inside the circle through the positively oriented
+/// triangle (a, b, c), negative when outside, zero when the four points are co-circular.
+/// The sign is exact.
+#[inline(always)]
+pub fn incircle(a: Point2, b: Point2, c: Point2, d: Point2) -> f64 {
+    robust::incircle(coord(a), coord(b), coord(c), coord(d))
+}
+
+/// Barycentric coordinates `[γ, α, β]` of `p` in triangle (x₁, x₂, x₃), so that
+/// `p = γ·x₁ + α·x₂ + β·x₃` with `γ + α + β = 1` (the lecture's notation). All three are in
+/// [0, 1] exactly when `p` is in the closed triangle. Returns `None` for a degenerate
+/// (zero-area) triangle.
+///
+/// ```
+/// use morphkit::geom::{barycentric, Point2};
+/// let t = [Point2::new(0.0, 0.0), Point2::new(4.0, 0.0), Point2::new(0.0, 4.0)];
+/// let [g, a, b] = barycentric(Point2::new(1.0, 2.0), t).unwrap();
+/// assert!((g - 0.25).abs() < 1e-12 && (a - 0.25).abs() < 1e-12 && (b - 0.5).abs() < 1e-12);
+/// ```
+pub fn barycentric(p: Point2, [x1, x2, x3]: [Point2; 3]) -> Option<[f64; 3]> {
+    let det = (x2.x - x1.x) * (x3.y - x1.y) - (x2.y - x1.y) * (x3.x - x1.x);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let alpha = ((p.x - x1.x) * (x3.y - x1.y) - (p.y - x1.y) * (x3.x - x1.x)) / det;
+    let beta = ((x2.x - x1.x) * (p.y - x1.y) - (x2.y - x1.y) * (p.x - x1.x)) / det;
+    Some([1.0 - alpha - beta, alpha, beta])
+}
+
+/// Axis-aligned bounding box of a non-empty point set: `(min, max)`.
+pub fn bounding_box(points: &[Point2]) -> Option<(Point2, Point2)> {
+    let first = *points.first()?;
+    Some(points.iter().fold((first, first), |(lo, hi), p| {
+        (
+            Point2::new(lo.x.min(p.x), lo.y.min(p.y)),
+            Point2::new(hi.x.max(p.x), hi.y.max(p.y)),
+        )
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn orientation_is_exact_near_degenerate() {
+        // Points on the line y = x, perturbed by one ulp: naive evaluation gets signs wrong.
+        let a = Point2::new(0.5, 0.5);
+        let b = Point2::new(12.0, 12.0);
+        let c = Point2::new(24.0, 24.0);
+        assert_eq!(orient2d(a, b, c), 0.0);
+        let c_up = Point2::new(24.0, f64::from_bits(24.0f64.to_bits() + 1));
+        assert!(orient2d(a, b, c_up) > 0.0);
+    }
+
+    #[test]
+    fn incircle_signs() {
+        let (a, b, c) = (Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0));
+        assert!(incircle(a, b, c, Point2::new(0.5, 0.5)) > 0.0);
+        assert!(incircle(a, b, c, Point2::new(2.0, 2.0)) < 0.0);
+        assert_eq!(incircle(a, b, c, Point2::new(1.0, 1.0)), 0.0);
+    }
+
+    #[test]
+    fn barycentric_reproduces_vertices_and_rejects_degenerate() {
+        let t = [Point2::new(1.0, 1.0), Point2::new(5.0, 2.0), Point2::new(2.0, 7.0)];
+        for (i, &v) in t.iter().enumerate() {
+            let w = barycentric(v, t).unwrap();
+            for (j, wj) in w.iter().enumerate() {
+                assert!((wj - if i == j { 1.0 } else { 0.0 }).abs() < 1e-12);
+            }
+        }
+        let flat = [Point2::new(0.0, 0.0), Point2::new(1.0, 1.0), Point2::new(2.0, 2.0)];
+        assert!(barycentric(Point2::new(0.5, 0.5), flat).is_none());
+    }
+}

@@ -1,0 +1,37 @@
+//! # morphkit
+//!
+//! Warping, morphing and deforming images, meshes and faces.
+//!
+//! The library is layered; each module only uses the ones below it:
+//! - [`geom`] — points, exact predicates (Shewchuk's, via `robust`), barycentric coordinates;
+//!   [`points`] — reading point-set files; [`sample`] — reproducible point sets.
+//! - [`triangulation`] — Delaunay, the naive O(n³) triangulation, Lawson flips, quality
+//!   measures, point location.
+//!
+//! Coordinates are image pixels: x to the right, y down, the centre of the top-left pixel at
+//! (0, 0). The library does no printing; every fallible function returns a typed error.
+//!
+//! ```
+//! use morphkit::geom::Point2;
+//! use morphkit::triangulation::{delaunay, QualityReport};
+//! let pts = morphkit::sample::uniform(100, 42, 512.0);
+//! let t = delaunay(&pts).unwrap();
+//! let q = QualityReport::new(&pts, &t);
+//! assert!(q.min_angle_deg > 0.0);
+//! ```
+
+pub mod geom;
+pub mod points;
+pub mod sample;
+pub mod triangulation;
+
+pub use geom::Point2;
+
+/// Every error the library returns.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error(transparent)]
+    Points(#[from] points::PointsError),
+    #[error(transparent)]
+    Triangulation(#[from] triangulation::TriangulationError),
+}

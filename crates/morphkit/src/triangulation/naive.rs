@@ -1,0 +1,196 @@
+//! The naive O(n³) triangulation from the lecture.
+//!
+//! # Algorithm
+//! Go through the pairs of sites in a fixed order and keep the segment of a pair if it crosses
+//! no segment kept before; repeat until no segment can be added. One pass is enough: a
+//! segment rejected once crosses a kept segment, and kept segments stay. The kept segments
+//! form a maximal planar straight-line graph, which is a triangulation of the convex hull;
+//! its bounded faces are the triangles.
+//!
+//! Collinear sites: a segment that passes through a third site is never kept (it would
+//! overlap the two shorter segments and leave a zero-area face), so collinear triples on the
+//! hull come out as two hull edges, not one.
+//!
+//! # Complexity
+//! O(n²) pairs × O(n) kept edges and sites per test = O(n³) time, O(n²) memory for
+//! [`EdgeOrder::Shortest`]. Practical up to a few thousand points; use
+//! [`delaunay`](super::delaunay) for more.
+//!
+//! Predicates are exact, so the result is a valid triangulation for any input; duplicates are
+//! merged into their first occurrence first.
+
+use super::{check_points, Duplicate, Triangulation, TriangulationError};
+use crate::geom::{orient2d, Point2};
+
+/// The order in which the naive algorithm considers pairs of sites.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EdgeOrder {
+    /// Pairs (i, j), i < j, in lexicographic order of the input indices (the default).
+    #[default]
+    Input,
+    /// Shortest segments first (ties by index): a greedy triangulation, usually close to
+    /// Delaunay in quality.
+    Shortest,
+}
+
+/// The naive triangulation of `points` with pairs taken in `order`.
+pub fn naive(points: &[Point2], order: EdgeOrder) -> Result<Triangulation, TriangulationError> {
+    check_points(points)?;
+    let (sites, duplicates) = distinct_sites(points);
+    if sites.len() < 3 {
+        return Err(TriangulationError::TooFewPoints { distinct: sites.len() });
+    }
+    let p = |v: u32| points[v as usize];
+    if sites.iter().all(|&k| orient2d(p(sites[0]), p(sites[1]), p(k)) == 0.0) {
+        return Err(TriangulationError::Collinear { distinct: sites.len() });
+    }
+    let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(sites.len() * (sites.len() - 1) / 2);
+    for (i, &a) in sites.iter().enumerate() {
+        pairs.extend(sites[i + 1..].iter().map(|&b| (a, b)));
+    }
+    if order == EdgeOrder::Shortest {
+        pairs.sort_by(|&(a, b), &(c, d)| {
+            p(a).distance_squared(p(b)).total_cmp(&p(c).distance_squared(p(d))).then((a, b).cmp(&(c, d)))
+        });
+    }
+    let mut kept: Vec<(u32, u32)> = Vec::with_capacity(3 * sites.len());
+    let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
+    for (a, b) in pairs {
+        let through_site = sites.iter().any(|&k| k != a && k != b && on_open_segment(p(a), p(b), p(k)));
+        if through_site || kept.iter().any(|&(c, d)| segments_cross(p(a), p(b), p(c), p(d))) {
+            continue;
+        }
+        kept.push((a, b));
+        neighbours[a as usize].push(b);
+        neighbours[b as usize].push(a);
+    }
+    let triangles = faces(points, &kept, &neighbours);
+    let mut t = Triangulation::from_triangles(triangles, points.len())?;
+    t.duplicates = duplicates;
+    Ok(t)
+}
+
+/// The first occurrence of each distinct point, and the later copies.
+pub(crate) fn distinct_sites(points: &[Point2]) -> (Vec<u32>, Vec<Duplicate>) {
+    let mut by_coords: Vec<u32> = (0..points.len() as u32).collect();
+    // `+ 0.0` maps −0.0 to +0.0, so the two zeros (which compare equal) sort together.
+    let key = |i: &u32| {
+        let q = points[*i as usize];
+        ((q.x + 0.0).to_bits(), (q.y + 0.0).to_bits(), *i)
+    };
+    by_coords.sort_unstable_by_key(key);
+    let mut duplicates = Vec::new();
+    let mut first = vec![true; points.len()];
+    for w in by_coords.windows(2) {
+        let (i, j) = (w[0] as usize, w[1] as usize);
+        if points[i] == points[j] {
+            let head = duplicates.last().filter(|d: &&Duplicate| d.index == i as u32).map_or(i as u32, |d| d.first);
+            duplicates.push(Duplicate { index: j as u32, first: head });
+            first[j] = false;
+        }
+    }
+    duplicates.sort_unstable_by_key(|d| d.index);
+    let sites = (0..points.len() as u32).filter(|&i| first[i as usize]).collect();
+    (sites, duplicates)
+}
+
+/// True when `k` lies on the open segment (a, b). Exact.
+fn on_open_segment(a: Point2, b: Point2, k: Point2) -> bool {
+    orient2d(a, b, k) == 0.0 && {
+        let (lo_x, hi_x) = (a.x.min(b.x), a.x.max(b.x));
+        let (lo_y, hi_y) = (a.y.min(b.y), a.y.max(b.y));
+        k != a && k != b && (lo_x..=hi_x).contains(&k.x) && (lo_y..=hi_y).contains(&k.y)
+    }
+}
+
+/// True when the segments (a, b) and (c, d) cross at a point interior to both. Segments that
+/// share an endpoint do not cross (neither passes through a site, so they cannot overlap).
+fn segments_cross(a: Point2, b: Point2, c: Point2, d: Point2) -> bool {
+    if a == c || a == d || b == c || b == d {
+        return false;
+    }
+    let (abc, abd) = (orient2d(a, b, c), orient2d(a, b, d));
+    if abc * abd >= 0.0 {
+        return false;
+    }
+    let (cda, cdb) = (orient2d(c, d, a), orient2d(c, d, b));
+    cda * cdb < 0.0
+}
+
+/// The triangular faces of a maximal planar straight-line graph: for each directed edge
+/// a → b, the face on its left is (a, b, k) where k is the neighbour of a reached first when
+/// turning from b towards the left (exact angular comparison). Each face is emitted once,
+/// from its edge with the smallest first vertex.
+fn faces(points: &[Point2], kept: &[(u32, u32)], neighbours: &[Vec<u32>]) -> Vec<u32> {
+    let p = |v: u32| points[v as usize];
+    let mut triangles = Vec::with_capacity(2 * kept.len());
+    for &(u, v) in kept {
+        for (a, b) in [(u, v), (v, u)] {
+            let mut best: Option<u32> = None;
+            for &k in &neighbours[a as usize] {
+                if k == b || orient2d(p(a), p(b), p(k)) <= 0.0 {
+                    continue;
+                }
+                // k is nearer in angle to a → b than the current best when best is to the left
+                // of a → k.
+                if best.is_none_or(|c| orient2d(p(a), p(k), p(c)) > 0.0) {
+                    best = Some(k);
+                }
+            }
+            if let Some(k) = best {
+                if a < b && a < k && neighbours[b as usize].contains(&k) {
+                    triangles.extend_from_slice(&[a, b, k]);
+                }
+            }
+        }
+    }
+    triangles
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::validate::validate;
+    use super::*;
+
+    fn pts(v: &[(f64, f64)]) -> Vec<Point2> {
+        v.iter().map(|&(x, y)| Point2::new(x, y)).collect()
+    }
+
+    #[test]
+    fn square_gives_two_triangles_split_by_the_first_diagonal() {
+        let p = pts(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]);
+        let t = naive(&p, EdgeOrder::Input).unwrap();
+        validate(&p, &t).unwrap();
+        assert_eq!(t.len(), 2);
+        // Pair (0, 2) comes before (1, 3) in input order, so the diagonal is 0–2.
+        assert!(t.edges().any(|(a, b)| (a.min(b), a.max(b)) == (0, 2)));
+    }
+
+    #[test]
+    fn collinear_hull_points_become_hull_vertices() {
+        let p = pts(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.0), (1.0, 2.0), (3.0, 0.0)]);
+        for order in [EdgeOrder::Input, EdgeOrder::Shortest] {
+            let t = naive(&p, order).unwrap();
+            validate(&p, &t).unwrap();
+            assert_eq!(t.hull.len(), 5);
+            assert_eq!(t.len(), 3);
+        }
+    }
+
+    #[test]
+    fn duplicates_and_degenerate_sets() {
+        let p = pts(&[(0.0, 0.0), (1.0, 0.0), (0.0, 0.0), (0.0, 1.0), (1.0, 0.0), (0.0, 0.0)]);
+        let t = naive(&p, EdgeOrder::Input).unwrap();
+        validate(&p, &t).unwrap();
+        assert_eq!(
+            t.duplicates,
+            vec![
+                Duplicate { index: 2, first: 0 },
+                Duplicate { index: 4, first: 1 },
+                Duplicate { index: 5, first: 0 }
+            ]
+        );
+        let line = pts(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)]);
+        assert_eq!(naive(&line, EdgeOrder::Input), Err(TriangulationError::Collinear { distinct: 3 }));
+    }
+}
