@@ -9,7 +9,10 @@ use morphkit_benchmarks::{best_of, delaunay_datasets};
 use spade::Triangulation as _;
 
 fn main() {
-    let scale = std::env::var("MORPHKIT_BENCH_SCALE").ok().and_then(|s| s.parse().ok()).unwrap_or(1);
+    let scale = std::env::var("MORPHKIT_BENCH_SCALE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1);
     let threads = rayon_threads();
     println!("Delaunay triangulation, best of k runs ({threads} threads available)");
     println!(
@@ -19,17 +22,34 @@ fn main() {
     for set in delaunay_datasets(scale) {
         let n = set.points.len();
         let runs = if n >= 500_000 { 5 } else { 10 };
-        let (t_ours, ours) = best_of(runs, || morphkit::triangulation::delaunay(&set.points).unwrap());
-        let dpts: Vec<delaunator::Point> = set.points.iter().map(|p| delaunator::Point { x: p.x, y: p.y }).collect();
+        let (t_ours, ours) = best_of(runs, || {
+            morphkit::triangulation::delaunay(&set.points).unwrap()
+        });
+        let dpts: Vec<delaunator::Point> = set
+            .points
+            .iter()
+            .map(|p| delaunator::Point { x: p.x, y: p.y })
+            .collect();
         let (t_del, del) = best_of(runs, || delaunator::triangulate(&dpts));
-        let spts: Vec<spade::Point2<f64>> = set.points.iter().map(|p| spade::Point2::new(p.x, p.y)).collect();
+        let spts: Vec<spade::Point2<f64>> = set
+            .points
+            .iter()
+            .map(|p| spade::Point2::new(p.x, p.y))
+            .collect();
         let (t_spade, spade_t) = best_of(runs, || {
             spade::DelaunayTriangulation::<spade::Point2<f64>>::bulk_load(spts.clone()).unwrap()
         });
         // Same point set, so the same number of triangles (co-circular ties aside, the count
         // is fixed by the hull size: 2n − h − 2).
-        let counts = (ours.len(), del.triangles.len() / 3, spade_t.num_inner_faces());
-        assert!(counts.0 == counts.1 && counts.1 == counts.2, "triangle counts differ: {counts:?}");
+        let counts = (
+            ours.len(),
+            del.triangles.len() / 3,
+            spade_t.num_inner_faces(),
+        );
+        assert!(
+            counts.0 == counts.1 && counts.1 == counts.2,
+            "triangle counts differ: {counts:?}"
+        );
         let ms = |d: std::time::Duration| format!("{:.1} ms", d.as_secs_f64() * 1e3);
         println!(
             "{:<20} {:>12} {:>12} {:>12} {:>9.2}× {:>9.2}×",

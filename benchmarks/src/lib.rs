@@ -14,13 +14,31 @@ pub struct Dataset {
 /// `scale` divides the sizes (1 = full, 10 = a quick run).
 pub fn delaunay_datasets(scale: usize) -> Vec<Dataset> {
     let s = scale.max(1);
-    let d = |name: &str, points: Vec<Point2>| Dataset { name: name.to_string(), points };
+    let d = |name: &str, points: Vec<Point2>| Dataset {
+        name: name.to_string(),
+        points,
+    };
     vec![
-        d(&format!("uniform {}k", 10 / s.min(10)), sample::uniform(10_000 / s, 1, 1000.0)),
-        d(&format!("uniform {}k", 100 / s), sample::uniform(100_000 / s, 2, 1000.0)),
-        d(&format!("uniform {}k", 1000 / s), sample::uniform(1_000_000 / s, 3, 1000.0)),
-        d(&format!("clustered {}k", 1000 / s), sample::clustered(1_000_000 / s, 20, 4, 1000.0)),
-        d(&format!("jittered grid {}k", 1000 / s), sample::grid(1_000_000 / s, 0.5, 5)),
+        d(
+            &format!("uniform {}k", 10 / s.min(10)),
+            sample::uniform(10_000 / s, 1, 1000.0),
+        ),
+        d(
+            &format!("uniform {}k", 100 / s),
+            sample::uniform(100_000 / s, 2, 1000.0),
+        ),
+        d(
+            &format!("uniform {}k", 1000 / s),
+            sample::uniform(1_000_000 / s, 3, 1000.0),
+        ),
+        d(
+            &format!("clustered {}k", 1000 / s),
+            sample::clustered(1_000_000 / s, 20, 4, 1000.0),
+        ),
+        d(
+            &format!("jittered grid {}k", 1000 / s),
+            sample::grid(1_000_000 / s, 0.5, 5),
+        ),
     ]
 }
 

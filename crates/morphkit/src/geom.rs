@@ -66,14 +66,46 @@ fn coord(p: Point2) -> robust::Coord<f64> {
 /// ```
 #[inline(always)]
 pub fn orient2d(a: Point2, b: Point2, c: Point2) -> f64 {
+    // Shewchuk's stage-A filter, inlined: the floating-point determinant has the right sign
+    // whenever it exceeds this bound; otherwise the adaptive exact evaluation decides.
+    let left = (a.x - c.x) * (b.y - c.y);
+    let right = (a.y - c.y) * (b.x - c.x);
+    let det = left - right;
+    if det.abs() >= CCW_ERRBOUND_A * (left.abs() + right.abs()) {
+        return det;
+    }
     robust::orient2d(coord(a), coord(b), coord(c))
 }
+
+/// Half an ulp of 1.0: the unit roundoff of Shewchuk's error analysis.
+const EPS: f64 = f64::EPSILON * 0.5;
+/// Shewchuk's `ccwerrboundA`.
+const CCW_ERRBOUND_A: f64 = (3.0 + 16.0 * EPS) * EPS;
+/// Shewchuk's `iccerrboundA`.
+const ICC_ERRBOUND_A: f64 = (10.0 + 96.0 * EPS) * EPS;
 
 /// Positive when `d` lies strictly inside the circle through the positively oriented
 /// triangle (a, b, c), negative when outside, zero when the four points are co-circular.
 /// The sign is exact.
 #[inline(always)]
 pub fn incircle(a: Point2, b: Point2, c: Point2, d: Point2) -> f64 {
+    // Stage-A filter inlined (as in orient2d); the adaptive stages run only when it fails.
+    let (adx, ady) = (a.x - d.x, a.y - d.y);
+    let (bdx, bdy) = (b.x - d.x, b.y - d.y);
+    let (cdx, cdy) = (c.x - d.x, c.y - d.y);
+    let (bc, cb) = (bdx * cdy, cdx * bdy);
+    let (ca, ac) = (cdx * ady, adx * cdy);
+    let (ab, ba) = (adx * bdy, bdx * ady);
+    let alift = adx * adx + ady * ady;
+    let blift = bdx * bdx + bdy * bdy;
+    let clift = cdx * cdx + cdy * cdy;
+    let det = alift * (bc - cb) + blift * (ca - ac) + clift * (ab - ba);
+    let permanent = (bc.abs() + cb.abs()) * alift
+        + (ca.abs() + ac.abs()) * blift
+        + (ab.abs() + ba.abs()) * clift;
+    if det.abs() > ICC_ERRBOUND_A * permanent {
+        return det;
+    }
     robust::incircle(coord(a), coord(b), coord(c), coord(d))
 }
 
@@ -125,8 +157,31 @@ mod tests {
     }
 
     #[test]
+    fn incircle_is_exact_near_cocircular() {
+        // Four points on the unit circle's lattice square, one nudged by an ulp.
+        let (a, b, c) = (
+            Point2::new(1.0, 0.0),
+            Point2::new(0.0, 1.0),
+            Point2::new(-1.0, 0.0),
+        );
+        assert_eq!(incircle(a, b, c, Point2::new(0.0, -1.0)), 0.0);
+        let inside = Point2::new(0.0, -1.0 + f64::EPSILON);
+        let outside = Point2::new(0.0, -1.0 - f64::EPSILON);
+        assert!(incircle(a, b, c, inside) > 0.0);
+        assert!(incircle(a, b, c, outside) < 0.0);
+        // Large offsets: the same configuration translated to 1e9.
+        let o = Point2::new(1e9, 1e9);
+        let t = |p: Point2| Point2::new(p.x + o.x, p.y + o.y);
+        assert_eq!(incircle(t(a), t(b), t(c), t(Point2::new(0.0, -1.0))), 0.0);
+    }
+
+    #[test]
     fn incircle_signs() {
-        let (a, b, c) = (Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0));
+        let (a, b, c) = (
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 0.0),
+            Point2::new(0.0, 1.0),
+        );
         assert!(incircle(a, b, c, Point2::new(0.5, 0.5)) > 0.0);
         assert!(incircle(a, b, c, Point2::new(2.0, 2.0)) < 0.0);
         assert_eq!(incircle(a, b, c, Point2::new(1.0, 1.0)), 0.0);
@@ -134,14 +189,22 @@ mod tests {
 
     #[test]
     fn barycentric_reproduces_vertices_and_rejects_degenerate() {
-        let t = [Point2::new(1.0, 1.0), Point2::new(5.0, 2.0), Point2::new(2.0, 7.0)];
+        let t = [
+            Point2::new(1.0, 1.0),
+            Point2::new(5.0, 2.0),
+            Point2::new(2.0, 7.0),
+        ];
         for (i, &v) in t.iter().enumerate() {
             let w = barycentric(v, t).unwrap();
             for (j, wj) in w.iter().enumerate() {
                 assert!((wj - if i == j { 1.0 } else { 0.0 }).abs() < 1e-12);
             }
         }
-        let flat = [Point2::new(0.0, 0.0), Point2::new(1.0, 1.0), Point2::new(2.0, 2.0)];
+        let flat = [
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 1.0),
+            Point2::new(2.0, 2.0),
+        ];
         assert!(barycentric(Point2::new(0.5, 0.5), flat).is_none());
     }
 }

@@ -67,7 +67,11 @@ impl fmt::Display for PointsError {
 /// Reads a point file, choosing the format by extension.
 pub fn read_points(path: &Path) -> Result<Vec<Point2>, PointsError> {
     let file = path.display().to_string();
-    let err = |message: String| PointsError { file: file.clone(), line: None, message };
+    let err = |message: String| PointsError {
+        file: file.clone(),
+        line: None,
+        message,
+    };
     let format = PointFormat::from_path(path).ok_or_else(|| {
         err("unknown point-file extension; expected .pts, .txt, .csv or .json".into())
     })?;
@@ -76,8 +80,16 @@ pub fn read_points(path: &Path) -> Result<Vec<Point2>, PointsError> {
 }
 
 /// Parses point-file text; `file` is the name used in error messages.
-pub fn parse_points(text: &str, format: PointFormat, file: &str) -> Result<Vec<Point2>, PointsError> {
-    let err = |line: Option<usize>, message: String| PointsError { file: file.to_string(), line, message };
+pub fn parse_points(
+    text: &str,
+    format: PointFormat,
+    file: &str,
+) -> Result<Vec<Point2>, PointsError> {
+    let err = |line: Option<usize>, message: String| PointsError {
+        file: file.to_string(),
+        line,
+        message,
+    };
     let points = match format {
         PointFormat::Text => parse_text(text).map_err(|(l, m)| err(Some(l), m))?,
         PointFormat::Pts => parse_pts(text).map_err(|(l, m)| err(l, m))?,
@@ -99,11 +111,16 @@ fn parse_xy(line: &str) -> Result<Point2, String> {
         line.split_whitespace().collect()
     };
     if fields.len() != 2 {
-        return Err(format!("found {} values; expected \"x y\" or \"x,y\"", fields.len()));
+        return Err(format!(
+            "found {} values; expected \"x y\" or \"x,y\"",
+            fields.len()
+        ));
     }
     let mut xy = [0.0; 2];
     for (v, f) in xy.iter_mut().zip(&fields) {
-        *v = f.parse::<f64>().map_err(|_| format!("'{f}' is not a number; expected \"x y\" or \"x,y\""))?;
+        *v = f
+            .parse::<f64>()
+            .map_err(|_| format!("'{f}' is not a number; expected \"x y\" or \"x,y\""))?;
         if !v.is_finite() {
             return Err(format!("'{f}' is not finite; expected a finite coordinate"));
         }
@@ -122,7 +139,10 @@ fn parse_text(text: &str) -> Result<Vec<Point2>, LineError> {
         match parse_xy(line) {
             Ok(p) => points.push(p),
             // A header: the first line, and made of words rather than numbers.
-            Err(_) if first_data_line && line.chars().any(|c| c.is_alphabetic()) && !looks_numeric(line) => {}
+            Err(_)
+                if first_data_line
+                    && line.chars().any(|c| c.is_alphabetic())
+                    && !looks_numeric(line) => {}
             Err(m) => return Err((i + 1, m)),
         }
         first_data_line = false;
@@ -132,7 +152,8 @@ fn parse_text(text: &str) -> Result<Vec<Point2>, LineError> {
 
 /// True when some field of the line parses as a number (then it is data, not a header).
 fn looks_numeric(line: &str) -> bool {
-    line.split([',', ' ', '\t']).any(|f| !f.is_empty() && f.trim().parse::<f64>().is_ok())
+    line.split([',', ' ', '\t'])
+        .any(|f| !f.is_empty() && f.trim().parse::<f64>().is_ok())
 }
 
 fn parse_pts(text: &str) -> Result<Vec<Point2>, (Option<usize>, String)> {
@@ -141,7 +162,10 @@ fn parse_pts(text: &str) -> Result<Vec<Point2>, (Option<usize>, String)> {
     // Header up to "{".
     loop {
         let Some((i, raw)) = lines.next() else {
-            return Err((None, "missing '{'; expected an ibug .pts file (version: 1, n_points: N, { … })".into()));
+            return Err((
+                None,
+                "missing '{'; expected an ibug .pts file (version: 1, n_points: N, { … })".into(),
+            ));
         };
         let line = raw.trim();
         if line.is_empty() {
@@ -151,11 +175,20 @@ fn parse_pts(text: &str) -> Result<Vec<Point2>, (Option<usize>, String)> {
             break;
         }
         let Some((key, value)) = line.split_once(':') else {
-            return Err((Some(i + 1), format!("'{line}' is not a header line; expected 'key: value' or '{{'")));
+            return Err((
+                Some(i + 1),
+                format!("'{line}' is not a header line; expected 'key: value' or '{{'"),
+            ));
         };
         if key.trim() == "n_points" {
             let n = value.trim().parse::<usize>().map_err(|_| {
-                (Some(i + 1), format!("n_points '{}' is not a count; expected a whole number", value.trim()))
+                (
+                    Some(i + 1),
+                    format!(
+                        "n_points '{}' is not a count; expected a whole number",
+                        value.trim()
+                    ),
+                )
             })?;
             declared = Some(n);
         }
@@ -172,7 +205,10 @@ fn parse_pts(text: &str) -> Result<Vec<Point2>, (Option<usize>, String)> {
         }
         if line == "}" {
             if points.len() != declared {
-                return Err((Some(i + 1), format!("found {} points; n_points says {declared}", points.len())));
+                return Err((
+                    Some(i + 1),
+                    format!("found {} points; n_points says {declared}", points.len()),
+                ));
             }
             break;
         }
@@ -191,18 +227,34 @@ fn parse_json(text: &str) -> Result<Vec<Point2>, (Option<usize>, String)> {
         serde_json::Value::Array(a) => a,
         serde_json::Value::Object(o) => match o.get("points") {
             Some(serde_json::Value::Array(a)) => a,
-            _ => return Err((None, "expected [[x, y], …] or {\"points\": [[x, y], …]}".into())),
+            _ => {
+                return Err((
+                    None,
+                    "expected [[x, y], …] or {\"points\": [[x, y], …]}".into(),
+                ))
+            }
         },
-        _ => return Err((None, "expected [[x, y], …] or {\"points\": [[x, y], …]}".into())),
+        _ => {
+            return Err((
+                None,
+                "expected [[x, y], …] or {\"points\": [[x, y], …]}".into(),
+            ))
+        }
     };
     array
         .iter()
         .enumerate()
         .map(|(i, v)| {
-            let xy = v.as_array().filter(|a| a.len() == 2).and_then(|a| Some([a[0].as_f64()?, a[1].as_f64()?]));
+            let xy = v
+                .as_array()
+                .filter(|a| a.len() == 2)
+                .and_then(|a| Some([a[0].as_f64()?, a[1].as_f64()?]));
             match xy {
                 Some([x, y]) if x.is_finite() && y.is_finite() => Ok(Point2::new(x, y)),
-                _ => Err((None, format!("point {i} is {v}; expected [x, y] with two finite numbers"))),
+                _ => Err((
+                    None,
+                    format!("point {i} is {v}; expected [x, y] with two finite numbers"),
+                )),
             }
         })
         .collect()
@@ -224,7 +276,10 @@ pub fn format_points(points: &[Point2], format: PointFormat) -> String {
             let _ = writeln!(s, "{} {}", p.x, p.y);
         }),
         PointFormat::Json => {
-            let rows: Vec<String> = points.iter().map(|p| format!("[{}, {}]", json_number(p.x), json_number(p.y))).collect();
+            let rows: Vec<String> = points
+                .iter()
+                .map(|p| format!("[{}, {}]", json_number(p.x), json_number(p.y)))
+                .collect();
             let _ = writeln!(s, "[{}]", rows.join(", "));
         }
     }
@@ -246,28 +301,53 @@ mod tests {
 
     #[test]
     fn text_formats() {
-        assert_eq!(text("x y\n1 2\n3\t4 # c\n").unwrap(), vec![Point2::new(1.0, 2.0), Point2::new(3.0, 4.0)]);
-        assert_eq!(text("1,2\n\n -3 , 4e2\n").unwrap()[1], Point2::new(-3.0, 400.0));
+        assert_eq!(
+            text("x y\n1 2\n3\t4 # c\n").unwrap(),
+            vec![Point2::new(1.0, 2.0), Point2::new(3.0, 4.0)]
+        );
+        assert_eq!(
+            text("1,2\n\n -3 , 4e2\n").unwrap()[1],
+            Point2::new(-3.0, 400.0)
+        );
         assert_eq!(text("1 2 3\n").unwrap_err().line, Some(1));
-        assert_eq!(text("1 2\nnan 3\n").unwrap_err().to_string(), "f.txt:2: 'nan' is not finite; expected a finite coordinate");
+        assert_eq!(
+            text("1 2\nnan 3\n").unwrap_err().to_string(),
+            "f.txt:2: 'nan' is not finite; expected a finite coordinate"
+        );
         assert_eq!(text("1 2\ninf 3\n").unwrap_err().line, Some(2));
-        assert_eq!(text("# only a comment\n").unwrap_err().to_string(), "f.txt: no points; expected at least one point");
+        assert_eq!(
+            text("# only a comment\n").unwrap_err().to_string(),
+            "f.txt: no points; expected at least one point"
+        );
         assert_eq!(text("x,y\nx,y\n").unwrap_err().line, Some(2));
     }
 
     #[test]
     fn pts_format() {
         let ok = "version: 1\nn_points: 2\n{\n1 2\n3 4\n}\n";
-        assert_eq!(parse_points(ok, PointFormat::Pts, "a.pts").unwrap().len(), 2);
+        assert_eq!(
+            parse_points(ok, PointFormat::Pts, "a.pts").unwrap().len(),
+            2
+        );
         let short = "version: 1\nn_points: 3\n{\n1 2\n3 4\n}\n";
         assert_eq!(
-            parse_points(short, PointFormat::Pts, "a.pts").unwrap_err().to_string(),
+            parse_points(short, PointFormat::Pts, "a.pts")
+                .unwrap_err()
+                .to_string(),
             "a.pts:6: found 2 points; n_points says 3"
         );
         let open = "version: 1\nn_points: 1\n{\n1 2\n";
-        assert!(parse_points(open, PointFormat::Pts, "a.pts").unwrap_err().message.contains("missing closing"));
+        assert!(parse_points(open, PointFormat::Pts, "a.pts")
+            .unwrap_err()
+            .message
+            .contains("missing closing"));
         let bad = "version: 1\nn_points: 1\n{\n1 y\n}\n";
-        assert_eq!(parse_points(bad, PointFormat::Pts, "a.pts").unwrap_err().line, Some(4));
+        assert_eq!(
+            parse_points(bad, PointFormat::Pts, "a.pts")
+                .unwrap_err()
+                .line,
+            Some(4)
+        );
     }
 
     #[test]
@@ -277,9 +357,22 @@ mod tests {
             assert_eq!(parse_points(&format_points(&pts, f), f, "x").unwrap(), pts);
         }
         let obj = r#"{"points": [[1, 2], [3, 4]], "triangles": []}"#;
-        assert_eq!(parse_points(obj, PointFormat::Json, "o.json").unwrap().len(), 2);
+        assert_eq!(
+            parse_points(obj, PointFormat::Json, "o.json")
+                .unwrap()
+                .len(),
+            2
+        );
         let bad = parse_points("[[1, 2], [3]]", PointFormat::Json, "b.json").unwrap_err();
-        assert_eq!(bad.to_string(), "b.json: point 1 is [3]; expected [x, y] with two finite numbers");
-        assert_eq!(parse_points("[[1, 2],\n [3, 4]", PointFormat::Json, "c.json").unwrap_err().line, Some(2));
+        assert_eq!(
+            bad.to_string(),
+            "b.json: point 1 is [3]; expected [x, y] with two finite numbers"
+        );
+        assert_eq!(
+            parse_points("[[1, 2],\n [3, 4]", PointFormat::Json, "c.json")
+                .unwrap_err()
+                .line,
+            Some(2)
+        );
     }
 }

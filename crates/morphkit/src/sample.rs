@@ -40,15 +40,18 @@ impl Rng {
 /// `n` points uniform in the square [0, size)².
 pub fn uniform(n: usize, seed: u64, size: f64) -> Vec<Point2> {
     let mut r = Rng::new(seed);
-    (0..n).map(|_| Point2::new(r.uniform() * size, r.uniform() * size)).collect()
+    (0..n)
+        .map(|_| Point2::new(r.uniform() * size, r.uniform() * size))
+        .collect()
 }
 
 /// `n` points in `clusters` Gaussian blobs (σ = size / 50) with uniform centres in
 /// [0, size)².
 pub fn clustered(n: usize, clusters: usize, seed: u64, size: f64) -> Vec<Point2> {
     let mut r = Rng::new(seed);
-    let centres: Vec<Point2> =
-        (0..clusters.max(1)).map(|_| Point2::new(r.uniform() * size, r.uniform() * size)).collect();
+    let centres: Vec<Point2> = (0..clusters.max(1))
+        .map(|_| Point2::new(r.uniform() * size, r.uniform() * size))
+        .collect();
     let sigma = size / 50.0;
     (0..n)
         .map(|i| {
@@ -70,7 +73,10 @@ pub fn grid(n: usize, jitter: f64, seed: u64) -> Vec<Point2> {
             if jitter == 0.0 {
                 Point2::new(x, y)
             } else {
-                Point2::new(x + jitter * (r.uniform() - 0.5), y + jitter * (r.uniform() - 0.5))
+                Point2::new(
+                    x + jitter * (r.uniform() - 0.5),
+                    y + jitter * (r.uniform() - 0.5),
+                )
             }
         })
         .collect()
@@ -84,7 +90,9 @@ mod tests {
     fn deterministic_and_in_range() {
         assert_eq!(uniform(10, 1, 5.0), uniform(10, 1, 5.0));
         assert_ne!(uniform(10, 1, 5.0), uniform(10, 2, 5.0));
-        assert!(uniform(1000, 3, 5.0).iter().all(|p| (0.0..5.0).contains(&p.x) && (0.0..5.0).contains(&p.y)));
+        assert!(uniform(1000, 3, 5.0)
+            .iter()
+            .all(|p| (0.0..5.0).contains(&p.x) && (0.0..5.0).contains(&p.y)));
         let mut r = Rng::new(9);
         let mean: f64 = (0..10_000).map(|_| r.normal()).sum::<f64>() / 10_000.0;
         assert!(mean.abs() < 0.05);

@@ -1,7 +1,8 @@
 //! Delaunay triangulation by incremental insertion with Lawson flips.
 //!
 //! # Algorithm
-//! The points are sorted along a Hilbert curve ([`spatial_sort`](super::spatial_sort)) and
+//! The points are put in a biased randomised insertion order — geometric random rounds, each
+//! along a Hilbert curve (BRIO, Amenta, Choi & Rote 2003; see `spatial_sort`) — and
 //! inserted one at a time (Lawson 1977; Guibas, Knuth & Sharir 1992). Each new point is found
 //! by a visibility walk from the previous insertion, which the spatial order keeps short. The
 //! triangle (or edge) that contains it is split, and the edges opposite the new point are
@@ -20,8 +21,9 @@
 //!   [`MAX_COORDINATE`](super::MAX_COORDINATE)).
 //! - Duplicates are merged into their first occurrence and reported.
 //! - Fewer than three distinct points, or all points collinear, is an error.
-//! - Time O(n log n) expected on well-distributed input (the sort); the insertions are O(1)
-//!   expected each in Hilbert order. The walk falls back to a linear scan if it ever exceeds a
+//! - Time O(n log n) expected (the randomised rounds give the expected-case bound of
+//!   randomised incremental construction; the Hilbert order within a round keeps walks O(1)
+//!   in practice). The order is a fixed function of the input, so results are reproducible. The walk falls back to a linear scan if it ever exceeds a
 //!   step bound, so it always terminates. Memory: about 60 bytes per point.
 //!
 //! ```
@@ -34,12 +36,12 @@
 //! ```
 
 use super::flip_edge::{flip_edge, link};
-use super::spatial_sort::hilbert_order;
+use super::spatial_sort::brio_order;
 use super::{
-    check_points, next_halfedge, prev_halfedge, Duplicate, Triangulation, TriangulationError,
-    EMPTY,
+    check_points, next_halfedge, prev_halfedge, Duplicate, Triangulation, TriangulationError, EMPTY,
 };
 use crate::geom::{incircle, orient2d, Point2};
+use rayon::prelude::*;
 
 /// The vertex at infinity of the ghost triangles.
 const INFINITE: u32 = u32::MAX;
@@ -48,7 +50,7 @@ const INFINITE: u32 = u32::MAX;
 /// [module docs](super) for the output arrays).
 pub fn delaunay(points: &[Point2]) -> Result<Triangulation, TriangulationError> {
     check_points(points)?;
-    let order = hilbert_order(points);
+    let order = brio_order(points);
     let sorted: Vec<Point2> = order.iter().map(|&i| points[i as usize]).collect();
     let mut builder = Builder::new(&sorted)?;
     for i in 0..sorted.len() as u32 {
@@ -68,7 +70,7 @@ enum Location {
 }
 
 struct Builder<'a> {
-    /// Points in insertion (Hilbert) order; vertex ids index this slice.
+    /// Points in insertion (BRIO) order; vertex ids index this slice.
     points: &'a [Point2],
     triangles: Vec<u32>,
     halfedges: Vec<u32>,
@@ -91,17 +93,22 @@ impl<'a> Builder<'a> {
         let Some(i1) = distinct_from_first else {
             return Err(TriangulationError::TooFewPoints { distinct: n.min(1) });
         };
-        let Some(i2) = (i1 + 1..n)
-            .find(|&i| orient2d(points[0], points[i1], points[i]) != 0.0)
+        let Some(i2) = (i1 + 1..n).find(|&i| orient2d(points[0], points[i1], points[i]) != 0.0)
         else {
-            let mut distinct: Vec<(u64, u64)> =
-                points.iter().map(|p| ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits())).collect();
+            let mut distinct: Vec<(u64, u64)> = points
+                .iter()
+                .map(|p| ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits()))
+                .collect();
             distinct.sort_unstable();
             distinct.dedup();
             return Err(if distinct.len() < 3 {
-                TriangulationError::TooFewPoints { distinct: distinct.len() }
+                TriangulationError::TooFewPoints {
+                    distinct: distinct.len(),
+                }
             } else {
-                TriangulationError::Collinear { distinct: distinct.len() }
+                TriangulationError::Collinear {
+                    distinct: distinct.len(),
+                }
             });
         };
         let (i1, i2) = (i1 as u32, i2 as u32);
@@ -121,7 +128,9 @@ impl<'a> Builder<'a> {
             duplicates: Vec::new(),
         };
         // T0 = (a, b, c); ghosts G1 = (b, a, ∞), G2 = (c, b, ∞), G3 = (a, c, ∞).
-        builder.triangles.extend_from_slice(&[a, b, c, b, a, INFINITE, c, b, INFINITE]);
+        builder
+            .triangles
+            .extend_from_slice(&[a, b, c, b, a, INFINITE, c, b, INFINITE]);
         builder.triangles.extend_from_slice(&[a, c, INFINITE]);
         builder.halfedges.resize(12, EMPTY);
         let h = &mut builder.halfedges;
@@ -157,39 +166,36 @@ impl<'a> Builder<'a> {
         if self.is_ghost(t) {
             // Step from a ghost to the real triangle across its hull edge.
             let e = (3 * t..3 * t + 3)
-                .find(|&e| self.triangles[e] != INFINITE && self.triangles[next_halfedge(e)] != INFINITE)
+                .find(|&e| {
+                    self.triangles[e] != INFINITE && self.triangles[next_halfedge(e)] != INFINITE
+                })
                 .expect("a ghost triangle has one finite edge");
             t = self.halfedges[e] as usize / 3;
         }
         let max_steps = 64 + self.triangles.len();
         let mut entered = usize::MAX;
-        for _ in 0..max_steps {
-            let mut crossed = false;
+        'step: for _ in 0..max_steps {
             let mut orient = [0.0f64; 3];
-            for k in 0..3 {
+            for (k, slot) in orient.iter_mut().enumerate() {
                 let e = 3 * t + k;
                 if e == entered {
-                    orient[k] = 1.0; // strictly positive: we crossed it from the other side
+                    *slot = 1.0; // strictly positive: we crossed it from the other side
                     continue;
                 }
                 let a = self.point(self.triangles[e]);
                 let b = self.point(self.triangles[next_halfedge(e)]);
-                let o = orient2d(a, b, p);
-                if o < 0.0 {
+                *slot = orient2d(a, b, p);
+                if *slot < 0.0 {
                     let twin = self.halfedges[e] as usize;
                     if self.triangles[prev_halfedge(twin)] == INFINITE {
                         return Location::Triangle(twin / 3);
                     }
                     entered = twin;
                     t = twin / 3;
-                    crossed = true;
-                    break;
+                    continue 'step;
                 }
-                orient[k] = o;
             }
-            if !crossed {
-                return self.classify(t, orient);
-            }
+            return self.classify(t, orient);
         }
         self.locate_by_scan(p)
     }
@@ -203,7 +209,9 @@ impl<'a> Builder<'a> {
             1 => Location::Edge(3 * t + orient.iter().position(|&o| o == 0.0).unwrap()),
             _ => {
                 // On two edges: their shared vertex (edge k runs from vertex k to k + 1).
-                let k = (0..3).find(|&k| orient[k] == 0.0 && orient[(k + 2) % 3] == 0.0).unwrap();
+                let k = (0..3)
+                    .find(|&k| orient[k] == 0.0 && orient[(k + 2) % 3] == 0.0)
+                    .unwrap();
                 Location::Vertex(self.triangles[3 * t + k])
             }
         }
@@ -241,8 +249,16 @@ impl<'a> Builder<'a> {
     /// Splits triangle t = (a, b, c) into (a, b, p), (b, c, p), (c, a, p) and legalises.
     fn split_triangle(&mut self, t: usize, p: u32) {
         let t0 = 3 * t;
-        let [a, b, c] = [self.triangles[t0], self.triangles[t0 + 1], self.triangles[t0 + 2]];
-        let [n0, n1, n2] = [self.halfedges[t0], self.halfedges[t0 + 1], self.halfedges[t0 + 2]];
+        let [a, b, c] = [
+            self.triangles[t0],
+            self.triangles[t0 + 1],
+            self.triangles[t0 + 2],
+        ];
+        let [n0, n1, n2] = [
+            self.halfedges[t0],
+            self.halfedges[t0 + 1],
+            self.halfedges[t0 + 2],
+        ];
         let t1 = self.triangles.len();
         let t2 = t1 + 3;
         self.triangles[t0 + 2] = p;
@@ -328,57 +344,95 @@ impl<'a> Builder<'a> {
         self.last = self.triangles.len() / 3 - 1;
     }
 
-    /// Drops the ghosts and maps vertex ids back to input indices.
+    /// Drops the ghosts and maps vertex ids back to input indices, in place: the h ghost
+    /// slots are refilled with the last real triangles, so this is O(h) plus one parallel
+    /// pass over the vertex ids.
     fn finish(self, order: &[u32]) -> Triangulation {
-        let n_all = self.triangles.len() / 3;
-        // Identical points share a Hilbert key and the sort keeps input order among equal keys,
-        // so the first occurrence of a point is always the one inserted (and kept).
-        let mut duplicates: Vec<Duplicate> = self
-            .duplicates
+        let Builder {
+            mut triangles,
+            mut halfedges,
+            duplicates: dups,
+            ..
+        } = self;
+        // The insertion order is randomised, so a later copy of a point may have been
+        // inserted first: each vertex takes the smallest input index among its copies.
+        let first_of: Vec<u32>;
+        let input_of = order;
+        let order = if dups.is_empty() {
+            order
+        } else {
+            let mut f = order.to_vec();
+            for &(dup, v) in &dups {
+                f[v as usize] = f[v as usize].min(input_of[dup as usize]);
+            }
+            first_of = f;
+            &first_of[..]
+        };
+        let mut duplicates: Vec<Duplicate> = dups
             .iter()
-            .map(|&(dup, v)| Duplicate { index: order[dup as usize], first: order[v as usize] })
+            .flat_map(|&(dup, v)| [(dup, v), (v, v)])
+            .map(|(id, v)| Duplicate {
+                index: input_of[id as usize],
+                first: order[v as usize],
+            })
+            .filter(|d| d.index != d.first)
             .collect();
-        debug_assert!(duplicates.iter().all(|d| d.first < d.index));
         duplicates.sort_unstable_by_key(|d| d.index);
-        let mut new_index = vec![u32::MAX; n_all];
-        let mut count = 0u32;
-        for (t, slot) in new_index.iter_mut().enumerate() {
-            if !self.triangles[3 * t..3 * t + 3].contains(&INFINITE) {
-                *slot = count;
-                count += 1;
-            }
-        }
-        let mut triangles = Vec::with_capacity(3 * count as usize);
-        let mut halfedges = Vec::with_capacity(3 * count as usize);
-        let mut a_ghost = None;
-        for t in 0..n_all {
-            if new_index[t] == u32::MAX {
-                a_ghost.get_or_insert(t);
-                continue;
-            }
-            for e in 3 * t..3 * t + 3 {
-                triangles.push(order[self.triangles[e] as usize]);
-                let twin = self.halfedges[e] as usize;
-                let nt = new_index[twin / 3];
-                halfedges.push(if nt == u32::MAX { EMPTY } else { 3 * nt + (twin % 3) as u32 });
-            }
-        }
+        duplicates.dedup();
+
         // Walk the ghosts around the hull: ghost (u, v, ∞) stands for hull edge v → u, and
         // the ghost of the next hull edge u → w is (w, u, ∞), across the half-edge ∞ → u.
-        let mut hull = Vec::new();
-        let start = a_ghost.expect("a triangulation has a hull");
-        let mut g = start;
+        let first_ghost = triangles
+            .iter()
+            .position(|&v| v == INFINITE)
+            .expect("a hull exists")
+            / 3;
+        let (mut hull, mut ghosts) = (Vec::new(), Vec::new());
+        let mut g = first_ghost;
         loop {
-            let k = (0..3).find(|&k| self.triangles[3 * g + k] == INFINITE).unwrap();
-            let u = self.triangles[3 * g + (k + 1) % 3];
-            hull.push(order[u as usize]);
-            let to_u = 3 * g + k; // half-edge ∞ → u
-            g = self.halfedges[to_u] as usize / 3;
-            if g == start {
+            let k = (0..3).find(|&k| triangles[3 * g + k] == INFINITE).unwrap();
+            hull.push(order[triangles[3 * g + (k + 1) % 3] as usize]);
+            ghosts.push(g);
+            // The finite edge of the ghost is opposite ∞; its twin becomes a hull edge.
+            let finite = 3 * g + (k + 1) % 3;
+            let inner = halfedges[finite] as usize;
+            halfedges[inner] = EMPTY;
+            g = halfedges[3 * g + k] as usize / 3; // across ∞ → u
+            if g == first_ghost {
                 break;
             }
         }
-        Triangulation { triangles, halfedges, hull, duplicates }
+        // Move the last real triangles into the ghost slots below the new length.
+        let real = triangles.len() / 3 - ghosts.len();
+        ghosts.sort_unstable();
+        let mut tail = triangles.len() / 3;
+        for &g in ghosts.iter().take_while(|&&g| g < real) {
+            // The next real triangle from the end.
+            let src = loop {
+                tail -= 1;
+                if !triangles[3 * tail..3 * tail + 3].contains(&INFINITE) {
+                    break tail;
+                }
+            };
+            for k in 0..3 {
+                let (from, to) = (3 * src + k, 3 * g + k);
+                triangles[to] = triangles[from];
+                let twin = halfedges[from];
+                link(&mut halfedges, to, twin);
+            }
+        }
+        triangles.truncate(3 * real);
+        halfedges.truncate(3 * real);
+        triangles
+            .par_iter_mut()
+            .with_min_len(1 << 14)
+            .for_each(|v| *v = order[*v as usize]);
+        Triangulation {
+            triangles,
+            halfedges,
+            hull,
+            duplicates,
+        }
     }
 }
 
@@ -400,22 +454,44 @@ mod tests {
 
     #[test]
     fn errors_on_degenerate_sets() {
-        assert_eq!(delaunay(&[]), Err(TriangulationError::TooFewPoints { distinct: 0 }));
+        assert_eq!(
+            delaunay(&[]),
+            Err(TriangulationError::TooFewPoints { distinct: 0 })
+        );
         let two = pts(&[(0.0, 0.0), (1.0, 1.0), (0.0, 0.0)]);
-        assert_eq!(delaunay(&two), Err(TriangulationError::TooFewPoints { distinct: 2 }));
+        assert_eq!(
+            delaunay(&two),
+            Err(TriangulationError::TooFewPoints { distinct: 2 })
+        );
         let line = pts(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0), (3.0, 3.0)]);
-        assert_eq!(delaunay(&line), Err(TriangulationError::Collinear { distinct: 4 }));
+        assert_eq!(
+            delaunay(&line),
+            Err(TriangulationError::Collinear { distinct: 4 })
+        );
         let nan = pts(&[(0.0, 0.0), (f64::NAN, 1.0), (2.0, 0.0)]);
-        assert!(matches!(delaunay(&nan), Err(TriangulationError::NonFinite { index: 1, .. })));
+        assert!(matches!(
+            delaunay(&nan),
+            Err(TriangulationError::NonFinite { index: 1, .. })
+        ));
     }
 
     #[test]
     fn duplicates_map_to_first_occurrence() {
-        let p = pts(&[(1.0, 1.0), (0.0, 0.0), (2.0, 0.0), (1.0, 1.0), (0.0, 0.0), (1.0, 3.0)]);
+        let p = pts(&[
+            (1.0, 1.0),
+            (0.0, 0.0),
+            (2.0, 0.0),
+            (1.0, 1.0),
+            (0.0, 0.0),
+            (1.0, 3.0),
+        ]);
         let t = delaunay(&p).unwrap();
         assert_eq!(
             t.duplicates,
-            vec![Duplicate { index: 3, first: 0 }, Duplicate { index: 4, first: 1 }]
+            vec![
+                Duplicate { index: 3, first: 0 },
+                Duplicate { index: 4, first: 1 }
+            ]
         );
         assert!(t.triangles.iter().all(|&v| v != 3 && v != 4));
         super::super::validate::validate(&p, &t).unwrap();

@@ -40,7 +40,11 @@ pub struct FlipStats {
 /// Flips illegal edges of `t` until it is Delaunay, or until `max_flips` flips have been made
 /// (`None`: no limit). The triangulation stays valid after every flip, so a limited run gives
 /// a partially improved triangulation.
-pub fn flip_to_delaunay(points: &[Point2], t: &mut Triangulation, max_flips: Option<usize>) -> FlipStats {
+pub fn flip_to_delaunay(
+    points: &[Point2],
+    t: &mut Triangulation,
+    max_flips: Option<usize>,
+) -> FlipStats {
     let mut stack: Vec<usize> = (0..t.triangles.len())
         .filter(|&e| t.halfedges[e] != EMPTY && (t.halfedges[e] as usize) > e)
         .collect();
@@ -50,14 +54,20 @@ pub fn flip_to_delaunay(points: &[Point2], t: &mut Triangulation, max_flips: Opt
             continue;
         }
         if max_flips.is_some_and(|m| flips >= m) {
-            return FlipStats { flips, complete: false };
+            return FlipStats {
+                flips,
+                complete: false,
+            };
         }
         let (a, b) = flip_edge(&mut t.triangles, &mut t.halfedges, e);
         flips += 1;
         // The four outer edges of the quadrilateral may have become illegal.
         stack.extend([a, next_halfedge(a), b, prev_halfedge(b)]);
     }
-    FlipStats { flips, complete: true }
+    FlipStats {
+        flips,
+        complete: true,
+    }
 }
 
 #[cfg(test)]
@@ -76,8 +86,14 @@ mod tests {
         assert!(validate::is_delaunay(&pts, &t));
         // In general position the Delaunay triangulation is unique: same angle vector.
         let d = delaunay(&pts).unwrap();
-        let (av, bv) = (quality::angle_vector(&pts, &t), quality::angle_vector(&pts, &d));
-        assert_eq!(quality::compare_angle_vectors(&av, &bv), std::cmp::Ordering::Equal);
+        let (av, bv) = (
+            quality::angle_vector(&pts, &t),
+            quality::angle_vector(&pts, &d),
+        );
+        assert_eq!(
+            quality::compare_angle_vectors(&av, &bv),
+            std::cmp::Ordering::Equal
+        );
     }
 
     #[test]
@@ -85,7 +101,13 @@ mod tests {
         let pts = sample::uniform(100, 3, 100.0);
         let mut t = naive(&pts, EdgeOrder::Input).unwrap();
         let stats = flip_to_delaunay(&pts, &mut t, Some(3));
-        assert_eq!(stats, FlipStats { flips: 3, complete: false });
+        assert_eq!(
+            stats,
+            FlipStats {
+                flips: 3,
+                complete: false
+            }
+        );
         validate::validate(&pts, &t).unwrap();
     }
 }

@@ -37,7 +37,12 @@ pub struct Location {
 /// Locates `p` in `t`, starting the walk at triangle `hint` (or triangle 0). Returns `None`
 /// when `p` is outside the convex hull or `t` has no triangle. Points on an edge or vertex
 /// are in one of the triangles that share it.
-pub fn locate(points: &[Point2], t: &Triangulation, p: Point2, hint: Option<usize>) -> Option<Location> {
+pub fn locate(
+    points: &[Point2],
+    t: &Triangulation,
+    p: Point2,
+    hint: Option<usize>,
+) -> Option<Location> {
     if t.is_empty() || !p.is_finite() {
         return None;
     }
@@ -64,5 +69,8 @@ pub fn locate(points: &[Point2], t: &Triangulation, p: Point2, hint: Option<usiz
         })
     }?;
     let verts = t.triangle(found).map(|v| points[v as usize]);
-    Some(Location { triangle: found, barycentric: barycentric(p, verts)? })
+    Some(Location {
+        triangle: found,
+        barycentric: barycentric(p, verts)?,
+    })
 }

@@ -27,8 +27,8 @@
 //! listed in `duplicates` and appear in no triangle.
 
 pub mod delaunay;
-mod flip_edge;
 pub mod flip;
+mod flip_edge;
 pub mod locate;
 pub mod naive;
 pub mod quality;
@@ -103,9 +103,18 @@ pub enum TriangulationError {
     #[error("{n} points are more than the 2^31 a triangulation can index")]
     TooManyPoints { n: usize },
     #[error("triangle {triangle} uses vertex {vertex}, but there are only {n} points")]
-    BadIndex { triangle: usize, vertex: u32, n: usize },
+    BadIndex {
+        triangle: usize,
+        vertex: u32,
+        n: usize,
+    },
     #[error("triangle {triangle} ({a}, {b}, {c}) is degenerate (zero area)")]
-    Degenerate { triangle: usize, a: u32, b: u32, c: u32 },
+    Degenerate {
+        triangle: usize,
+        a: u32,
+        b: u32,
+        c: u32,
+    },
     #[error("edge ({a}, {b}) is used by more than two triangles or twice in one direction")]
     NonManifoldEdge { a: u32, b: u32 },
 }
@@ -120,10 +129,18 @@ pub(crate) fn check_points(points: &[crate::geom::Point2]) -> Result<(), Triangu
     }
     for (index, p) in points.iter().enumerate() {
         if !p.is_finite() {
-            return Err(TriangulationError::NonFinite { index, x: p.x, y: p.y });
+            return Err(TriangulationError::NonFinite {
+                index,
+                x: p.x,
+                y: p.y,
+            });
         }
         if p.x.abs() > MAX_COORDINATE || p.y.abs() > MAX_COORDINATE {
-            return Err(TriangulationError::TooLarge { index, x: p.x, y: p.y });
+            return Err(TriangulationError::TooLarge {
+                index,
+                x: p.x,
+                y: p.y,
+            });
         }
     }
     Ok(())
@@ -142,7 +159,11 @@ impl Triangulation {
 
     /// The three vertex indices of triangle `t`.
     pub fn triangle(&self, t: usize) -> [u32; 3] {
-        [self.triangles[3 * t], self.triangles[3 * t + 1], self.triangles[3 * t + 2]]
+        [
+            self.triangles[3 * t],
+            self.triangles[3 * t + 1],
+            self.triangles[3 * t + 2],
+        ]
     }
 
     /// Iterator over the triangles' vertex triples.
@@ -170,7 +191,11 @@ impl Triangulation {
         for (e, _) in triangles.iter().enumerate() {
             let (a, b) = (triangles[e], triangles[next_halfedge(e)]);
             if let Some(&vertex) = [a, b].iter().find(|&&v| v as usize >= n) {
-                return Err(TriangulationError::BadIndex { triangle: e / 3, vertex, n });
+                return Err(TriangulationError::BadIndex {
+                    triangle: e / 3,
+                    vertex,
+                    n,
+                });
             }
             if directed.insert((a, b), e as u32).is_some() {
                 return Err(TriangulationError::NonManifoldEdge { a, b });
@@ -182,7 +207,12 @@ impl Triangulation {
                 directed.get(&(b, a)).copied().unwrap_or(EMPTY)
             })
             .collect();
-        let mut t = Triangulation { triangles, halfedges, hull: Vec::new(), duplicates: Vec::new() };
+        let mut t = Triangulation {
+            triangles,
+            halfedges,
+            hull: Vec::new(),
+            duplicates: Vec::new(),
+        };
         t.hull = t.boundary_cycle();
         Ok(t)
     }
@@ -199,7 +229,9 @@ impl Triangulation {
                 start.get_or_insert(a);
             }
         }
-        let Some(start) = start else { return Vec::new() };
+        let Some(start) = start else {
+            return Vec::new();
+        };
         let mut hull = vec![start];
         let mut v = next_on_boundary[&start];
         while v != start && hull.len() <= next_on_boundary.len() {

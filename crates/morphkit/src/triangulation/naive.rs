@@ -38,11 +38,18 @@ pub fn naive(points: &[Point2], order: EdgeOrder) -> Result<Triangulation, Trian
     check_points(points)?;
     let (sites, duplicates) = distinct_sites(points);
     if sites.len() < 3 {
-        return Err(TriangulationError::TooFewPoints { distinct: sites.len() });
+        return Err(TriangulationError::TooFewPoints {
+            distinct: sites.len(),
+        });
     }
     let p = |v: u32| points[v as usize];
-    if sites.iter().all(|&k| orient2d(p(sites[0]), p(sites[1]), p(k)) == 0.0) {
-        return Err(TriangulationError::Collinear { distinct: sites.len() });
+    if sites
+        .iter()
+        .all(|&k| orient2d(p(sites[0]), p(sites[1]), p(k)) == 0.0)
+    {
+        return Err(TriangulationError::Collinear {
+            distinct: sites.len(),
+        });
     }
     let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(sites.len() * (sites.len() - 1) / 2);
     for (i, &a) in sites.iter().enumerate() {
@@ -50,14 +57,22 @@ pub fn naive(points: &[Point2], order: EdgeOrder) -> Result<Triangulation, Trian
     }
     if order == EdgeOrder::Shortest {
         pairs.sort_by(|&(a, b), &(c, d)| {
-            p(a).distance_squared(p(b)).total_cmp(&p(c).distance_squared(p(d))).then((a, b).cmp(&(c, d)))
+            p(a).distance_squared(p(b))
+                .total_cmp(&p(c).distance_squared(p(d)))
+                .then((a, b).cmp(&(c, d)))
         });
     }
     let mut kept: Vec<(u32, u32)> = Vec::with_capacity(3 * sites.len());
     let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
     for (a, b) in pairs {
-        let through_site = sites.iter().any(|&k| k != a && k != b && on_open_segment(p(a), p(b), p(k)));
-        if through_site || kept.iter().any(|&(c, d)| segments_cross(p(a), p(b), p(c), p(d))) {
+        let through_site = sites
+            .iter()
+            .any(|&k| k != a && k != b && on_open_segment(p(a), p(b), p(k)));
+        if through_site
+            || kept
+                .iter()
+                .any(|&(c, d)| segments_cross(p(a), p(b), p(c), p(d)))
+        {
             continue;
         }
         kept.push((a, b));
@@ -84,13 +99,21 @@ pub(crate) fn distinct_sites(points: &[Point2]) -> (Vec<u32>, Vec<Duplicate>) {
     for w in by_coords.windows(2) {
         let (i, j) = (w[0] as usize, w[1] as usize);
         if points[i] == points[j] {
-            let head = duplicates.last().filter(|d: &&Duplicate| d.index == i as u32).map_or(i as u32, |d| d.first);
-            duplicates.push(Duplicate { index: j as u32, first: head });
+            let head = duplicates
+                .last()
+                .filter(|d: &&Duplicate| d.index == i as u32)
+                .map_or(i as u32, |d| d.first);
+            duplicates.push(Duplicate {
+                index: j as u32,
+                first: head,
+            });
             first[j] = false;
         }
     }
     duplicates.sort_unstable_by_key(|d| d.index);
-    let sites = (0..points.len() as u32).filter(|&i| first[i as usize]).collect();
+    let sites = (0..points.len() as u32)
+        .filter(|&i| first[i as usize])
+        .collect();
     (sites, duplicates)
 }
 
@@ -179,7 +202,14 @@ mod tests {
 
     #[test]
     fn duplicates_and_degenerate_sets() {
-        let p = pts(&[(0.0, 0.0), (1.0, 0.0), (0.0, 0.0), (0.0, 1.0), (1.0, 0.0), (0.0, 0.0)]);
+        let p = pts(&[
+            (0.0, 0.0),
+            (1.0, 0.0),
+            (0.0, 0.0),
+            (0.0, 1.0),
+            (1.0, 0.0),
+            (0.0, 0.0),
+        ]);
         let t = naive(&p, EdgeOrder::Input).unwrap();
         validate(&p, &t).unwrap();
         assert_eq!(
@@ -191,6 +221,9 @@ mod tests {
             ]
         );
         let line = pts(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)]);
-        assert_eq!(naive(&line, EdgeOrder::Input), Err(TriangulationError::Collinear { distinct: 3 }));
+        assert_eq!(
+            naive(&line, EdgeOrder::Input),
+            Err(TriangulationError::Collinear { distinct: 3 })
+        );
     }
 }

@@ -52,7 +52,13 @@ pub fn compare_angle_vectors(a: &[f64], b: &[f64]) -> Ordering {
 
 /// The smallest angle of each triangle, radians.
 pub fn min_angles(points: &[Point2], t: &Triangulation) -> Vec<f64> {
-    t.iter().map(|tri| angles_of(points, tri).into_iter().fold(f64::INFINITY, f64::min)).collect()
+    t.iter()
+        .map(|tri| {
+            angles_of(points, tri)
+                .into_iter()
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
 }
 
 /// Summary statistics of a triangulation's angles.
@@ -100,7 +106,11 @@ mod tests {
     #[test]
     fn equilateral_angles() {
         let s = 3f64.sqrt();
-        let a = triangle_angles(Point2::new(0.0, 0.0), Point2::new(2.0, 0.0), Point2::new(1.0, s));
+        let a = triangle_angles(
+            Point2::new(0.0, 0.0),
+            Point2::new(2.0, 0.0),
+            Point2::new(1.0, s),
+        );
         for x in a {
             assert!((x - std::f64::consts::FRAC_PI_3).abs() < 1e-14);
         }
@@ -108,8 +118,17 @@ mod tests {
 
     #[test]
     fn lexicographic_order() {
-        assert_eq!(compare_angle_vectors(&[0.1, 0.5], &[0.2, 0.3]), Ordering::Less);
-        assert_eq!(compare_angle_vectors(&[0.2, 0.5], &[0.2, 0.3]), Ordering::Greater);
-        assert_eq!(compare_angle_vectors(&[0.2, 0.3], &[0.2 + 1e-13, 0.3]), Ordering::Equal);
+        assert_eq!(
+            compare_angle_vectors(&[0.1, 0.5], &[0.2, 0.3]),
+            Ordering::Less
+        );
+        assert_eq!(
+            compare_angle_vectors(&[0.2, 0.5], &[0.2, 0.3]),
+            Ordering::Greater
+        );
+        assert_eq!(
+            compare_angle_vectors(&[0.2, 0.3], &[0.2 + 1e-13, 0.3]),
+            Ordering::Equal
+        );
     }
 }

@@ -26,19 +26,30 @@ pub struct SvgOptions {
 
 impl Default for SvgOptions {
     fn default() -> Self {
-        SvgOptions { width: 800.0, color_by_angle: false, show_points: true, title: None }
+        SvgOptions {
+            width: 800.0,
+            color_by_angle: false,
+            show_points: true,
+            title: None,
+        }
     }
 }
 
 /// Colour of a minimum angle (degrees) on the red–yellow–green scale, as `#rrggbb`.
 pub fn angle_color(deg: f64) -> String {
     let t = (deg / 60.0).clamp(0.0, 1.0);
-    let stops = [(0.0, [215.0, 48.0, 39.0]), (0.5, [254.0, 224.0, 139.0]), (1.0, [26.0, 152.0, 80.0])];
+    let stops = [
+        (0.0, [215.0, 48.0, 39.0]),
+        (0.5, [254.0, 224.0, 139.0]),
+        (1.0, [26.0, 152.0, 80.0]),
+    ];
     let i = if t <= 0.5 { 0 } else { 1 };
     let (t0, c0) = stops[i];
     let (t1, c1) = stops[i + 1];
     let s = (t - t0) / (t1 - t0);
-    let c: Vec<u8> = (0..3).map(|k| (c0[k] + s * (c1[k] - c0[k])).round() as u8).collect();
+    let c: Vec<u8> = (0..3)
+        .map(|k| (c0[k] + s * (c1[k] - c0[k])).round() as u8)
+        .collect();
     format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
 }
 
@@ -51,7 +62,12 @@ pub fn to_svg(points: &[Point2], t: &Triangulation, options: &SvgOptions) -> Str
     let legend = if options.color_by_angle { 40.0 } else { 0.0 };
     let scale = (options.width - 2.0 * margin) / span;
     let height = (hi.y - lo.y) * scale + 2.0 * margin + top + legend;
-    let map = |p: Point2| ((p.x - lo.x) * scale + margin, (p.y - lo.y) * scale + margin + top);
+    let map = |p: Point2| {
+        (
+            (p.x - lo.x) * scale + margin,
+            (p.y - lo.y) * scale + margin + top,
+        )
+    };
     let n = points.len().max(1) as f64;
     let stroke = (options.width / n.sqrt() / 40.0).clamp(0.3, 1.5);
     let dot = (stroke * 1.8).clamp(0.8, 3.5);
@@ -64,7 +80,11 @@ pub fn to_svg(points: &[Point2], t: &Triangulation, options: &SvgOptions) -> Str
     );
     s.push_str("\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n");
     if let Some(title) = &options.title {
-        let _ = writeln!(s, r#"<text x="{margin}" y="26" font-size="18">{}</text>"#, xml_escape(title));
+        let _ = writeln!(
+            s,
+            r#"<text x="{margin}" y="26" font-size="18">{}</text>"#,
+            xml_escape(title)
+        );
     }
     if options.color_by_angle {
         s.push_str("<g stroke=\"none\">\n");
@@ -73,12 +93,21 @@ pub fn to_svg(points: &[Point2], t: &Triangulation, options: &SvgOptions) -> Str
             let _ = writeln!(
                 s,
                 r#"<polygon points="{:.2},{:.2} {:.2},{:.2} {:.2},{:.2}" fill="{}"/>"#,
-                a.0, a.1, b.0, b.1, c.0, c.1, angle_color(m.to_degrees())
+                a.0,
+                a.1,
+                b.0,
+                b.1,
+                c.0,
+                c.1,
+                angle_color(m.to_degrees())
             );
         }
         s.push_str("</g>\n");
     }
-    let _ = writeln!(s, r##"<path fill="none" stroke="#222" stroke-width="{stroke:.2}" stroke-linejoin="round" d=""##);
+    let _ = writeln!(
+        s,
+        r##"<path fill="none" stroke="#222" stroke-width="{stroke:.2}" stroke-linejoin="round" d=""##
+    );
     for (a, b) in t.edges() {
         let (pa, pb) = (map(points[a as usize]), map(points[b as usize]));
         let _ = write!(s, "M{:.2} {:.2}L{:.2} {:.2}", pa.0, pa.1, pb.0, pb.1);
@@ -94,7 +123,11 @@ pub fn to_svg(points: &[Point2], t: &Triangulation, options: &SvgOptions) -> Str
     }
     if options.color_by_angle {
         let y = height - legend + 8.0;
-        let _ = writeln!(s, r#"<text x="{margin}" y="{:.0}" font-size="12">minimum angle</text>"#, y + 12.0);
+        let _ = writeln!(
+            s,
+            r#"<text x="{margin}" y="{:.0}" font-size="12">minimum angle</text>"#,
+            y + 12.0
+        );
         for k in 0..=12 {
             let deg = 5.0 * k as f64;
             let x = margin + 110.0 + 26.0 * k as f64;
@@ -112,7 +145,9 @@ pub fn to_svg(points: &[Point2], t: &Triangulation, options: &SvgOptions) -> Str
 }
 
 fn xml_escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 #[cfg(test)]
@@ -130,7 +165,14 @@ mod tests {
     fn draws_every_edge_and_point() {
         let pts = [[0.0, 0.0], [10.0, 0.0], [0.0, 10.0], [10.0, 10.0]].map(Point2::from);
         let t = super::super::delaunay(&pts).unwrap();
-        let svg = to_svg(&pts, &t, &SvgOptions { color_by_angle: true, ..Default::default() });
+        let svg = to_svg(
+            &pts,
+            &t,
+            &SvgOptions {
+                color_by_angle: true,
+                ..Default::default()
+            },
+        );
         assert_eq!(svg.matches("<circle").count(), 4);
         assert_eq!(svg.matches('M').count(), 5);
         assert_eq!(svg.matches("<polygon").count(), 2);

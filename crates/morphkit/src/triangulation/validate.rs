@@ -22,13 +22,20 @@ pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
     if t.triangles.len() % 3 != 0 || t.halfedges.len() != t.triangles.len() {
         return Err("triangles and halfedges must have the same length, a multiple of 3".into());
     }
-    if let Some(&v) = t.triangles.iter().chain(&t.hull).find(|&&v| v as usize >= n) {
+    if let Some(&v) = t
+        .triangles
+        .iter()
+        .chain(&t.hull)
+        .find(|&&v| v as usize >= n)
+    {
         return Err(format!("vertex index {v} out of range (n = {n})"));
     }
     for (i, [a, b, c]) in t.iter().enumerate() {
         let (pa, pb, pc) = (points[a as usize], points[b as usize], points[c as usize]);
         if orient2d(pa, pb, pc) <= 0.0 {
-            return Err(format!("triangle {i} ({a}, {b}, {c}) is not positively oriented"));
+            return Err(format!(
+                "triangle {i} ({a}, {b}, {c}) is not positively oriented"
+            ));
         }
     }
     let mut boundary: HashMap<u32, u32> = HashMap::new();
@@ -46,18 +53,26 @@ pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
             return Err(format!("half-edge {e}: twin {twin} does not point back"));
         }
         if (t.triangles[twin], t.triangles[next_halfedge(twin)]) != (b, a) {
-            return Err(format!("half-edge {e} ({a} → {b}) and its twin {twin} are not reversed"));
+            return Err(format!(
+                "half-edge {e} ({a} → {b}) and its twin {twin} are not reversed"
+            ));
         }
     }
     // Hull: the boundary cycle, in order, and convex.
     let h = &t.hull;
     if h.len() < 3 || h.len() != boundary.len() {
-        return Err(format!("hull has {} vertices but there are {} boundary edges", h.len(), boundary.len()));
+        return Err(format!(
+            "hull has {} vertices but there are {} boundary edges",
+            h.len(),
+            boundary.len()
+        ));
     }
     for i in 0..h.len() {
         let (a, b, c) = (h[i], h[(i + 1) % h.len()], h[(i + 2) % h.len()]);
         if boundary.get(&a) != Some(&b) {
-            return Err(format!("hull edge {a} → {b} is not a boundary edge of the triangles"));
+            return Err(format!(
+                "hull edge {a} → {b} is not a boundary edge of the triangles"
+            ));
         }
         if orient2d(points[a as usize], points[b as usize], points[c as usize]) < 0.0 {
             return Err(format!("hull turns the wrong way at vertex {b}"));
@@ -69,7 +84,10 @@ pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
     for d in &t.duplicates {
         let (i, f) = (d.index as usize, d.first as usize);
         if i >= n || f >= n || used[i] || !used[f] || points[i] != points[f] || f >= i {
-            return Err(format!("duplicate {} → {} is not a later copy of a vertex", d.index, d.first));
+            return Err(format!(
+                "duplicate {} → {} is not a later copy of a vertex",
+                d.index, d.first
+            ));
         }
         used[i] = true;
     }
@@ -80,7 +98,10 @@ pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
     let vertices = used.len() - t.duplicates.len();
     let edges = (t.triangles.len() + boundary.len()) / 2;
     if vertices as i64 - edges as i64 + t.len() as i64 != 1 {
-        return Err(format!("Euler: V − E + F = {vertices} − {edges} + {} ≠ 1", t.len()));
+        return Err(format!(
+            "Euler: V − E + F = {vertices} − {edges} + {} ≠ 1",
+            t.len()
+        ));
     }
     // Area of the triangles = area of the hull.
     let area = |a: Point2, b: Point2, c: Point2| {
@@ -95,7 +116,9 @@ pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
         .map(|[a, b, c]| area(points[a as usize], points[b as usize], points[c as usize]))
         .sum();
     if (hull_area - tri_area).abs() > 1e-9 * hull_area.abs().max(f64::MIN_POSITIVE) {
-        return Err(format!("triangles cover area {tri_area}, the hull {hull_area}"));
+        return Err(format!(
+            "triangles cover area {tri_area}, the hull {hull_area}"
+        ));
     }
     Ok(())
 }
