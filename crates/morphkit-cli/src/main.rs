@@ -1,1 +1,58 @@
-fn main() {}
+//! The `morphkit` command-line program: a thin layer over the library.
+//!
+//! Each subcommand lives in its own file and only parses arguments, calls the library and
+//! writes files. Errors become one message on stderr; the exit code is 2 for bad input or
+//! usage and 1 for an internal failure.
+
+/// `println!` that ignores a closed stdout (`morphkit … | head` must not fail).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
+mod demo;
+mod failure;
+mod output;
+mod triangulate;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Warping, morphing and deforming images, meshes and faces.
+#[derive(Parser)]
+#[command(name = "morphkit", version, about, propagate_version = true)]
+#[command(
+    after_help = "Start with `morphkit demo`, which writes a gallery of results into ./morphkit-demo/."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    Triangulate(triangulate::Args),
+    Demo(demo::Args),
+}
+
+fn main() -> ExitCode {
+    failure::install_panic_hook();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // clap prints help/version to stdout (exit 0) and usage errors to stderr (exit 2).
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    let result = match cli.command {
+        Command::Triangulate(args) => triangulate::run(args),
+        Command::Demo(args) => demo::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => failure::report(&e),
+    }
+}

@@ -34,4 +34,6 @@ pub enum Error {
     Points(#[from] points::PointsError),
     #[error(transparent)]
     Triangulation(#[from] triangulation::TriangulationError),
+    #[error(transparent)]
+    Triangles(#[from] triangulation::json::TrianglesError),
 }

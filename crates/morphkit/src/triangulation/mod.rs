@@ -29,6 +29,7 @@
 pub mod delaunay;
 pub mod flip;
 mod flip_edge;
+pub mod json;
 pub mod locate;
 pub mod naive;
 pub mod quality;

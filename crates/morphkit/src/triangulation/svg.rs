@@ -20,7 +20,8 @@ pub struct SvgOptions {
     pub color_by_angle: bool,
     /// Draw the points as dots. Default value: true.
     pub show_points: bool,
-    /// A caption drawn at the top. Default value: none.
+    /// A caption drawn at the top; a second and later lines (split at `\n`) are drawn
+    /// smaller. Default value: none.
     pub title: Option<String>,
 }
 
@@ -58,7 +59,16 @@ pub fn to_svg(points: &[Point2], t: &Triangulation, options: &SvgOptions) -> Str
     let (lo, hi) = bounding_box(points).unwrap_or_default();
     let span = (hi.x - lo.x).max(hi.y - lo.y).max(f64::MIN_POSITIVE);
     let margin = 20.0;
-    let top = if options.title.is_some() { 36.0 } else { 0.0 };
+    let title_lines: Vec<&str> = options
+        .title
+        .as_deref()
+        .map(|t| t.lines().collect())
+        .unwrap_or_default();
+    let top = if title_lines.is_empty() {
+        0.0
+    } else {
+        14.0 + 20.0 * title_lines.len() as f64
+    };
     let legend = if options.color_by_angle { 40.0 } else { 0.0 };
     let scale = (options.width - 2.0 * margin) / span;
     let height = (hi.y - lo.y) * scale + 2.0 * margin + top + legend;
@@ -79,11 +89,16 @@ pub fn to_svg(points: &[Point2], t: &Triangulation, options: &SvgOptions) -> Str
         w = options.width
     );
     s.push_str("\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n");
-    if let Some(title) = &options.title {
+    for (i, line) in title_lines.iter().enumerate() {
+        let (size, y) = if i == 0 {
+            (17, 26.0)
+        } else {
+            (13, 26.0 + 20.0 * i as f64)
+        };
         let _ = writeln!(
             s,
-            r#"<text x="{margin}" y="26" font-size="18">{}</text>"#,
-            xml_escape(title)
+            r#"<text x="{margin}" y="{y}" font-size="{size}">{}</text>"#,
+            xml_escape(line)
         );
     }
     if options.color_by_angle {

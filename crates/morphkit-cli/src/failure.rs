@@ -1,0 +1,56 @@
+//! Turning errors into one message and an exit code.
+//!
+//! Bad input — a malformed file, a value out of range, an output that would overwrite an
+//! input — exits with 2; anything else (an I/O failure while writing, a bug) with 1. A panic
+//! is a bug: it is reported in one line, without a backtrace, and exits with 1.
+
+use std::process::ExitCode;
+
+/// Marks an error as the user's input being wrong (exit code 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct BadInput(pub String);
+
+/// Shorthand: an input error with this message.
+pub fn bad_input(message: impl Into<String>) -> anyhow::Error {
+    BadInput(message.into()).into()
+}
+
+/// True when the error (or one of its causes) is about the input rather than morphkit.
+fn is_input_error(e: &anyhow::Error) -> bool {
+    e.chain()
+        .any(|c| c.is::<BadInput>() || c.is::<morphkit::Error>() || is_library_input_error(c))
+}
+
+fn is_library_input_error(c: &(dyn std::error::Error + 'static)) -> bool {
+    c.is::<morphkit::points::PointsError>()
+        || c.is::<morphkit::triangulation::TriangulationError>()
+        || c.is::<morphkit::triangulation::json::TrianglesError>()
+}
+
+/// Prints `error: …` (with its causes) and returns the exit code.
+pub fn report(e: &anyhow::Error) -> ExitCode {
+    let mut message = format!("error: {e}");
+    for cause in e.chain().skip(1) {
+        message.push_str(&format!(": {cause}"));
+    }
+    eprintln!("{message}");
+    ExitCode::from(if is_input_error(e) { 2 } else { 1 })
+}
+
+/// Reports a panic as an internal error in one line.
+pub fn install_panic_hook() {
+    std::panic::set_hook(Box::new(|info| {
+        let location = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        let payload = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        eprintln!("error: internal failure{location}: {payload} (this is a bug in morphkit; please report it)");
+    }));
+}
