@@ -6,24 +6,25 @@
 //! constant (a pure Hilbert order inserts along a frontier of thin triangles; measured here
 //! BRIO is about 25 % faster on a million points).
 //!
-//! The bounding box is mapped onto a 2¹⁶ × 2¹⁶ grid and each point gets its 32-bit index
-//! along the order-16 Hilbert curve. The (key, input index) pairs are packed in `u64`s and
+//! The bounding box is mapped onto a grid of about 256 cells per point (at most 2¹⁶ × 2¹⁶)
+//! and each point gets its index along the Hilbert curve of that grid. The (key, input index) pairs are packed in `u64`s and
 //! radix-sorted by key, stably. O(n) after the O(n) key computation, which runs in parallel.
 
 use crate::geom::{bounding_box, Point2};
 use rayon::prelude::*;
 
+/// Finest curve order: a 2¹⁶ × 2¹⁶ grid.
 const ORDER: u32 = 16;
-const SIDE: f64 = ((1u32 << ORDER) - 1) as f64;
 
-/// Index of cell (x, y) along the Hilbert curve of the 2¹⁶ × 2¹⁶ grid. Branch-free form of
+/// Index of cell (x, y) along the Hilbert curve of the 2^levels × 2^levels grid (x, y <
+/// 2^levels ≤ 2¹⁶). Branch-free form of
 /// the rotate-and-reflect algorithm: the rotation so far is kept as two flags, `swap` (x and
 /// y exchanged) and `flip` (both complemented), which commute.
 #[inline]
-fn hilbert_index(x: u32, y: u32) -> u32 {
-    debug_assert!(x <= 0xffff && y <= 0xffff);
+fn hilbert_index(x: u32, y: u32, levels: u32) -> u32 {
+    debug_assert!(levels <= ORDER && x >> levels == 0 && y >> levels == 0);
     let (mut swap, mut flip, mut d) = (0u32, 0u32, 0u32);
-    for level in (0..ORDER).rev() {
+    for level in (0..levels).rev() {
         let (bx, by) = ((x >> level) & 1, (y >> level) & 1);
         let exchanged = swap & (bx ^ by);
         let rx = bx ^ exchanged ^ flip;
@@ -36,21 +37,24 @@ fn hilbert_index(x: u32, y: u32) -> u32 {
     d
 }
 
-/// Hilbert keys `(index << 32) | input index` of all points, over their bounding box.
+/// Hilbert keys `(index << 32) | input index` of all points, over their bounding box. The
+/// grid has about 256 cells per point (finer buys no locality), at most 2¹⁶ per side.
 fn hilbert_keys(points: &[Point2]) -> Vec<u64> {
     let Some((lo, hi)) = bounding_box(points) else {
         return Vec::new();
     };
+    let levels = (points.len().max(1).ilog2().div_ceil(2) + 4).min(ORDER);
+    let side = ((1u32 << levels) - 1) as f64;
     let (wx, wy) = (hi.x - lo.x, hi.y - lo.y);
-    let scale = SIDE / wx.max(wy).max(f64::MIN_POSITIVE);
+    let scale = side / wx.max(wy).max(f64::MIN_POSITIVE);
     points
         .par_iter()
         .enumerate()
         .with_min_len(4096)
         .map(|(i, p)| {
-            let gx = (((p.x - lo.x) * scale) as u32).min(SIDE as u32);
-            let gy = (((p.y - lo.y) * scale) as u32).min(SIDE as u32);
-            (u64::from(hilbert_index(gx, gy)) << 32) | i as u64
+            let gx = (((p.x - lo.x) * scale) as u32).min(side as u32);
+            let gy = (((p.y - lo.y) * scale) as u32).min(side as u32);
+            (u64::from(hilbert_index(gx, gy, levels)) << 32) | i as u64
         })
         .collect()
 }
@@ -130,7 +134,7 @@ mod tests {
         let mut cells: Vec<(u32, u32, u32)> = Vec::new();
         for x in 0..16 {
             for y in 0..16 {
-                cells.push((hilbert_index(x, y), x, y));
+                cells.push((hilbert_index(x, y, ORDER), x, y));
             }
         }
         cells.sort();
@@ -186,7 +190,7 @@ mod tests {
                 (r.next_u64() & 0xffff) as u32,
             );
             assert_eq!(
-                hilbert_index(x, y),
+                hilbert_index(x, y, ORDER),
                 reference_hilbert(x, y),
                 "at ({x}, {y})"
             );
