@@ -58,10 +58,23 @@ fn main() {
         let ms = |d: std::time::Duration| format!("{:.1} ms", d.as_secs_f64() * 1e3);
         if let Some(dir) = &export {
             let file = format!("{}.f64", set.name.replace(' ', "_"));
-            let bytes: Vec<u8> = set.points.iter().flat_map(|p| [p.x, p.y]).flat_map(f64::to_le_bytes).collect();
-            std::fs::create_dir_all(dir).and_then(|_| std::fs::write(dir.join(&file), bytes)).expect("export");
+            let bytes: Vec<u8> = set
+                .points
+                .iter()
+                .flat_map(|p| [p.x, p.y])
+                .flat_map(f64::to_le_bytes)
+                .collect();
+            std::fs::create_dir_all(dir)
+                .and_then(|_| std::fs::write(dir.join(&file), bytes))
+                .expect("export");
             let f = |d: std::time::Duration| d.as_secs_f64() * 1e3;
-            csv.push_str(&format!("{},{file},{n},{:.3},{:.3},{:.3}\n", set.name, f(t_ours), f(t_del), f(t_spade)));
+            csv.push_str(&format!(
+                "{},{file},{n},{:.3},{:.3},{:.3}\n",
+                set.name,
+                f(t_ours),
+                f(t_del),
+                f(t_spade)
+            ));
         }
         println!(
             "{:<20} {:>12} {:>12} {:>12} {:>9.2}× {:>9.2}×",

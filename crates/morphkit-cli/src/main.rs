@@ -12,6 +12,7 @@ macro_rules! say {
     }};
 }
 
+mod compare;
 mod demo;
 mod failure;
 mod output;
@@ -34,6 +35,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     Triangulate(triangulate::Args),
+    Compare(compare::Args),
     Demo(demo::Args),
 }
 
@@ -49,6 +51,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Triangulate(args) => triangulate::run(args),
+        Command::Compare(args) => compare::run(args),
         Command::Demo(args) => demo::run(args),
     };
     match result {

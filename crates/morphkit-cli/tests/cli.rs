@@ -282,7 +282,7 @@ fn never_writes_over_the_input() {
 #[test]
 fn help_shows_examples() {
     let dir = scratch("help");
-    for sub in ["triangulate", "demo"] {
+    for sub in ["triangulate", "compare", "demo"] {
         let o = morphkit(&[sub, "--help"], &dir);
         assert!(o.status.success());
         assert!(

@@ -41,7 +41,7 @@ pub use delaunay::delaunay;
 pub use flip::{flip_to_delaunay, FlipStats};
 pub use locate::{locate, Location};
 pub use naive::{naive, EdgeOrder};
-pub use quality::{angle_vector, compare_angle_vectors, QualityReport};
+pub use quality::{angle_vector, compare_angle_vectors, first_difference, QualityReport};
 
 use std::collections::HashMap;
 

@@ -50,6 +50,16 @@ pub fn compare_angle_vectors(a: &[f64], b: &[f64]) -> Ordering {
     a.len().cmp(&b.len())
 }
 
+/// Where two angle vectors first differ (beyond [`ANGLE_TOLERANCE`]): the position and the
+/// two angles, radians; `None` when they are equal up to the shorter length.
+pub fn first_difference(a: &[f64], b: &[f64]) -> Option<(usize, f64, f64)> {
+    a.iter()
+        .zip(b)
+        .enumerate()
+        .find(|(_, (x, y))| (*x - *y).abs() > ANGLE_TOLERANCE)
+        .map(|(i, (x, y))| (i, *x, *y))
+}
+
 /// The smallest angle of each triangle, radians.
 pub fn min_angles(points: &[Point2], t: &Triangulation) -> Vec<f64> {
     t.iter()
@@ -114,6 +124,15 @@ mod tests {
         for x in a {
             assert!((x - std::f64::consts::FRAC_PI_3).abs() < 1e-14);
         }
+    }
+
+    #[test]
+    fn first_difference_position() {
+        assert_eq!(
+            first_difference(&[0.1, 0.2, 0.3], &[0.1, 0.25, 0.3]),
+            Some((1, 0.2, 0.25))
+        );
+        assert_eq!(first_difference(&[0.1], &[0.1, 0.2]), None);
     }
 
     #[test]
