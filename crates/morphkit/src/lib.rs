@@ -6,7 +6,9 @@
 //! - [`geom`] — points, exact predicates (Shewchuk's, via `robust`), barycentric coordinates;
 //!   [`points`] — reading point-set files; [`sample`] — reproducible point sets.
 //! - [`triangulation`] — Delaunay, the naive O(n³) triangulation, Lawson flips, quality
-//!   measures, point location.
+//!   measures, point location; [`raster`] — image buffers, sampling, triangle scan
+//!   conversion.
+//! - [`warp`] — control-point image warps (piecewise affine).
 //!
 //! Coordinates are image pixels: x to the right, y down, the centre of the top-left pixel at
 //! (0, 0). The library does no printing; every fallible function returns a typed error.
@@ -22,8 +24,10 @@
 
 pub mod geom;
 pub mod points;
+pub mod raster;
 pub mod sample;
 pub mod triangulation;
+pub mod warp;
 
 pub use geom::Point2;
 
@@ -36,4 +40,8 @@ pub enum Error {
     Triangulation(#[from] triangulation::TriangulationError),
     #[error(transparent)]
     Triangles(#[from] triangulation::json::TrianglesError),
+    #[error(transparent)]
+    Image(#[from] raster::io::ImageIoError),
+    #[error(transparent)]
+    Warp(#[from] warp::WarpError),
 }

@@ -1,0 +1,147 @@
+//! [`Image`]: a plain interleaved pixel buffer.
+
+/// A sample type: `u8` or `u16`, with its maximum value.
+pub trait Sample: Copy + Default + Send + Sync + 'static {
+    /// The largest value (full intensity, opaque alpha).
+    const MAX: f32;
+    /// The sample as f32 (0 … MAX).
+    fn to_f32(self) -> f32;
+    /// Rounds and clamps an f32 to the sample range.
+    fn from_f32(v: f32) -> Self;
+    /// A fast bilinear kernel for images without alpha along an affine span of source
+    /// positions (see [`affine_span`](crate::warp::resample::affine_span)); returns false
+    /// when this sample type has none.
+    #[doc(hidden)]
+    fn bilinear_span(
+        _img: &Image<Self>,
+        _out: &mut [Self],
+        _out_channels: usize,
+        _start: [f64; 2],
+        _step: [f64; 2],
+    ) -> bool {
+        false
+    }
+}
+
+impl Sample for u8 {
+    const MAX: f32 = 255.0;
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        f32::from(self)
+    }
+    #[inline(always)]
+    fn from_f32(v: f32) -> Self {
+        (v + 0.5).clamp(0.0, 255.0) as u8
+    }
+    fn bilinear_span(
+        img: &Image<u8>,
+        out: &mut [u8],
+        out_channels: usize,
+        start: [f64; 2],
+        step: [f64; 2],
+    ) -> bool {
+        super::sample::bilinear_span_u8(img, out, out_channels, start, step);
+        true
+    }
+}
+
+impl Sample for u16 {
+    const MAX: f32 = 65535.0;
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        f32::from(self)
+    }
+    #[inline(always)]
+    fn from_f32(v: f32) -> Self {
+        (v + 0.5).clamp(0.0, 65535.0) as u16
+    }
+}
+
+/// An image: `height` rows of `width` pixels of `channels` interleaved samples (1 grey,
+/// 2 grey + alpha, 3 RGB, 4 RGBA). Rows are contiguous, no padding.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Image<T> {
+    pub width: usize,
+    pub height: usize,
+    pub channels: usize,
+    pub data: Vec<T>,
+}
+
+impl<T: Sample> Image<T> {
+    /// A black (and, with alpha, transparent) image.
+    ///
+    /// # Panics
+    /// When `channels` is not 1–4.
+    pub fn new(width: usize, height: usize, channels: usize) -> Self {
+        assert!((1..=4).contains(&channels), "1 to 4 channels");
+        Image {
+            width,
+            height,
+            channels,
+            data: vec![T::default(); width * height * channels],
+        }
+    }
+
+    /// True for grey + alpha and RGBA.
+    pub fn has_alpha(&self) -> bool {
+        self.channels == 2 || self.channels == 4
+    }
+
+    /// The samples of pixel (x, y).
+    #[inline(always)]
+    pub fn pixel(&self, x: usize, y: usize) -> &[T] {
+        let i = (y * self.width + x) * self.channels;
+        &self.data[i..i + self.channels]
+    }
+
+    /// One row of samples.
+    #[inline(always)]
+    pub fn row(&self, y: usize) -> &[T] {
+        let n = self.width * self.channels;
+        &self.data[y * n..(y + 1) * n]
+    }
+
+    /// This image with an alpha channel added (opaque), or itself if it has one.
+    pub fn with_alpha(&self) -> Image<T> {
+        if self.has_alpha() {
+            return self.clone();
+        }
+        let opaque = T::from_f32(T::MAX);
+        let mut data = Vec::with_capacity(self.width * self.height * (self.channels + 1));
+        for px in self.data.chunks_exact(self.channels) {
+            data.extend_from_slice(px);
+            data.push(opaque);
+        }
+        Image {
+            width: self.width,
+            height: self.height,
+            channels: self.channels + 1,
+            data,
+        }
+    }
+}
+
+/// An image of either sample depth, as read from a file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum AnyImage {
+    U8(Image<u8>),
+    U16(Image<u16>),
+}
+
+impl AnyImage {
+    /// (width, height).
+    pub fn size(&self) -> (usize, usize) {
+        match self {
+            AnyImage::U8(i) => (i.width, i.height),
+            AnyImage::U16(i) => (i.width, i.height),
+        }
+    }
+
+    /// Number of channels.
+    pub fn channels(&self) -> usize {
+        match self {
+            AnyImage::U8(i) => i.channels,
+            AnyImage::U16(i) => i.channels,
+        }
+    }
+}

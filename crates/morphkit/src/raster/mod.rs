@@ -1,0 +1,20 @@
+//! Image buffers, sampling and triangle scan conversion — shared by every image warp and the
+//! renderer.
+//!
+//! | file | what it computes |
+//! |---|---|
+//! | [`image`] | [`Image`]: an interleaved 8- or 16-bit buffer with 1–4 channels |
+//! | [`io`] | decoding and encoding PNG, JPEG, TIFF, WebP, GIF through the `image` crate |
+//! | [`sample`] | nearest, bilinear and bicubic interpolation, alpha-weighted (premultiplied) |
+//! | [`triangle_scan`] | which pixel centres a triangle covers: exact fixed-point edge functions with a top-left fill rule |
+//!
+//! Pixel convention: pixel (i, j) is the unit square centred at (i, j); the image covers
+//! [−0.5, w − 0.5] × [−0.5, h − 0.5], y down.
+
+pub mod image;
+pub mod io;
+pub mod sample;
+pub mod triangle_scan;
+
+pub use self::image::{AnyImage, Image, Sample};
+pub use sample::Interpolation;

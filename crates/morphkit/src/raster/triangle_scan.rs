@@ -1,0 +1,236 @@
+//! Which pixel centres a triangle covers, exactly, with a top-left fill rule.
+//!
+//! # Algorithm
+//! Vertices are snapped to a fixed-point grid of 1/256 px ([`SUBPIXEL_BITS`]) as GPUs do,
+//! and coverage is decided by integer edge functions E(x, y) = A·x + B·y + C, evaluated
+//! exactly in 64-bit arithmetic (Pineda 1988). A pixel centre on an edge (E = 0) belongs to
+//! the triangle for which that edge is a *left* edge (interior towards +x, A > 0) or a *top*
+//! edge (horizontal with the interior towards +y, i.e. below on screen) — the top-left rule
+//! of Direct3D. The two triangles sharing an edge see E and −E, so exactly one owns each
+//! pixel on it.
+//!
+//! # Guarantees
+//! For any set of triangles that tile a region without overlap (a triangulation), every pixel
+//! centre in the region of the *snapped* triangles is covered exactly once: no seams, no
+//! double writes. Snapping moves vertices by at most 1/512 px; a sliver thinner than that may
+//! vanish (its pixels, if any, then belong to its neighbours). Rows are visited top to
+//! bottom, each covered span as one half-open column range, so a caller's inner loop runs
+//! without per-pixel tests. Coordinates must stay within ±2²² px (so products fit in 64 bits).
+//!
+//! ```
+//! use morphkit::geom::Point2;
+//! use morphkit::raster::triangle_scan::ScanTriangle;
+//! let t = ScanTriangle::new([Point2::new(0.0, 0.0), Point2::new(4.0, 0.0), Point2::new(0.0, 4.0)]).unwrap();
+//! let (r0, r1) = t.rows();
+//! let covered: usize = (r0..r1).map(|y| { let (a, b) = t.span(y); (b - a).max(0) as usize }).sum();
+//! assert_eq!(covered, 4 + 3 + 2 + 1); // rows 0..4: left and top edges inclusive
+//! ```
+
+use crate::geom::Point2;
+
+/// Fractional bits of the snapped vertex coordinates.
+pub const SUBPIXEL_BITS: u32 = 8;
+const ONE: i64 = 1 << SUBPIXEL_BITS;
+/// Largest coordinate magnitude (pixels) the scan accepts.
+pub const MAX_COORDINATE: f64 = (1u64 << 22) as f64;
+
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    /// E(X, Y) = a·X + b·Y + c on fixed-point X, Y.
+    a: i64,
+    b: i64,
+    c: i64,
+    /// E must be ≥ this: 0 for an edge the triangle owns (top-left), 1 otherwise.
+    threshold: i64,
+}
+
+/// A triangle prepared for scan conversion.
+#[derive(Clone, Copy, Debug)]
+pub struct ScanTriangle {
+    edges: [Edge; 3],
+    rows: (i64, i64),
+}
+
+#[inline]
+fn floor_div(a: i64, b: i64) -> i64 {
+    let q = a / b;
+    if a % b != 0 && ((a < 0) != (b < 0)) {
+        q - 1
+    } else {
+        q
+    }
+}
+
+#[inline]
+fn ceil_div(a: i64, b: i64) -> i64 {
+    -floor_div(-a, b)
+}
+
+impl ScanTriangle {
+    /// Prepares triangle `v` (either orientation). `None` when it is degenerate after
+    /// snapping, or a coordinate is not finite or beyond [`MAX_COORDINATE`].
+    pub fn new(v: [Point2; 3]) -> Option<Self> {
+        if v.iter()
+            .any(|p| !p.is_finite() || p.x.abs() > MAX_COORDINATE || p.y.abs() > MAX_COORDINATE)
+        {
+            return None;
+        }
+        let snap = |p: Point2| {
+            (
+                (p.x * ONE as f64).round() as i64,
+                (p.y * ONE as f64).round() as i64,
+            )
+        };
+        let mut s = v.map(snap);
+        let area = (s[1].0 - s[0].0) * (s[2].1 - s[0].1) - (s[1].1 - s[0].1) * (s[2].0 - s[0].0);
+        if area == 0 {
+            return None;
+        }
+        if area < 0 {
+            s.swap(1, 2);
+        }
+        let edge = |p: (i64, i64), q: (i64, i64)| {
+            // orient(p, q, X) = (q.x − p.x)(Y − p.y) − (q.y − p.y)(X − p.x)
+            let a = p.1 - q.1;
+            let b = q.0 - p.0;
+            let c = -a * p.0 - b * p.1;
+            let owns = a > 0 || (a == 0 && b > 0);
+            Edge {
+                a,
+                b,
+                c,
+                threshold: if owns { 0 } else { 1 },
+            }
+        };
+        let edges = [edge(s[0], s[1]), edge(s[1], s[2]), edge(s[2], s[0])];
+        let (lo, hi) = (
+            s.iter().map(|p| p.1).min().unwrap(),
+            s.iter().map(|p| p.1).max().unwrap(),
+        );
+        Some(ScanTriangle {
+            edges,
+            rows: (ceil_div(lo, ONE), floor_div(hi, ONE) + 1),
+        })
+    }
+
+    /// The rows `[first, end)` that may hold covered pixels (before clipping to an image).
+    pub fn rows(&self) -> (i64, i64) {
+        self.rows
+    }
+
+    /// The covered columns `[x0, x1)` of pixel row `y` (empty when x0 ≥ x1).
+    #[inline]
+    pub fn span(&self, y: i64) -> (i64, i64) {
+        let (mut lo, mut hi) = (i64::MIN, i64::MAX);
+        let yy = y * ONE;
+        for e in &self.edges {
+            // a·ONE·x + (b·Y + c) ≥ threshold
+            let k = e.threshold - (e.b * yy + e.c);
+            let a = e.a * ONE;
+            if a > 0 {
+                lo = lo.max(ceil_div(k, a));
+            } else if a < 0 {
+                hi = hi.min(floor_div(k, a) + 1);
+            } else if k > 0 {
+                return (0, 0);
+            }
+        }
+        (lo, hi)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sample;
+    use crate::triangulation::delaunay;
+
+    #[test]
+    fn division_rounds_correctly() {
+        assert_eq!(
+            (
+                floor_div(7, 2),
+                floor_div(-7, 2),
+                floor_div(7, -2),
+                floor_div(-7, -2)
+            ),
+            (3, -4, -4, 3)
+        );
+        assert_eq!(
+            (ceil_div(7, 2), ceil_div(-7, 2), ceil_div(6, 3)),
+            (4, -3, 2)
+        );
+    }
+
+    /// Coverage counts of a triangulation's triangles over a w × h grid.
+    fn coverage(points: &[Point2], w: usize, h: usize) -> Vec<u8> {
+        let t = delaunay(points).unwrap();
+        let mut count = vec![0u8; w * h];
+        for tri in t.iter() {
+            let Some(s) = ScanTriangle::new(tri.map(|v| points[v as usize])) else {
+                continue;
+            };
+            let (r0, r1) = s.rows();
+            for y in r0.max(0)..r1.min(h as i64) {
+                let (x0, x1) = s.span(y);
+                for x in x0.max(0)..x1.min(w as i64) {
+                    count[y as usize * w + x as usize] += 1;
+                }
+            }
+        }
+        count
+    }
+
+    #[test]
+    fn a_triangulation_covers_every_pixel_exactly_once() {
+        // Vertices on pixel centres, on half pixels and random: the hard cases are pixels
+        // exactly on edges and vertices.
+        let (w, h) = (64usize, 48usize);
+        let frame = [(-0.5, -0.5), (63.5, -0.5), (-0.5, 47.5), (63.5, 47.5)];
+        for seed in 0..20u64 {
+            let mut pts: Vec<Point2> = frame.iter().map(|&(x, y)| Point2::new(x, y)).collect();
+            let mut r = sample::Rng::new(seed);
+            for k in 0..40 {
+                let (x, y) = (r.uniform() * 63.0, r.uniform() * 47.0);
+                pts.push(match k % 3 {
+                    0 => Point2::new(x.round(), y.round()),
+                    1 => Point2::new(x.round() + 0.5, y.round()),
+                    _ => Point2::new(x, y),
+                });
+            }
+            let count = coverage(&pts, w, h);
+            if let Some(i) = count.iter().position(|&c| c != 1) {
+                panic!(
+                    "seed {seed}: pixel ({}, {}) covered {} times",
+                    i % w,
+                    i / w,
+                    count[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn lattice_triangulation_with_every_pixel_on_an_edge() {
+        // All vertices and many pixel centres lie exactly on edges of an integer lattice.
+        let pts: Vec<Point2> = (0..=8)
+            .flat_map(|j| (0..=8).map(move |i| Point2::new(4.0 * i as f64, 4.0 * j as f64)))
+            .collect();
+        let count = coverage(&pts, 33, 33);
+        for (i, &c) in count.iter().enumerate() {
+            let (x, y) = (i % 33, i / 33);
+            // Pixels on the hull's right and bottom edges belong to no triangle (top-left rule).
+            let expected = u8::from(x < 32 && y < 32);
+            assert_eq!(c, expected, "pixel ({x}, {y})");
+        }
+    }
+
+    #[test]
+    fn degenerate_and_far_triangles_are_rejected() {
+        let p = |x, y| Point2::new(x, y);
+        assert!(ScanTriangle::new([p(0.0, 0.0), p(1.0, 1.0), p(2.0, 2.0)]).is_none());
+        assert!(ScanTriangle::new([p(0.0, 0.0), p(1e-4, 0.0), p(0.0, 1e-4)]).is_none());
+        assert!(ScanTriangle::new([p(0.0, 0.0), p(1e8, 0.0), p(0.0, 1.0)]).is_none());
+        assert!(ScanTriangle::new([p(0.0, 0.0), p(f64::NAN, 0.0), p(0.0, 1.0)]).is_none());
+    }
+}

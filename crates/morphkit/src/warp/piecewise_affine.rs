@@ -1,0 +1,220 @@
+//! The piecewise affine warp, exactly as in the lecture.
+//!
+//! # Definition
+//! Triangulate the destination points x′ᵢ (Delaunay). An output pixel p inside destination
+//! triangle (x′₁, x′₂, x′₃) is written in barycentric coordinates, p = γx′₁ + αx′₂ + βx′₃,
+//! and takes the input's value at γx₁ + αx₂ + βx₃, the same combination of the source
+//! points. Inside each triangle this is one affine map, dst → src, so it is precomputed per
+//! triangle (six numbers) and applied incrementally along each pixel row.
+//!
+//! # Algorithm and complexity
+//! Each destination triangle is scan-converted once with exact fixed-point edge functions and
+//! a top-left fill rule ([`triangle_scan`](crate::raster::triangle_scan)): every output pixel
+//! inside the hull is written exactly once, with no per-pixel triangle lookup. Rows are cut
+//! into bands that are processed in parallel. O(n log n) setup for n control points, then
+//! O(pixels) with a small constant.
+//!
+//! # Failure modes
+//! The map is continuous but kinks straight lines where they cross triangle edges (use the
+//! thin-plate spline for a smooth warp). Where a source triangle has the opposite orientation
+//! of its destination triangle the image folds over; such triangles are reported as
+//! [`WarpWarning::FoldOver`] and still warped.
+//!
+//! ```
+//! use morphkit::geom::Point2;
+//! use morphkit::raster::{Image, Interpolation};
+//! use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine};
+//! let img = Image::<u8>::new(64, 48, 3);
+//! let src = [Point2::new(20.0, 20.0), Point2::new(40.0, 25.0), Point2::new(30.0, 35.0)];
+//! let dst = [Point2::new(22.0, 18.0), Point2::new(40.0, 25.0), Point2::new(31.0, 36.0)];
+//! let cp = ControlPoints::new(&src, &dst, 64, 48, Outside::Anchor, 3).unwrap();
+//! let warp = PiecewiseAffine::new(cp).unwrap();
+//! let out = warp.warp(&img, Interpolation::Bilinear, false);
+//! assert_eq!((out.width, out.height, out.channels), (64, 48, 3));
+//! ```
+
+use super::resample::{affine_span, Span};
+use super::{ControlPoints, WarpError, WarpWarning};
+use crate::geom::{orient2d, Point2};
+use crate::raster::triangle_scan::ScanTriangle;
+use crate::raster::{Image, Interpolation, Sample};
+use crate::triangulation::{delaunay, locate, Triangulation};
+use rayon::prelude::*;
+
+/// Rows per parallel work item.
+const BAND: usize = 16;
+
+/// A piecewise affine warp, prepared once and applicable to any number of images.
+#[derive(Clone, Debug)]
+pub struct PiecewiseAffine {
+    /// The control points (with anchors, if any).
+    pub points: ControlPoints,
+    /// The Delaunay triangulation of the destination points.
+    pub triangulation: Triangulation,
+    /// Per triangle, the affine map from destination to source: s = M·(x, y, 1).
+    maps: Vec<[f64; 6]>,
+    scans: Vec<Option<ScanTriangle>>,
+    warnings: Vec<WarpWarning>,
+}
+
+/// The affine map taking triangle `d` onto triangle `s` (vertex i to vertex i), as
+/// `[a, b, c, d, e, f]` with s = (a·x + b·y + c, d·x + e·y + f).
+pub fn affine_between(d: [Point2; 3], s: [Point2; 3]) -> Option<[f64; 6]> {
+    let det = (d[1].x - d[0].x) * (d[2].y - d[0].y) - (d[1].y - d[0].y) * (d[2].x - d[0].x);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    // Barycentric α, β of p are linear in p: α = ((p − d0) × (d2 − d0)) / det, etc.
+    let (ex, ey) = (d[2].x - d[0].x, d[2].y - d[0].y); // d2 − d0
+    let (fx, fy) = (d[1].x - d[0].x, d[1].y - d[0].y); // d1 − d0
+                                                       // α = (ey·(x − d0x) − ex·(y − d0y)) / det; β = (fx·(y − d0y) − fy·(x − d0x)) / det
+    let (ax, ay) = (ey / det, -ex / det);
+    let (bx, by) = (-fy / det, fx / det);
+    let a0 = -(ax * d[0].x + ay * d[0].y);
+    let b0 = -(bx * d[0].x + by * d[0].y);
+    // s = s0 + α (s1 − s0) + β (s2 − s0)
+    let (ux, uy) = (s[1].x - s[0].x, s[1].y - s[0].y);
+    let (vx, vy) = (s[2].x - s[0].x, s[2].y - s[0].y);
+    Some([
+        ux * ax + vx * bx,
+        ux * ay + vx * by,
+        s[0].x + ux * a0 + vx * b0,
+        uy * ax + vy * bx,
+        uy * ay + vy * by,
+        s[0].y + uy * a0 + vy * b0,
+    ])
+}
+
+impl PiecewiseAffine {
+    /// Triangulates the destination points and prepares each triangle's map.
+    pub fn new(points: ControlPoints) -> Result<Self, WarpError> {
+        let triangulation = delaunay(&points.dst)?;
+        let mut warnings = points.warnings.clone();
+        let mut maps = Vec::with_capacity(triangulation.len());
+        let mut scans = Vec::with_capacity(triangulation.len());
+        for tri in triangulation.iter() {
+            let d = tri.map(|v| points.dst[v as usize]);
+            let s = tri.map(|v| points.src[v as usize]);
+            if orient2d(s[0], s[1], s[2]) <= 0.0 {
+                warnings.push(WarpWarning::FoldOver { triangle: tri });
+            }
+            maps.push(affine_between(d, s).expect("Delaunay triangles have positive area"));
+            scans.push(ScanTriangle::new(d));
+        }
+        Ok(PiecewiseAffine {
+            points,
+            triangulation,
+            maps,
+            scans,
+            warnings,
+        })
+    }
+
+    /// Warnings from the control points and the triangulation (fold-overs).
+    pub fn warnings(&self) -> &[WarpWarning] {
+        &self.warnings
+    }
+
+    /// The source position of destination point `p`, exactly by the definition (point
+    /// location and barycentric coordinates in f64); `None` outside the hull. This is the
+    /// reference the fast warp is tested against.
+    pub fn source_of(&self, p: Point2) -> Option<Point2> {
+        let hit = locate(&self.points.dst, &self.triangulation, p, None)?;
+        let [g, a, b] = hit.barycentric;
+        let s = self
+            .triangulation
+            .triangle(hit.triangle)
+            .map(|v| self.points.src[v as usize]);
+        Some(Point2::new(
+            g * s[0].x + a * s[1].x + b * s[2].x,
+            g * s[0].y + a * s[1].y + b * s[2].y,
+        ))
+    }
+
+    /// Warps `img` into an image of the same size. With `add_alpha` an image without alpha
+    /// gets an alpha channel: opaque inside the hull, transparent (0) outside; pixels outside
+    /// the hull are 0 in every channel either way.
+    pub fn warp<T: Sample>(
+        &self,
+        img: &Image<T>,
+        interpolation: Interpolation,
+        add_alpha: bool,
+    ) -> Image<T> {
+        let channels = if add_alpha && !img.has_alpha() {
+            img.channels + 1
+        } else {
+            img.channels
+        };
+        let mut out = Image::new(img.width, img.height, channels);
+        self.warp_into(img, &mut out, interpolation);
+        out
+    }
+
+    /// Warps `img` into `out` (any size; its channels must be the input's, or one more for
+    /// an added alpha channel). Pixels outside the hull are left as they are.
+    ///
+    /// # Panics
+    /// When `out.channels` is neither `img.channels` nor `img.channels + 1`.
+    pub fn warp_into<T: Sample>(
+        &self,
+        img: &Image<T>,
+        out: &mut Image<T>,
+        interpolation: Interpolation,
+    ) {
+        assert!(
+            out.channels == img.channels || out.channels == img.channels + 1,
+            "output channels"
+        );
+        let (w, h, oc) = (out.width, out.height, out.channels);
+        if w == 0 || h == 0 {
+            return;
+        }
+        // Which triangles touch which band of rows.
+        let bands = h.div_ceil(BAND);
+        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); bands];
+        for (t, scan) in self.scans.iter().enumerate() {
+            let Some(scan) = scan else { continue };
+            let (r0, r1) = scan.rows();
+            let (r0, r1) = (r0.max(0) as usize, (r1.min(h as i64)).max(0) as usize);
+            if r0 < r1 {
+                for bucket in &mut buckets[r0 / BAND..=(r1 - 1) / BAND] {
+                    bucket.push(t as u32);
+                }
+            }
+        }
+        out.data
+            .par_chunks_mut(BAND * w * oc)
+            .zip(buckets.par_iter())
+            .enumerate()
+            .for_each(|(band, (rows, bucket))| {
+                let y_start = band * BAND;
+                let y_end = (y_start + BAND).min(h);
+                for &t in bucket {
+                    let scan = self.scans[t as usize]
+                        .as_ref()
+                        .expect("bucketed triangles have a scan");
+                    let m = &self.maps[t as usize];
+                    let (r0, r1) = scan.rows();
+                    for y in
+                        (r0.max(y_start as i64) as usize)..(r1.min(y_end as i64).max(0) as usize)
+                    {
+                        let (x0, x1) = scan.span(y as i64);
+                        let (x0, x1) = (x0.max(0) as usize, x1.min(w as i64).max(0) as usize);
+                        if x0 >= x1 {
+                            continue;
+                        }
+                        let row = &mut rows[(y - y_start) * w * oc..(y - y_start + 1) * w * oc];
+                        let (xf, yf) = (x0 as f64, y as f64);
+                        let start = [m[0] * xf + m[1] * yf + m[2], m[3] * xf + m[4] * yf + m[5]];
+                        let span = Span {
+                            out: &mut row[x0 * oc..x1 * oc],
+                            out_channels: oc,
+                            start,
+                            step: [m[0], m[3]],
+                        };
+                        affine_span(img, span, interpolation);
+                    }
+                }
+            });
+    }
+}

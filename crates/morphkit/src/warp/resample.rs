@@ -1,0 +1,102 @@
+//! The inner loop of every image warp: sample the input at the source positions of a run of
+//! output pixels and write them.
+//!
+//! [`affine_span`] handles a span whose source positions advance by a constant step (the
+//! piecewise affine warp, and any warp evaluated on a coarse grid and interpolated). 8-bit
+//! images without alpha under bilinear interpolation take a fixed-point fast path (weights in
+//! 1/256, exact to ±1 of the f32 result); everything else goes through
+//! [`sample`](crate::raster::sample::sample).
+
+use crate::raster::sample::{sample, Interpolation};
+use crate::raster::{Image, Sample};
+
+/// Where an output row's samples come from and go to.
+pub struct Span<'a, T> {
+    /// The output row's samples for pixels `x0..x0 + len`, `out_channels` per pixel.
+    pub out: &'a mut [T],
+    /// Samples per output pixel: the input's channels, or one more when an opaque alpha
+    /// channel is added.
+    pub out_channels: usize,
+    /// Source position of the first pixel.
+    pub start: [f64; 2],
+    /// Change of the source position from one pixel to the next.
+    pub step: [f64; 2],
+}
+
+/// Fills `span.out` from `img` along the source positions `start + k·step`.
+pub fn affine_span<T: Sample>(img: &Image<T>, span: Span<'_, T>, interpolation: Interpolation) {
+    let Span {
+        out,
+        out_channels,
+        start,
+        step,
+    } = span;
+    let c = img.channels;
+    if interpolation == Interpolation::Bilinear
+        && !img.has_alpha()
+        && T::bilinear_span(img, out, out_channels, start, step)
+    {
+        return;
+    }
+    let mut value = [0.0f32; 4];
+    let opaque = T::from_f32(T::MAX);
+    for (k, px) in out.chunks_exact_mut(out_channels).enumerate() {
+        let (sx, sy) = (start[0] + step[0] * k as f64, start[1] + step[1] * k as f64);
+        sample(img, sx as f32, sy as f32, interpolation, &mut value);
+        for (o, v) in px.iter_mut().zip(&value[..c]) {
+            *o = T::from_f32(*v);
+        }
+        if out_channels > c {
+            px[c] = opaque;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_path_matches_the_general_sampler() {
+        let mut r = crate::sample::Rng::new(3);
+        let img = Image {
+            width: 17,
+            height: 11,
+            channels: 3,
+            data: (0..17 * 11 * 3).map(|_| r.next_u64() as u8).collect(),
+        };
+        let mut fast = vec![0u8; 40 * 3];
+        let start = [-1.3, 2.7];
+        let step = [0.437, 0.211];
+        affine_span(
+            &img,
+            Span {
+                out: &mut fast,
+                out_channels: 3,
+                start,
+                step,
+            },
+            Interpolation::Bilinear,
+        );
+        let mut value = [0.0f32; 4];
+        for k in 0..40 {
+            let (sx, sy) = (start[0] + step[0] * k as f64, start[1] + step[1] * k as f64);
+            sample(
+                &img,
+                sx as f32,
+                sy as f32,
+                Interpolation::Bilinear,
+                &mut value,
+            );
+            for ch in 0..3 {
+                let d = (f32::from(fast[3 * k + ch]) - value[ch]).abs();
+                assert!(
+                    d <= 1.5,
+                    "pixel {k} channel {ch}: {} vs {}",
+                    fast[3 * k + ch],
+                    value[ch]
+                );
+            }
+        }
+    }
+}
