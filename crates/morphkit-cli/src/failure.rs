@@ -26,6 +26,8 @@ fn is_library_input_error(c: &(dyn std::error::Error + 'static)) -> bool {
     c.is::<morphkit::points::PointsError>()
         || c.is::<morphkit::triangulation::TriangulationError>()
         || c.is::<morphkit::triangulation::json::TrianglesError>()
+        || c.is::<morphkit::warp::WarpError>()
+        || c.is::<morphkit::raster::io::ImageIoError>()
 }
 
 /// Prints `error: …` (with its causes) and returns the exit code.

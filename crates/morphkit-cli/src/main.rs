@@ -17,6 +17,7 @@ mod demo;
 mod failure;
 mod output;
 mod triangulate;
+mod warp;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -36,6 +37,7 @@ struct Cli {
 enum Command {
     Triangulate(triangulate::Args),
     Compare(compare::Args),
+    Warp(warp::Args),
     Demo(demo::Args),
 }
 
@@ -52,6 +54,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Triangulate(args) => triangulate::run(args),
         Command::Compare(args) => compare::run(args),
+        Command::Warp(args) => warp::run(args),
         Command::Demo(args) => demo::run(args),
     };
     match result {

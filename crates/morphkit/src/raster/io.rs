@@ -108,6 +108,19 @@ pub fn to_dynamic(img: &AnyImage) -> DynamicImage {
     }
 }
 
+/// The image format that `path`'s extension names, if morphkit can write it.
+pub fn output_format(path: &Path) -> Result<ImageFormat, ImageIoError> {
+    let unknown = || ImageIoError::UnknownFormat {
+        file: path.display().to_string(),
+    };
+    let format = ImageFormat::from_path(path).map_err(|_| unknown())?;
+    use ImageFormat::*;
+    match format {
+        Png | Jpeg | Tiff | WebP | Gif | Bmp | Pnm | Tga => Ok(format),
+        _ => Err(unknown()),
+    }
+}
+
 /// Encodes `img` in the format of `path`'s extension. Formats that cannot hold the image's
 /// depth or channels get a converted copy: JPEG gets 8-bit without alpha; GIF and WebP 8-bit.
 pub fn encode_image(img: &AnyImage, path: &Path) -> Result<Vec<u8>, ImageIoError> {

@@ -3,6 +3,7 @@
 //!
 //! | file | what it computes |
 //! |---|---|
+//! | [`draw`] | anti-aliased lines for debugging overlays |
 //! | [`image`] | [`Image`]: an interleaved 8- or 16-bit buffer with 1–4 channels |
 //! | [`io`] | decoding and encoding PNG, JPEG, TIFF, WebP, GIF through the `image` crate |
 //! | [`sample`] | nearest, bilinear and bicubic interpolation, alpha-weighted (premultiplied) |
@@ -11,6 +12,7 @@
 //! Pixel convention: pixel (i, j) is the unit square centred at (i, j); the image covers
 //! [−0.5, w − 0.5] × [−0.5, h − 0.5], y down.
 
+pub mod draw;
 pub mod image;
 pub mod io;
 pub mod sample;

@@ -6,9 +6,13 @@
 //!   (Catmull–Rom; Keys 1981), which interpolates and reproduces quadratics. It can overshoot;
 //!   results are clamped to the sample range.
 //!
+//! Positions are quantised to 1/4096 px (the 8-bit bilinear fast path of
+//! [`affine_span`](crate::warp::resample::affine_span) to 1/256 px).
 //! Outside the image the nearest edge pixel is used (clamp-to-edge). Images with alpha are
 //! interpolated premultiplied: colour = Σ wᵢ aᵢ cᵢ / Σ wᵢ aᵢ and alpha = Σ wᵢ aᵢ, so that
-//! transparent pixels do not bleed their (meaningless) colour into the result.
+//! transparent pixels do not bleed their (meaningless) colour into the result. Where every
+//! contributing pixel is fully transparent the colour is interpolated with the plain weights,
+//! so that sampling exactly at a pixel centre always returns that pixel unchanged.
 
 use super::image::{Image, Sample};
 
@@ -59,6 +63,9 @@ pub fn sample<T: Sample>(
             }
         }
         Interpolation::Bilinear | Interpolation::Bicubic => {
+            // Positions are quantised to 1/4096 px, so that a position within rounding error
+            // of a pixel centre samples exactly that pixel.
+            let (x, y) = ((x * 4096.0).round() / 4096.0, (y * 4096.0).round() / 4096.0);
             let (x0, y0) = (x.floor(), y.floor());
             let (fx, fy) = (x - x0, y - y0);
             let (x0, y0) = (x0 as isize, y0 as isize);
@@ -80,6 +87,7 @@ pub fn sample<T: Sample>(
             out[..c].iter_mut().for_each(|o| *o = 0.0);
             let alpha = img.has_alpha();
             let mut weight_alpha = 0.0f32;
+            let mut plain = [0.0f32; 4];
             for (j, &wyj) in wy.iter().enumerate().take(taps) {
                 if wyj == 0.0 {
                     continue;
@@ -97,6 +105,7 @@ pub fn sample<T: Sample>(
                         weight_alpha += a;
                         for k in 0..c - 1 {
                             out[k] += a * px[k].to_f32();
+                            plain[k] += wgt * px[k].to_f32();
                         }
                     } else {
                         for k in 0..c {
@@ -106,11 +115,11 @@ pub fn sample<T: Sample>(
                 }
             }
             if alpha {
-                for o in &mut out[..c - 1] {
+                for (o, p) in out[..c - 1].iter_mut().zip(plain) {
                     *o = if weight_alpha > 0.0 {
                         *o / weight_alpha
                     } else {
-                        0.0
+                        p
                     };
                 }
                 out[c - 1] = weight_alpha;

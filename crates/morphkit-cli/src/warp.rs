@@ -1,0 +1,169 @@
+//! `morphkit warp`: move the content at source control points to destination points.
+
+use crate::failure::bad_input;
+use crate::output::{check_not_input, write_atomic};
+use anyhow::{Context, Result};
+use clap::ValueEnum;
+use morphkit::points::read_points;
+use morphkit::raster::draw::draw_line;
+use morphkit::raster::io::{encode_image, output_format, read_image};
+use morphkit::raster::{AnyImage, Image, Interpolation, Sample};
+use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine, WarpWarning};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Warp an image so that the content at each source point ends up at its destination point.
+#[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit warp face.png --from face.pts --to smile.pts -o smile.png
+  morphkit warp face.png --from a.csv --to b.csv --interp bicubic --outside transparent -o out.png --overlay debug.png
+
+--method affine (the only one so far) triangulates the destination points (Delaunay) and maps
+each triangle affinely onto its source triangle. Point files as for `triangulate`: .pts,
+.txt/.csv, .json, in pixels (x right, y down, the top-left pixel's centre at (0, 0)); both
+files list the same points in the same order.")]
+pub struct Args {
+    /// Input image (PNG, JPEG, TIFF, WebP, GIF, BMP, PNM, TGA; 8 or 16 bit; grey, RGB, RGBA).
+    image: PathBuf,
+    /// Source control points: where content is in the input.
+    #[arg(long = "from", value_name = "SRC_POINTS")]
+    from: PathBuf,
+    /// Destination control points: where that content goes.
+    #[arg(long = "to", value_name = "DST_POINTS")]
+    to: PathBuf,
+    /// Warp method.
+    #[arg(long, value_enum, default_value_t = Method::Affine)]
+    method: Method,
+    /// Interpolation of the input.
+    #[arg(long, value_enum, default_value_t = Interp::Bilinear)]
+    interp: Interp,
+    /// Outside the destination points' hull: fixed anchors on the image frame, or transparent.
+    #[arg(long, value_enum, default_value_t = OutsideArg::Anchor)]
+    outside: OutsideArg,
+    /// Also write the output with the destination triangulation drawn on it.
+    #[arg(long, value_name = "OUT2")]
+    overlay: Option<PathBuf>,
+    /// Print the time taken.
+    #[arg(long)]
+    stats: bool,
+    /// Output image; the format follows the extension.
+    #[arg(short, long, value_name = "OUT")]
+    output: PathBuf,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Method {
+    /// Piecewise affine over the Delaunay triangulation of the destination points.
+    Affine,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Interp {
+    Nearest,
+    Bilinear,
+    Bicubic,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum OutsideArg {
+    /// The image corners and edge midpoints stay fixed; the whole image warps.
+    Anchor,
+    /// Pixels outside the hull of the destination points are transparent (black without alpha).
+    Transparent,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let inputs = [args.image.as_path(), args.from.as_path(), args.to.as_path()];
+    for out in std::iter::once(&args.output).chain(&args.overlay) {
+        check_not_input(out, &inputs)?;
+        output_format(out).map_err(|e| bad_input(format!("output: {e}")))?;
+    }
+    let image = read_image(&args.image)?;
+    let src = read_points(&args.from)?;
+    let dst = read_points(&args.to)?;
+    let (w, h) = image.size();
+    let outside = match args.outside {
+        OutsideArg::Anchor => Outside::Anchor,
+        OutsideArg::Transparent => Outside::Transparent,
+    };
+    let names = format!("{} → {}", args.from.display(), args.to.display());
+    let points = ControlPoints::new(&src, &dst, w, h, outside, 3).with_context(|| names.clone())?;
+    let start = Instant::now();
+    let warp = PiecewiseAffine::new(points).with_context(|| names.clone())?;
+    report_warnings(&warp, &args);
+    let interpolation = match args.interp {
+        Interp::Nearest => Interpolation::Nearest,
+        Interp::Bilinear => Interpolation::Bilinear,
+        Interp::Bicubic => Interpolation::Bicubic,
+    };
+    let transparent = outside == Outside::Transparent;
+    let out = match &image {
+        AnyImage::U8(img) => AnyImage::U8(warp.warp(img, interpolation, transparent)),
+        AnyImage::U16(img) => AnyImage::U16(warp.warp(img, interpolation, transparent)),
+    };
+    let elapsed = start.elapsed();
+    write_atomic(&args.output, &encode_image(&out, &args.output)?)?;
+    if let Some(path) = &args.overlay {
+        let drawn = match out {
+            AnyImage::U8(img) => AnyImage::U8(overlay(img, &warp)),
+            AnyImage::U16(img) => AnyImage::U16(overlay(img, &warp)),
+        };
+        write_atomic(path, &encode_image(&drawn, path)?)?;
+    }
+    if args.stats {
+        say!(
+            "{} × {} pixels, {} triangles, {:.1} ms",
+            w,
+            h,
+            warp.triangulation.len(),
+            elapsed.as_secs_f64() * 1e3
+        );
+    }
+    Ok(())
+}
+
+/// The warped image with the destination triangulation drawn in yellow, user points' edges
+/// and anchor edges alike.
+fn overlay<T: Sample>(mut img: Image<T>, warp: &PiecewiseAffine) -> Image<T> {
+    let colour = [T::MAX, T::MAX * 0.85, 0.0, T::MAX];
+    let dst = &warp.points.dst;
+    for (a, b) in warp.triangulation.edges() {
+        draw_line(&mut img, dst[a as usize], dst[b as usize], &colour);
+    }
+    img
+}
+
+fn point_name(index: u32, user: usize) -> String {
+    if (index as usize) < user {
+        index.to_string()
+    } else {
+        format!("anchor {}", index as usize - user)
+    }
+}
+
+fn report_warnings(warp: &PiecewiseAffine, args: &Args) {
+    const SHOWN: usize = 10;
+    let user = warp.points.user;
+    let mut shown = 0;
+    let warnings = warp.warnings();
+    for w in warnings {
+        if shown == SHOWN {
+            eprintln!("warning: … and {} more warnings", warnings.len() - SHOWN);
+            break;
+        }
+        shown += 1;
+        match w {
+            WarpWarning::FoldOver { triangle } => eprintln!(
+                "warning: fold-over: destination triangle ({}, {}, {}) has the opposite orientation in the source points ({}); the image folds over itself there",
+                point_name(triangle[0], user),
+                point_name(triangle[1], user),
+                point_name(triangle[2], user),
+                args.from.display()
+            ),
+            WarpWarning::OutsideImage { what, index, x, y } => {
+                let file = if *what == "source" { &args.from } else { &args.to };
+                eprintln!("warning: {}: {what} point {index} ({x}, {y}) is outside the image", file.display());
+            }
+        }
+    }
+}

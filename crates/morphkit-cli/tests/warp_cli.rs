@@ -1,0 +1,294 @@
+//! `morphkit warp` on real image files: depths, channels, formats, warnings, bad input.
+
+use morphkit::raster::io::{encode_image, read_image};
+use morphkit::raster::{AnyImage, Image};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("morphkit-warp-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn morphkit(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_morphkit"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn assert_input_error(o: &Output, expected: &str) {
+    assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(o));
+    assert!(
+        stderr(o).contains(expected),
+        "stderr {:?} does not contain {expected:?}",
+        stderr(o)
+    );
+    assert!(!stderr(o).contains("panicked"));
+}
+
+/// A w × h test picture with `channels` channels, as an 8-bit image.
+fn picture(w: usize, h: usize, channels: usize) -> Image<u8> {
+    let mut img = Image::<u8>::new(w, h, channels);
+    for y in 0..h {
+        for x in 0..w {
+            for c in 0..channels {
+                img.data[(y * w + x) * channels + c] = ((x * 7 + y * 3 + c * 50) % 256) as u8;
+            }
+        }
+    }
+    img
+}
+
+fn save(path: &Path, img: &AnyImage) {
+    std::fs::write(path, encode_image(img, path).unwrap()).unwrap();
+}
+
+const SRC: &str = "10 10\n50 12\n30 40\n20 30\n";
+const DST: &str = "12 9\n48 14\n31 38\n22 31\n";
+
+#[test]
+fn identity_warp_returns_the_input_for_every_depth_and_channel_count() {
+    let dir = scratch("identity");
+    std::fs::write(dir.join("p.txt"), SRC).unwrap();
+    for channels in 1..=4 {
+        let img8 = picture(64, 48, channels);
+        let img16 = Image::<u16> {
+            width: 64,
+            height: 48,
+            channels,
+            data: img8.data.iter().map(|&v| u16::from(v) * 257).collect(),
+        };
+        for (name, img) in [
+            ("a8.png", AnyImage::U8(img8)),
+            ("a16.png", AnyImage::U16(img16)),
+        ] {
+            save(&dir.join(name), &img);
+            let o = morphkit(
+                &[
+                    "warp", name, "--from", "p.txt", "--to", "p.txt", "-o", "out.png",
+                ],
+                &dir,
+            );
+            assert!(o.status.success(), "{}", stderr(&o));
+            let out = read_image(&dir.join("out.png")).unwrap();
+            if out != img {
+                let (AnyImage::U8(a), AnyImage::U8(b)) = (&out, &img) else {
+                    panic!("{name}, {channels}: differs")
+                };
+                let i = a
+                    .data
+                    .iter()
+                    .zip(&b.data)
+                    .position(|(x, y)| x != y)
+                    .unwrap();
+                panic!(
+                    "{name}, {channels} channels: sample {i} (pixel {}) is {} instead of {}",
+                    i / channels,
+                    a.data[i],
+                    b.data[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn warps_move_content_and_write_overlays_and_other_formats() {
+    let dir = scratch("move");
+    save(&dir.join("in.png"), &AnyImage::U8(picture(64, 48, 3)));
+    std::fs::write(dir.join("a.txt"), SRC).unwrap();
+    std::fs::write(dir.join("b.txt"), DST).unwrap();
+    let o = morphkit(
+        &[
+            "warp",
+            "in.png",
+            "--from",
+            "a.txt",
+            "--to",
+            "b.txt",
+            "--interp",
+            "bicubic",
+            "-o",
+            "out.png",
+            "--overlay",
+            "ov.png",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = read_image(&dir.join("out.png")).unwrap();
+    let input = read_image(&dir.join("in.png")).unwrap();
+    assert_ne!(out, input);
+    let (AnyImage::U8(out), AnyImage::U8(input)) = (out, input) else {
+        panic!("8-bit")
+    };
+    // The destination point (22, 31) shows what was at source point (20, 30).
+    assert_eq!(out.pixel(22, 31), input.pixel(20, 30));
+    assert!(dir.join("ov.png").exists());
+    // Transparent outside: RGBA PNG; JPEG gets black there.
+    let o = morphkit(
+        &[
+            "warp",
+            "in.png",
+            "--from",
+            "a.txt",
+            "--to",
+            "b.txt",
+            "--outside",
+            "transparent",
+            "-o",
+            "t.png",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let AnyImage::U8(t) = read_image(&dir.join("t.png")).unwrap() else {
+        panic!()
+    };
+    assert_eq!((t.channels, t.pixel(0, 0)), (4, &[0u8, 0, 0, 0][..]));
+    assert_eq!(t.pixel(30, 20)[3], 255);
+    let o = morphkit(
+        &[
+            "warp",
+            "in.png",
+            "--from",
+            "a.txt",
+            "--to",
+            "b.txt",
+            "--outside",
+            "transparent",
+            "-o",
+            "t.jpg",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    for ext in ["tif", "webp", "bmp"] {
+        let name = format!("o.{ext}");
+        let o = morphkit(
+            &[
+                "warp", "in.png", "--from", "a.txt", "--to", "b.txt", "-o", &name,
+            ],
+            &dir,
+        );
+        assert!(o.status.success(), "{ext}: {}", stderr(&o));
+        assert_eq!(read_image(&dir.join(&name)).unwrap().size(), (64, 48));
+    }
+}
+
+#[test]
+fn warnings_for_fold_overs_and_points_outside() {
+    let dir = scratch("warn");
+    save(&dir.join("in.png"), &AnyImage::U8(picture(64, 48, 3)));
+    std::fs::write(dir.join("a.txt"), "10 10\n50 10\n30 40\n").unwrap();
+    std::fs::write(dir.join("b.txt"), "50 10\n10 10\n30 40\n").unwrap();
+    let o = morphkit(
+        &[
+            "warp", "in.png", "--from", "a.txt", "--to", "b.txt", "-o", "out.png",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("warning: fold-over"), "{}", stderr(&o));
+    std::fs::write(dir.join("c.txt"), "10 10\n50 10\n300 40\n").unwrap();
+    let o = morphkit(
+        &[
+            "warp", "in.png", "--from", "c.txt", "--to", "a.txt", "-o", "out.png",
+        ],
+        &dir,
+    );
+    assert!(
+        stderr(&o).contains("c.txt: source point 2 (300, 40) is outside the image"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn bad_input_is_rejected_without_output() {
+    let dir = scratch("bad");
+    save(&dir.join("in.png"), &AnyImage::U8(picture(32, 32, 3)));
+    std::fs::write(dir.join("a.txt"), "1 1\n20 2\n10 20\n").unwrap();
+    std::fs::write(dir.join("two.txt"), "1 1\n20 2\n").unwrap();
+    std::fs::write(dir.join("dup.txt"), "1 1\n20 2\n1 1\n").unwrap();
+    std::fs::write(dir.join("line.txt"), "1 1\n2 2\n3 3\n").unwrap();
+    std::fs::write(dir.join("nan.txt"), "1 1\n2 nan\n3 3\n").unwrap();
+    std::fs::write(dir.join("fake.png"), "not an image").unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["in.png", "--from", "a.txt", "--to", "two.txt"],
+            "3 source points but 2 destination points",
+        ),
+        (
+            &["in.png", "--from", "a.txt", "--to", "dup.txt"],
+            "destination point 2 (1, 1) repeats destination point 0",
+        ),
+        (
+            &["in.png", "--from", "two.txt", "--to", "two.txt"],
+            "2 control point(s); a warp needs at least 3",
+        ),
+        (
+            &[
+                "in.png",
+                "--from",
+                "line.txt",
+                "--to",
+                "line.txt",
+                "--outside",
+                "transparent",
+            ],
+            "collinear",
+        ),
+        (
+            &["in.png", "--from", "nan.txt", "--to", "a.txt"],
+            "nan.txt:2: 'nan' is not finite",
+        ),
+        (
+            &["fake.png", "--from", "a.txt", "--to", "a.txt"],
+            "fake.png: not a supported image",
+        ),
+        (
+            &["missing.png", "--from", "a.txt", "--to", "a.txt"],
+            "missing.png: cannot read",
+        ),
+        (
+            &[
+                "in.png", "--from", "a.txt", "--to", "a.txt", "--method", "tps",
+            ],
+            "invalid value 'tps'",
+        ),
+    ];
+    for (args, expected) in cases {
+        let mut all = vec!["warp"];
+        all.extend_from_slice(args);
+        all.extend_from_slice(&["-o", "out.png"]);
+        assert_input_error(&morphkit(&all, &dir), expected);
+        assert!(!dir.join("out.png").exists(), "no output for {args:?}");
+    }
+    assert_input_error(
+        &morphkit(
+            &[
+                "warp", "in.png", "--from", "a.txt", "--to", "a.txt", "-o", "out.xyz",
+            ],
+            &dir,
+        ),
+        "unknown image extension",
+    );
+    assert_input_error(
+        &morphkit(
+            &[
+                "warp", "in.png", "--from", "a.txt", "--to", "a.txt", "-o", "in.png",
+            ],
+            &dir,
+        ),
+        "is the input file",
+    );
+}
