@@ -54,5 +54,6 @@ pub fn install_panic_hook() {
             .or_else(|| info.payload().downcast_ref::<String>().cloned())
             .unwrap_or_default();
         eprintln!("error: internal failure{location}: {payload} (this is a bug in morphkit; please report it)");
+        std::process::exit(1);
     }));
 }

@@ -118,29 +118,28 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 /// The triangulation that --method flip starts from: the input's own triangles when it is a
-/// triangulation JSON, else the naive one.
+/// triangulation JSON (it has a "triangles" array), else the naive one.
 fn start_of_flip(path: &Path, points: &[Point2], order: EdgeOrder) -> Result<Triangulation> {
     let name = path.display().to_string();
-    let text = if path
+    if path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"))
     {
-        std::fs::read_to_string(path)
-            .ok()
-            .filter(|t| t.contains("\"triangles\""))
-    } else {
-        None
-    };
-    let Some(text) = text else {
-        return naive(points, order).with_context(|| name.clone());
-    };
-    let t = json::parse_triangles(&text, points).with_context(|| name.clone())?;
-    morphkit::triangulation::validate::validate(points, &t).map_err(|e| {
-        bad_input(format!(
-            "{name}: the triangles are not a triangulation of the points' convex hull: {e}"
-        ))
-    })?;
-    Ok(t)
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| bad_input(format!("{name}: cannot read: {e}")))?;
+        let value: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| bad_input(format!("{name}: invalid JSON: {e}")))?;
+        if value.get("triangles").is_some() {
+            let t = json::triangles_from_value(&value, points).with_context(|| name.clone())?;
+            morphkit::triangulation::validate::validate(points, &t).map_err(|e| {
+                bad_input(format!(
+                    "{name}: the triangles are not a triangulation of the points' convex hull: {e}"
+                ))
+            })?;
+            return Ok(t);
+        }
+    }
+    naive(points, order).with_context(|| name.clone())
 }
 
 fn report_duplicates(name: &str, t: &Triangulation) {
@@ -176,7 +175,7 @@ fn print_stats(points: &[Point2], t: &Triangulation, flips: Option<usize>, secon
     }
     say!(
         "non-Delaunay edges: {}",
-        non_delaunay_edges(points, t).count()
+        non_delaunay_edges(points, t).len()
     );
     let hist: Vec<String> = q
         .min_angle_histogram

@@ -144,14 +144,12 @@ fn point_name(index: u32, user: usize) -> String {
 fn report_warnings(warp: &PiecewiseAffine, args: &Args) {
     const SHOWN: usize = 10;
     let user = warp.points.user;
-    let mut shown = 0;
     let warnings = warp.warnings();
-    for w in warnings {
+    for (shown, w) in warnings.iter().enumerate() {
         if shown == SHOWN {
             eprintln!("warning: … and {} more warnings", warnings.len() - SHOWN);
             break;
         }
-        shown += 1;
         match w {
             WarpWarning::FoldOver { triangle } => eprintln!(
                 "warning: fold-over: destination triangle ({}, {}, {}) has the opposite orientation in the source points ({}); the image folds over itself there",

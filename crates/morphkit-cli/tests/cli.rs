@@ -177,6 +177,32 @@ fn duplicates_are_reported() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("d.json")).unwrap()).unwrap();
     assert_eq!(v["duplicates"], serde_json::json!([[3, 1]]));
+    // Its own output, duplicates and all, reads back for flipping and comparing.
+    let o = morphkit(
+        &["triangulate", "d.json", "--method", "flip", "-o", "f.json"],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = morphkit(&["compare", "d.json", "f.json"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A string value "triangles" is not a triangles array: flip starts from naive.
+    std::fs::write(
+        dir.join("note.json"),
+        r#"{"points": [[0,0],[1,0],[0,1],[1,1]], "note": "triangles"}"#,
+    )
+    .unwrap();
+    let o = morphkit(
+        &[
+            "triangulate",
+            "note.json",
+            "--method",
+            "flip",
+            "-o",
+            "n.json",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
 }
 
 #[test]

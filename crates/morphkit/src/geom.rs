@@ -77,6 +77,25 @@ pub fn orient2d(a: Point2, b: Point2, c: Point2) -> f64 {
     robust::orient2d(coord(a), coord(b), coord(c))
 }
 
+/// [`orient2d`] for points of any magnitude: when all three are tiny (below 2⁻²⁰⁰ ≈ 6e-61),
+/// where products of coordinate differences could underflow, they are first scaled up by
+/// the same power of two (exactly, keeping the sign). For one-off queries such as point
+/// location; whole point sets are better scaled once.
+pub fn orient2d_any_scale(a: Point2, b: Point2, c: Point2) -> f64 {
+    let largest = [a.x, a.y, b.x, b.y, c.x, c.y]
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    if largest >= TINY || largest == 0.0 {
+        return orient2d(a, b, c);
+    }
+    let s = f64::powi(2.0, -(largest.log2().floor() as i32));
+    let up = |p: Point2| Point2::new(p.x * s, p.y * s);
+    orient2d(up(a), up(b), up(c))
+}
+
+/// Below this magnitude predicates may underflow.
+const TINY: f64 = 6.223015277861142e-61; // 2^-200
+
 /// Half an ulp of 1.0: the unit roundoff of Shewchuk's error analysis.
 const EPS: f64 = f64::EPSILON * 0.5;
 /// Shewchuk's `ccwerrboundA`.
@@ -121,12 +140,22 @@ pub fn incircle(a: Point2, b: Point2, c: Point2, d: Point2) -> f64 {
 /// assert!((g - 0.25).abs() < 1e-12 && (a - 0.25).abs() < 1e-12 && (b - 0.5).abs() < 1e-12);
 /// ```
 pub fn barycentric(p: Point2, [x1, x2, x3]: [Point2; 3]) -> Option<[f64; 3]> {
-    let det = (x2.x - x1.x) * (x3.y - x1.y) - (x2.y - x1.y) * (x3.x - x1.x);
+    // Work relative to x1, with the edge vectors scaled by a power of two to about unit
+    // size, so that tiny or huge triangles neither underflow nor overflow.
+    let (mut ux, mut uy, mut vx, mut vy) = (x2.x - x1.x, x2.y - x1.y, x3.x - x1.x, x3.y - x1.y);
+    let size = ux.abs().max(uy.abs()).max(vx.abs()).max(vy.abs());
+    if size == 0.0 || !size.is_finite() {
+        return None;
+    }
+    let s = f64::powi(2.0, -(size.log2().floor() as i32));
+    let (px, py) = ((p.x - x1.x) * s, (p.y - x1.y) * s);
+    (ux, uy, vx, vy) = (ux * s, uy * s, vx * s, vy * s);
+    let det = ux * vy - uy * vx;
     if det == 0.0 || !det.is_finite() {
         return None;
     }
-    let alpha = ((p.x - x1.x) * (x3.y - x1.y) - (p.y - x1.y) * (x3.x - x1.x)) / det;
-    let beta = ((x2.x - x1.x) * (p.y - x1.y) - (x2.y - x1.y) * (p.x - x1.x)) / det;
+    let alpha = (px * vy - py * vx) / det;
+    let beta = (ux * py - uy * px) / det;
     Some([1.0 - alpha - beta, alpha, beta])
 }
 

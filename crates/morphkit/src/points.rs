@@ -85,6 +85,7 @@ pub fn parse_points(
     format: PointFormat,
     file: &str,
 ) -> Result<Vec<Point2>, PointsError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text); // a UTF-8 byte-order mark
     let err = |line: Option<usize>, message: String| PointsError {
         file: file.to_string(),
         line,
@@ -180,6 +181,21 @@ fn parse_pts(text: &str) -> Result<Vec<Point2>, (Option<usize>, String)> {
                 format!("'{line}' is not a header line; expected 'key: value' or '{{'"),
             ));
         };
+        if key.trim() == "version" && value.trim() != "1" {
+            return Err((
+                Some(i + 1),
+                format!(
+                    "version '{}' is not supported; expected 'version: 1'",
+                    value.trim()
+                ),
+            ));
+        }
+        if key.trim() == "n_points" && declared.is_some() {
+            return Err((
+                Some(i + 1),
+                "a second 'n_points' line; expected one".to_string(),
+            ));
+        }
         if key.trim() == "n_points" {
             let n = value.trim().parse::<usize>().map_err(|_| {
                 (
@@ -194,7 +210,7 @@ fn parse_pts(text: &str) -> Result<Vec<Point2>, (Option<usize>, String)> {
         }
     }
     let declared = declared.ok_or((None, "no 'n_points: N' line before '{'".to_string()))?;
-    let mut points = Vec::with_capacity(declared);
+    let mut points = Vec::with_capacity(declared.min(text.len() / 4));
     loop {
         let Some((i, raw)) = lines.next() else {
             return Err((None, "missing closing '}'".into()));
@@ -341,6 +357,29 @@ mod tests {
             .unwrap_err()
             .message
             .contains("missing closing"));
+        let huge = "version: 1\nn_points: 18446744073709551615\n{\n1 2\n}\n";
+        assert!(parse_points(huge, PointFormat::Pts, "a.pts")
+            .unwrap_err()
+            .message
+            .contains("found 1 points"));
+        let v2 = "version: 2\nn_points: 1\n{\n1 2\n}\n";
+        assert_eq!(
+            parse_points(v2, PointFormat::Pts, "a.pts")
+                .unwrap_err()
+                .line,
+            Some(1)
+        );
+        let twice = "version: 1\nn_points: 1\nn_points: 2\n{\n1 2\n}\n";
+        assert_eq!(
+            parse_points(twice, PointFormat::Pts, "a.pts")
+                .unwrap_err()
+                .line,
+            Some(3)
+        );
+        assert_eq!(
+            parse_points("\u{feff}1 2\n", PointFormat::Text, "bom.txt").unwrap(),
+            vec![Point2::new(1.0, 2.0)]
+        );
         let bad = "version: 1\nn_points: 1\n{\n1 y\n}\n";
         assert_eq!(
             parse_points(bad, PointFormat::Pts, "a.pts")

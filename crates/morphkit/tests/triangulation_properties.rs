@@ -16,6 +16,8 @@ use std::cmp::Ordering;
 
 /// Empty circumcircle of every triangle against every point, exactly: O(n·t).
 fn assert_empty_circles(points: &[Point2], t: &Triangulation) {
+    // Tiny sets are scaled up exactly (a power of two) so the determinant cannot underflow.
+    let points = &morphkit::triangulation::scaled_for_predicates(points)[..];
     for [a, b, c] in t.iter() {
         let (pa, pb, pc) = (points[a as usize], points[b as usize], points[c as usize]);
         for (i, &p) in points.iter().enumerate() {
@@ -70,7 +72,14 @@ fn point_set() -> impl Strategy<Value = Vec<Point2>> {
     let scaled = (
         3usize..100,
         any::<u64>(),
-        prop_oneof![Just(1e-9), Just(1e9), Just(1.0)],
+        prop_oneof![
+            Just(1e-200),
+            Just(1e-80),
+            Just(1e-9),
+            Just(1e9),
+            Just(1e70),
+            Just(1.0)
+        ],
     )
         .prop_map(|(n, s, k)| {
             let mut v = sample::uniform(n, s, 1.0);
@@ -153,7 +162,7 @@ proptest! {
         let inside_hull = {
             let h = &t.hull;
             (0..h.len()).all(|i| {
-                morphkit::geom::orient2d(points[h[i] as usize], points[h[(i + 1) % h.len()] as usize], q) >= 0.0
+                morphkit::geom::orient2d_any_scale(points[h[i] as usize], points[h[(i + 1) % h.len()] as usize], q) >= 0.0
             })
         };
         match locate(&points, &t, q, None) {
@@ -171,6 +180,23 @@ proptest! {
             None => prop_assert!(!inside_hull),
         }
     }
+}
+
+#[test]
+fn locate_far_away_is_outside() {
+    let points = [[0.0, 0.0], [4.0, 0.0], [0.0, 4.0], [4.0, 4.0]].map(Point2::from);
+    let t = delaunay(&points).unwrap();
+    assert!(locate(&points, &t, Point2::new(1e200, 1e200), None).is_none());
+    assert!(locate(&points, &t, Point2::new(-1e80, 2.0), None).is_none());
+}
+
+#[test]
+fn tiny_triangle_is_not_collinear() {
+    let points = [[0.0, 0.0], [1e-200, 0.0], [0.0, 1e-200]].map(Point2::from);
+    let t = delaunay(&points).unwrap();
+    validate(&points, &t).unwrap();
+    let t = naive(&points, EdgeOrder::Input).unwrap();
+    validate(&points, &t).unwrap();
 }
 
 #[test]

@@ -128,7 +128,10 @@ pub fn sample<T: Sample>(
     }
 }
 
-/// Bilinear interpolation of an 8-bit image without alpha in 8.8 fixed point.
+/// Bilinear interpolation of an 8-bit image without alpha along an affine span, in fixed
+/// point: positions advance by integer steps with 24 fractional bits (drift below 1e-4 px
+/// over 4096 px), weights have 8 bits (positions rounded to 1/256 px). Spans whose 2 × 2
+/// footprint stays inside the image run without clamping.
 pub(crate) fn bilinear_span_u8(
     img: &Image<u8>,
     out: &mut [u8],
@@ -136,36 +139,92 @@ pub(crate) fn bilinear_span_u8(
     start: [f64; 2],
     step: [f64; 2],
 ) {
-    let c = img.channels;
+    match (img.channels, out_channels) {
+        (1, 1) => bilinear_span::<1, 1>(img, out, start, step),
+        (1, 2) => bilinear_span::<1, 2>(img, out, start, step),
+        (3, 3) => bilinear_span::<3, 3>(img, out, start, step),
+        (3, 4) => bilinear_span::<3, 4>(img, out, start, step),
+        _ => unreachable!("images without alpha have 1 or 3 channels"),
+    }
+}
+
+const FRAC: u32 = 24;
+
+fn bilinear_span<const C: usize, const OC: usize>(
+    img: &Image<u8>,
+    out: &mut [u8],
+    start: [f64; 2],
+    step: [f64; 2],
+) {
+    let n = out.len() / OC;
+    if n == 0 {
+        return;
+    }
+    let one = (1i64 << FRAC) as f64;
+    // Round positions to the nearest 1/256 px by adding half of that once.
+    let half = 1i64 << (FRAC - 9);
+    let fixed = |v: f64| (v * one).clamp(-9e18, 9e18) as i64;
+    let (mut sx, mut sy) = (fixed(start[0]) + half, fixed(start[1]) + half);
+    let (dx, dy) = (fixed(step[0]), fixed(step[1]));
     let (w, h) = (img.width as i64, img.height as i64);
-    let stride = img.width * c;
+    let stride = img.width * C;
     let data = &img.data[..];
-    for (k, px) in out.chunks_exact_mut(out_channels).enumerate() {
-        let sx = start[0] + step[0] * k as f64;
-        let sy = start[1] + step[1] * k as f64;
-        // 8 fractional bits; floor via the shift of a non-negative-biased value.
-        let fxp = (sx * 256.0).round() as i64;
-        let fyp = (sy * 256.0).round() as i64;
-        let (x0, y0) = (fxp >> 8, fyp >> 8);
-        let (fx, fy) = ((fxp & 255) as u32, (fyp & 255) as u32);
+    let last = (n - 1) as i64;
+    let inside = |x: i64, y: i64| {
+        let (x0, y0) = (x >> FRAC, y >> FRAC);
+        x0 >= 0 && y0 >= 0 && x0 < w - 1 && y0 < h - 1
+    };
+    let weights = |x: i64, y: i64| {
+        (
+            ((x >> (FRAC - 8)) & 255) as u32,
+            ((y >> (FRAC - 8)) & 255) as u32,
+        )
+    };
+    let end = (
+        sx.saturating_add(dx.saturating_mul(last)),
+        sy.saturating_add(dy.saturating_mul(last)),
+    );
+    if inside(sx, sy) && inside(end.0, end.1) {
+        for px in out.chunks_exact_mut(OC) {
+            let i = (sy >> FRAC) as usize * stride + (sx >> FRAC) as usize * C;
+            let (fx, fy) = weights(sx, sy);
+            // The position moves linearly along the span and both ends have 0 ≤ x0 < w − 1 and
+            // 0 ≤ y0 < h − 1, so the 2 × 2 footprint of every pixel is inside the image.
+            let (top, bottom) = (&data[i..i + 2 * C], &data[i + stride..i + stride + 2 * C]);
+            for (ch, o) in px[..C].iter_mut().enumerate() {
+                let t = u32::from(top[ch]) * (256 - fx) + u32::from(top[C + ch]) * fx;
+                let b = u32::from(bottom[ch]) * (256 - fx) + u32::from(bottom[C + ch]) * fx;
+                *o = ((t * (256 - fy) + b * fy + 32768) >> 16) as u8;
+            }
+            if OC > C {
+                px[C] = 255;
+            }
+            sx += dx;
+            sy += dy;
+        }
+        return;
+    }
+    for px in out.chunks_exact_mut(OC) {
+        let (x0, y0) = (sx >> FRAC, sy >> FRAC);
+        let (fx, fy) = weights(sx, sy);
         let (xa, xb) = (
-            x0.clamp(0, w - 1) as usize,
-            (x0 + 1).clamp(0, w - 1) as usize,
+            x0.clamp(0, w - 1) as usize * C,
+            (x0 + 1).clamp(0, w - 1) as usize * C,
         );
         let (ya, yb) = (
-            y0.clamp(0, h - 1) as usize,
-            (y0 + 1).clamp(0, h - 1) as usize,
+            y0.clamp(0, h - 1) as usize * stride,
+            (y0 + 1).clamp(0, h - 1) as usize * stride,
         );
-        let (r0, r1) = (ya * stride, yb * stride);
-        let (i00, i01, i10, i11) = (r0 + xa * c, r0 + xb * c, r1 + xa * c, r1 + xb * c);
-        for ch in 0..c {
-            let top = u32::from(data[i00 + ch]) * (256 - fx) + u32::from(data[i01 + ch]) * fx;
-            let bottom = u32::from(data[i10 + ch]) * (256 - fx) + u32::from(data[i11 + ch]) * fx;
-            px[ch] = ((top * (256 - fy) + bottom * fy + 32768) >> 16) as u8;
+        for ch in 0..C {
+            let t = u32::from(data[ya + xa + ch]) * (256 - fx) + u32::from(data[ya + xb + ch]) * fx;
+            let b = u32::from(data[yb + xa + ch]) * (256 - fx) + u32::from(data[yb + xb + ch]) * fx;
+            px[ch] = ((t * (256 - fy) + b * fy + 32768) >> 16) as u8;
         }
-        if out_channels > c {
-            px[c] = 255;
+        if OC > C {
+            px[C] = 255;
         }
+        sx = sx.saturating_add(dx);
+        sy = sy.saturating_add(dy);
     }
 }
 

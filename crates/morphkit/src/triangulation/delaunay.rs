@@ -15,10 +15,15 @@
 //!
 //! # Guarantees
 //! - Orientation and in-circle tests are Shewchuk's exact adaptive predicates, so the result
-//!   is a Delaunay triangulation of the distinct input points for any finite input — grids and
-//!   other co-circular sets (where the triangulation is not unique and one of the valid ones is
-//!   returned), nearly collinear sets, coordinates from 1e-9 to 1e9 and beyond (up to
-//!   [`MAX_COORDINATE`](super::MAX_COORDINATE)).
+//!   is a Delaunay triangulation of the distinct input points — grids and other co-circular
+//!   sets (where the triangulation is not unique and one of the valid ones is returned),
+//!   nearly collinear sets, coordinates from 1e-9 to 1e9 and far beyond: up to
+//!   [`MAX_COORDINATE`](super::MAX_COORDINATE), and down to any scale, since a set whose
+//!   largest coordinate is tiny is first scaled up by a power of two (exactly). The
+//!   predicates' one assumption is that no intermediate product underflows: the signs are
+//!   exact when the distances between points exceed about 1e-70 times the largest
+//!   coordinate magnitude (a cluster of points 1e-80 apart next to a point at 1 is beyond
+//!   that).
 //! - Duplicates are merged into their first occurrence and reported.
 //! - Fewer than three distinct points, or all points collinear, is an error.
 //! - Time O(n log n) expected (the randomised rounds give the expected-case bound of
@@ -38,7 +43,8 @@
 use super::flip_edge::{flip_edge, link};
 use super::spatial_sort::brio_order;
 use super::{
-    check_points, next_halfedge, prev_halfedge, Duplicate, Triangulation, TriangulationError, EMPTY,
+    check_points, next_halfedge, prev_halfedge, scaled_for_predicates, Duplicate, Triangulation,
+    TriangulationError, EMPTY,
 };
 use crate::geom::{incircle, orient2d, Point2};
 use rayon::prelude::*;
@@ -51,7 +57,8 @@ const INFINITE: u32 = u32::MAX;
 pub fn delaunay(points: &[Point2]) -> Result<Triangulation, TriangulationError> {
     check_points(points)?;
     let order = brio_order(points);
-    let sorted: Vec<Point2> = order.iter().map(|&i| points[i as usize]).collect();
+    let scaled = scaled_for_predicates(points);
+    let sorted: Vec<Point2> = order.iter().map(|&i| scaled[i as usize]).collect();
     let mut builder = Builder::new(&sorted)?;
     for i in 0..sorted.len() as u32 {
         builder.insert(i);

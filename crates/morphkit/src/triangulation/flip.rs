@@ -45,6 +45,7 @@ pub fn flip_to_delaunay(
     t: &mut Triangulation,
     max_flips: Option<usize>,
 ) -> FlipStats {
+    let points = &super::scaled_for_predicates(points)[..];
     let mut stack: Vec<usize> = (0..t.triangles.len())
         .filter(|&e| t.halfedges[e] != EMPTY && (t.halfedges[e] as usize) > e)
         .collect();

@@ -87,6 +87,14 @@ pub enum TrianglesError {
 pub fn parse_triangles(text: &str, points: &[Point2]) -> Result<Triangulation, TrianglesError> {
     let value: serde_json::Value =
         serde_json::from_str(text).map_err(|e| TrianglesError::Json(e.to_string()))?;
+    triangles_from_value(&value, points)
+}
+
+/// [`parse_triangles`] on an already parsed JSON document.
+pub fn triangles_from_value(
+    value: &serde_json::Value,
+    points: &[Point2],
+) -> Result<Triangulation, TrianglesError> {
     let list = value
         .get("triangles")
         .and_then(|v| v.as_array())
@@ -132,7 +140,9 @@ pub fn parse_triangles(text: &str, points: &[Point2]) -> Result<Triangulation, T
         }
         triangles.extend_from_slice(&tri);
     }
-    Ok(Triangulation::from_triangles(triangles, points.len())?)
+    let mut t = Triangulation::from_triangles(triangles, points.len())?;
+    t.duplicates = super::naive::distinct_sites(points).1;
+    Ok(t)
 }
 
 #[cfg(test)]

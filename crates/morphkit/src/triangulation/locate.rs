@@ -23,7 +23,7 @@
 //! ```
 
 use super::{next_halfedge, Triangulation, EMPTY};
-use crate::geom::{barycentric, orient2d, Point2};
+use crate::geom::{barycentric, orient2d_any_scale as orient2d, Point2};
 
 /// A located point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,8 +43,9 @@ pub fn locate(
     p: Point2,
     hint: Option<usize>,
 ) -> Option<Location> {
-    if t.is_empty() || !p.is_finite() {
-        return None;
+    let far = p.x.abs() > super::MAX_COORDINATE || p.y.abs() > super::MAX_COORDINATE;
+    if t.is_empty() || !p.is_finite() || far {
+        return None; // beyond MAX_COORDINATE the orientation could overflow: outside anyway
     }
     let corner = |e: usize| points[t.triangles[e] as usize];
     let mut tri = hint.filter(|&h| h < t.len()).unwrap_or(0);

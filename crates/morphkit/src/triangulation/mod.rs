@@ -101,8 +101,10 @@ pub enum TriangulationError {
     TooFewPoints { distinct: usize },
     #[error("all {distinct} distinct points are collinear; there is no triangle to make")]
     Collinear { distinct: usize },
-    #[error("{n} points are more than the 2^31 a triangulation can index")]
-    TooManyPoints { n: usize },
+    #[error("{n} points are more than the {max} a triangulation can index")]
+    TooManyPoints { n: usize, max: usize },
+    #[error("{n} points are too many for the naive O(n³) algorithm (at most {max}); use the Delaunay method")]
+    TooManyForNaive { n: usize, max: usize },
     #[error("triangle {triangle} uses vertex {vertex}, but there are only {n} points")]
     BadIndex {
         triangle: usize,
@@ -120,13 +122,44 @@ pub enum TriangulationError {
     NonManifoldEdge { a: u32, b: u32 },
 }
 
+/// Most points a triangulation takes: its half-edges (about 6n with the hull's ghosts) are
+/// indexed by `u32`.
+pub const MAX_POINTS: usize = 700_000_000;
+
+/// The points scaled by a power of two (exactly) so that the largest coordinate magnitude is
+/// near 1, when it is so small that the in-circle determinant (fourth powers of coordinate
+/// differences) could underflow; otherwise the points themselves. Predicates on the scaled
+/// points have the same signs as exact predicates on the originals.
+pub fn scaled_for_predicates(
+    points: &[crate::geom::Point2],
+) -> std::borrow::Cow<'_, [crate::geom::Point2]> {
+    let largest = points
+        .iter()
+        .fold(0.0f64, |m, p| m.max(p.x.abs()).max(p.y.abs()));
+    if largest == 0.0 || largest >= f64::powi(2.0, -200) || !largest.is_finite() {
+        return std::borrow::Cow::Borrowed(points);
+    }
+    // 2^k with k = −exponent(largest): exact, and no coordinate overflows.
+    let k = -(largest.log2().floor() as i32);
+    let s = f64::powi(2.0, k);
+    std::borrow::Cow::Owned(
+        points
+            .iter()
+            .map(|p| crate::geom::Point2::new(p.x * s, p.y * s))
+            .collect(),
+    )
+}
+
 /// Largest coordinate magnitude accepted: beyond it the in-circle determinant can overflow.
 pub const MAX_COORDINATE: f64 = 1e75;
 
 /// Rejects non-finite or overflowing coordinates and index overflow.
 pub(crate) fn check_points(points: &[crate::geom::Point2]) -> Result<(), TriangulationError> {
-    if points.len() >= (1 << 31) {
-        return Err(TriangulationError::TooManyPoints { n: points.len() });
+    if points.len() > MAX_POINTS {
+        return Err(TriangulationError::TooManyPoints {
+            n: points.len(),
+            max: MAX_POINTS,
+        });
     }
     for (index, p) in points.iter().enumerate() {
         if !p.is_finite() {

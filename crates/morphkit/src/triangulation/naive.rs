@@ -19,8 +19,12 @@
 //! Predicates are exact, so the result is a valid triangulation for any input; duplicates are
 //! merged into their first occurrence first.
 
-use super::{check_points, Duplicate, Triangulation, TriangulationError};
+use super::{check_points, scaled_for_predicates, Duplicate, Triangulation, TriangulationError};
 use crate::geom::{orient2d, Point2};
+
+/// Most points [`naive`] takes: it holds all n(n − 1)/2 pairs (8 bytes each) and runs in
+/// O(n³) time.
+pub const MAX_NAIVE_POINTS: usize = 20_000;
 
 /// The order in which the naive algorithm considers pairs of sites.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -36,6 +40,13 @@ pub enum EdgeOrder {
 /// The naive triangulation of `points` with pairs taken in `order`.
 pub fn naive(points: &[Point2], order: EdgeOrder) -> Result<Triangulation, TriangulationError> {
     check_points(points)?;
+    if points.len() > MAX_NAIVE_POINTS {
+        return Err(TriangulationError::TooManyForNaive {
+            n: points.len(),
+            max: MAX_NAIVE_POINTS,
+        });
+    }
+    let points = &scaled_for_predicates(points)[..];
     let (sites, duplicates) = distinct_sites(points);
     if sites.len() < 3 {
         return Err(TriangulationError::TooFewPoints {
@@ -132,12 +143,9 @@ fn segments_cross(a: Point2, b: Point2, c: Point2, d: Point2) -> bool {
     if a == c || a == d || b == c || b == d {
         return false;
     }
-    let (abc, abd) = (orient2d(a, b, c), orient2d(a, b, d));
-    if abc * abd >= 0.0 {
-        return false;
-    }
-    let (cda, cdb) = (orient2d(c, d, a), orient2d(c, d, b));
-    cda * cdb < 0.0
+    // Compare signs, not products: a product of two tiny orientations can underflow to 0.
+    let opposite = |u: f64, v: f64| (u > 0.0 && v < 0.0) || (u < 0.0 && v > 0.0);
+    opposite(orient2d(a, b, c), orient2d(a, b, d)) && opposite(orient2d(c, d, a), orient2d(c, d, b))
 }
 
 /// The triangular faces of a maximal planar straight-line graph: for each directed edge

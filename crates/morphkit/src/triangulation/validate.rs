@@ -18,6 +18,7 @@ use std::collections::HashMap;
 
 /// Checks the structural invariants listed in the module docs; the error says which failed.
 pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
+    let points = &super::scaled_for_predicates(points)[..];
     let n = points.len();
     if t.triangles.len() % 3 != 0 || t.halfedges.len() != t.triangles.len() {
         return Err("triangles and halfedges must have the same length, a multiple of 3".into());
@@ -127,18 +128,18 @@ pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
 /// inside the circumcircle), which for a triangulation implies the empty-circle property for
 /// all points. Exact.
 pub fn is_delaunay(points: &[Point2], t: &Triangulation) -> bool {
-    non_delaunay_edges(points, t).next().is_none()
+    non_delaunay_edges(points, t).is_empty()
 }
 
 /// The half-edges whose edge fails the local Delaunay test (one per edge).
-pub fn non_delaunay_edges<'a>(
-    points: &'a [Point2],
-    t: &'a Triangulation,
-) -> impl Iterator<Item = usize> + 'a {
-    (0..t.triangles.len()).filter(move |&e| {
-        let twin = t.halfedges[e];
-        twin != EMPTY && (twin as usize) > e && !is_locally_delaunay(points, t, e)
-    })
+pub fn non_delaunay_edges(points: &[Point2], t: &Triangulation) -> Vec<usize> {
+    let points = &super::scaled_for_predicates(points)[..];
+    (0..t.triangles.len())
+        .filter(|&e| {
+            let twin = t.halfedges[e];
+            twin != EMPTY && (twin as usize) > e && !is_locally_delaunay(points, t, e)
+        })
+        .collect()
 }
 
 /// The local Delaunay test of the edge of half-edge `e` (which must have a twin).
