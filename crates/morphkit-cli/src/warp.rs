@@ -8,7 +8,7 @@ use morphkit::points::read_points;
 use morphkit::raster::draw::draw_line;
 use morphkit::raster::io::{encode_image, output_format, read_image};
 use morphkit::raster::{AnyImage, Image, Interpolation, Sample};
-use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine, WarpWarning};
+use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine, ThinPlateSpline, WarpWarning};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -18,8 +18,9 @@ use std::time::Instant;
   morphkit warp face.png --from face.pts --to smile.pts -o smile.png
   morphkit warp face.png --from a.csv --to b.csv --interp bicubic --outside transparent -o out.png --overlay debug.png
 
---method affine (the only one so far) triangulates the destination points (Delaunay) and maps
-each triangle affinely onto its source triangle. Point files as for `triangulate`: .pts,
+--method affine triangulates the destination points (Delaunay) and maps each triangle
+affinely onto its source triangle; it kinks straight lines at triangle edges. --method tps is
+smooth everywhere (a thin-plate spline), evaluated within --tolerance of the exact spline. Point files as for `triangulate`: .pts,
 .txt/.csv, .json, in pixels (x right, y down, the top-left pixel's centre at (0, 0)); both
 files list the same points in the same order.")]
 pub struct Args {
@@ -40,6 +41,13 @@ pub struct Args {
     /// Outside the destination points' hull: fixed anchors on the image frame, or transparent.
     #[arg(long, value_enum, default_value_t = OutsideArg::Anchor)]
     outside: OutsideArg,
+    /// For --method tps: the largest allowed deviation (pixels) of the fast evaluation from
+    /// the exact spline.
+    #[arg(long, default_value_t = 0.05, value_name = "PX")]
+    tolerance: f64,
+    /// For --method tps: smoothing λ ≥ 0 (0 interpolates the control points exactly).
+    #[arg(long, default_value_t = 0.0)]
+    regularization: f64,
     /// Also write the output with the destination triangulation drawn on it.
     #[arg(long, value_name = "OUT2")]
     overlay: Option<PathBuf>,
@@ -55,6 +63,8 @@ pub struct Args {
 enum Method {
     /// Piecewise affine over the Delaunay triangulation of the destination points.
     Affine,
+    /// Thin-plate spline (Bookstein 1989): smooth, exact at the control points.
+    Tps,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -88,22 +98,61 @@ pub fn run(args: Args) -> Result<()> {
     };
     let names = format!("{} → {}", args.from.display(), args.to.display());
     let points = ControlPoints::new(&src, &dst, w, h, outside, 3).with_context(|| names.clone())?;
-    let start = Instant::now();
-    let warp = PiecewiseAffine::new(points).with_context(|| names.clone())?;
-    report_warnings(&warp, &args);
+    if !(args.tolerance > 0.0 && args.tolerance.is_finite()) {
+        return Err(bad_input(format!(
+            "--tolerance {}: expected a positive number of pixels",
+            args.tolerance
+        )));
+    }
+    if !(args.regularization >= 0.0 && args.regularization.is_finite()) {
+        return Err(bad_input(format!(
+            "--regularization {}: expected a number ≥ 0",
+            args.regularization
+        )));
+    }
     let interpolation = match args.interp {
         Interp::Nearest => Interpolation::Nearest,
         Interp::Bilinear => Interpolation::Bilinear,
         Interp::Bicubic => Interpolation::Bicubic,
     };
     let transparent = outside == Outside::Transparent;
-    let out = match &image {
-        AnyImage::U8(img) => AnyImage::U8(warp.warp(img, interpolation, transparent)),
-        AnyImage::U16(img) => AnyImage::U16(warp.warp(img, interpolation, transparent)),
+    let start = Instant::now();
+    // The destination triangulation: the affine warp's own, or for the overlay.
+    let affine = PiecewiseAffine::new(points.clone());
+    let mut deviation = None;
+    let out = match args.method {
+        Method::Affine => {
+            let warp = affine.clone().with_context(|| names.clone())?;
+            report_warnings(warp.warnings(), warp.points.user, &args);
+            match &image {
+                AnyImage::U8(img) => AnyImage::U8(warp.warp(img, interpolation, transparent)),
+                AnyImage::U16(img) => AnyImage::U16(warp.warp(img, interpolation, transparent)),
+            }
+        }
+        Method::Tps => {
+            report_warnings(&points.warnings, points.user, &args);
+            let tps = ThinPlateSpline::new(&points, args.regularization)
+                .with_context(|| names.clone())?;
+            let (out, bound) = match &image {
+                AnyImage::U8(img) => {
+                    let (o, b) = tps.warp(img, interpolation, args.tolerance);
+                    (AnyImage::U8(o), b)
+                }
+                AnyImage::U16(img) => {
+                    let (o, b) = tps.warp(img, interpolation, args.tolerance);
+                    (AnyImage::U16(o), b)
+                }
+            };
+            deviation = Some(bound);
+            out
+        }
     };
     let elapsed = start.elapsed();
     write_atomic(&args.output, &encode_image(&out, &args.output)?)?;
     if let Some(path) = &args.overlay {
+        let warp = affine.with_context(|| {
+            format!("--overlay draws the triangulation of {}", args.to.display())
+        })?;
         let drawn = match out {
             AnyImage::U8(img) => AnyImage::U8(overlay(img, &warp)),
             AnyImage::U16(img) => AnyImage::U16(overlay(img, &warp)),
@@ -112,12 +161,15 @@ pub fn run(args: Args) -> Result<()> {
     }
     if args.stats {
         say!(
-            "{} × {} pixels, {} triangles, {:.1} ms",
+            "{} × {} pixels, {} control points, {:.1} ms",
             w,
             h,
-            warp.triangulation.len(),
+            points.src.len(),
             elapsed.as_secs_f64() * 1e3
         );
+        if let Some(bound) = deviation {
+            say!("largest deviation from the exact spline at the check points: {bound:.4} px");
+        }
     }
     Ok(())
 }
@@ -141,10 +193,8 @@ fn point_name(index: u32, user: usize) -> String {
     }
 }
 
-fn report_warnings(warp: &PiecewiseAffine, args: &Args) {
+fn report_warnings(warnings: &[WarpWarning], user: usize, args: &Args) {
     const SHOWN: usize = 10;
-    let user = warp.points.user;
-    let warnings = warp.warnings();
     for (shown, w) in warnings.iter().enumerate() {
         if shown == SHOWN {
             eprintln!("warning: … and {} more warnings", warnings.len() - SHOWN);

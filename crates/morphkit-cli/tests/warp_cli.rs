@@ -171,6 +171,20 @@ fn warps_move_content_and_write_overlays_and_other_formats() {
         &dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    // The thin-plate spline: exact at the control points too, and smooth.
+    let o = morphkit(
+        &[
+            "warp", "in.png", "--from", "a.txt", "--to", "b.txt", "--method", "tps", "--stats",
+            "-o", "tps.png",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("deviation from the exact spline"));
+    let AnyImage::U8(tps) = read_image(&dir.join("tps.png")).unwrap() else {
+        panic!()
+    };
+    assert_eq!(tps.pixel(22, 31), input.pixel(20, 30));
     for ext in ["tif", "webp", "bmp"] {
         let name = format!("o.{ext}");
         let o = morphkit(
@@ -261,9 +275,43 @@ fn bad_input_is_rejected_without_output() {
         ),
         (
             &[
-                "in.png", "--from", "a.txt", "--to", "a.txt", "--method", "tps",
+                "in.png",
+                "--from",
+                "a.txt",
+                "--to",
+                "a.txt",
+                "--method",
+                "mls-rigid",
             ],
-            "invalid value 'tps'",
+            "invalid value 'mls-rigid'",
+        ),
+        (
+            &[
+                "in.png",
+                "--from",
+                "line.txt",
+                "--to",
+                "line.txt",
+                "--method",
+                "tps",
+                "--outside",
+                "transparent",
+            ],
+            "collinear",
+        ),
+        (
+            &[
+                "in.png",
+                "--from",
+                "a.txt",
+                "--to",
+                "a.txt",
+                "--method",
+                "tps",
+                "--tolerance",
+                "0",
+            ],
+            "--tolerance 0: expected a positive number",
         ),
     ];
     for (args, expected) in cases {

@@ -179,3 +179,137 @@ proptest! {
         }
     }
 }
+
+/// A 16-bit RGB image whose red and green channels are 16·x and 16·y: bilinear sampling of
+/// it returns 16 × the source position, so a warped copy shows where each pixel came from.
+fn coordinate_image(w: usize, h: usize) -> Image<u16> {
+    let mut img = Image::<u16>::new(w, h, 3);
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) * 3;
+            img.data[i] = (16 * x) as u16;
+            img.data[i + 1] = (16 * y) as u16;
+        }
+    }
+    img
+}
+
+mod thin_plate_spline {
+    use super::*;
+    use morphkit::warp::ThinPlateSpline;
+
+    #[test]
+    fn exact_at_control_points_and_identity_without_motion() {
+        let (src, dst) = random_pairs(30, 200, 150, 20.0, 4);
+        let cp = ControlPoints::new(&src, &dst, 200, 150, Outside::Transparent, 3).unwrap();
+        let tps = ThinPlateSpline::new(&cp, 0.0).unwrap();
+        for (s, d) in src.iter().zip(&dst) {
+            let m = tps.source_of(*d);
+            assert!(
+                (m.x - s.x).abs() < 1e-6 && (m.y - s.y).abs() < 1e-6,
+                "{d:?} → {m:?}, expected {s:?}"
+            );
+        }
+        let img = pattern(97, 61);
+        let cp = ControlPoints::new(&src[..10], &src[..10], 97, 61, Outside::Anchor, 3).unwrap();
+        let (out, bound) =
+            ThinPlateSpline::new(&cp, 0.0)
+                .unwrap()
+                .warp(&img, Interpolation::Bilinear, 0.05);
+        assert_eq!(out, img);
+        assert!(bound < 1e-9, "no motion, no deviation: {bound}");
+    }
+
+    #[test]
+    fn every_pixel_within_the_tolerance_of_the_exact_spline() {
+        let (w, h) = (300, 220);
+        let img = coordinate_image(w, h);
+        let (src, dst) = random_pairs(25, w, h, 30.0, 11);
+        let cp = ControlPoints::new(&src, &dst, w, h, Outside::Anchor, 3).unwrap();
+        let tps = ThinPlateSpline::new(&cp, 0.0).unwrap();
+        for tolerance in [0.1, 0.02] {
+            let (out, bound) = tps.warp(&img, Interpolation::Bilinear, tolerance);
+            assert!(
+                bound <= tolerance,
+                "measured deviation {bound} > tolerance {tolerance}"
+            );
+            let mut worst = 0.0f64;
+            for y in 0..h {
+                for x in 0..w {
+                    let exact = tps.source_of(Point2::new(x as f64, y as f64));
+                    if exact.x < 0.0
+                        || exact.y < 0.0
+                        || exact.x > (w - 1) as f64
+                        || exact.y > (h - 1) as f64
+                    {
+                        continue; // clamped at the border
+                    }
+                    let px = out.pixel(x, y);
+                    let got = Point2::new(f64::from(px[0]) / 16.0, f64::from(px[1]) / 16.0);
+                    worst = worst.max(got.distance_squared(exact).sqrt());
+                }
+            }
+            // Sample rounding: 1/32 px per channel in 16-bit, 1/4096 px position quantisation.
+            assert!(
+                worst <= tolerance + 0.04,
+                "tolerance {tolerance}: deviation {worst} px (measured {bound})"
+            );
+        }
+    }
+
+    #[test]
+    fn two_thousand_control_points() {
+        let (src, dst) = random_pairs(2000, 1000, 1000, 4.0, 5);
+        let cp = ControlPoints::new(&src, &dst, 1000, 1000, Outside::Transparent, 3).unwrap();
+        let tps = ThinPlateSpline::new(&cp, 0.0).unwrap();
+        for (s, d) in src.iter().zip(&dst).step_by(97) {
+            let m = tps.source_of(*d);
+            assert!(
+                (m.x - s.x).abs() < 1e-5 && (m.y - s.y).abs() < 1e-5,
+                "{d:?} → {m:?}, expected {s:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn collinear_destinations_are_an_error() {
+        let line: Vec<Point2> = (0..5)
+            .map(|i| Point2::new(i as f64, 2.0 * i as f64))
+            .collect();
+        let cp = ControlPoints::new(&line, &line, 20, 20, Outside::Transparent, 3).unwrap();
+        assert!(ThinPlateSpline::new(&cp, 0.0).is_err());
+    }
+}
+
+#[test]
+fn piecewise_affine_positions_match_the_definition() {
+    let (w, h) = (200, 160);
+    let img = coordinate_image(w, h);
+    let (src, dst) = random_pairs(30, w, h, 20.0, 13);
+    let cp = ControlPoints::new(&src, &dst, w, h, Outside::Anchor, 3).unwrap();
+    let warp = PiecewiseAffine::new(cp).unwrap();
+    let out = warp.warp(&img, Interpolation::Bilinear, false);
+    let mut worst = 0.0f64;
+    for y in 0..h {
+        for x in 0..w {
+            let exact = warp.source_of(Point2::new(x as f64, y as f64)).unwrap();
+            if exact.x < 0.0
+                || exact.y < 0.0
+                || exact.x > (w - 1) as f64
+                || exact.y > (h - 1) as f64
+            {
+                continue;
+            }
+            let px = out.pixel(x, y);
+            worst = worst.max(
+                Point2::new(f64::from(px[0]) / 16.0, f64::from(px[1]) / 16.0)
+                    .distance_squared(exact)
+                    .sqrt(),
+            );
+        }
+    }
+    assert!(
+        worst <= 0.05,
+        "largest deviation from the f64 definition: {worst} px"
+    );
+}

@@ -5,6 +5,7 @@
 //! |---|---|
 //! | [`control_points`] | validation of point pairs, the fixed anchor points on the image frame |
 //! | [`piecewise_affine`] | the lecture's piecewise affine warp over the Delaunay triangulation of the destination points |
+//! | [`thin_plate_spline`] | Bookstein's thin-plate spline, evaluated on a refined grid within a proven error bound |
 //! | [`resample`] | the shared inner loop: sample the input along a span of output pixels |
 //!
 //! Every warp maps *backwards*: for each output pixel p it finds the source position s(p)
@@ -13,9 +14,11 @@
 pub mod control_points;
 pub mod piecewise_affine;
 pub mod resample;
+pub mod thin_plate_spline;
 
 pub use control_points::{ControlPoints, Outside};
 pub use piecewise_affine::PiecewiseAffine;
+pub use thin_plate_spline::ThinPlateSpline;
 
 use crate::triangulation::TriangulationError;
 
@@ -42,6 +45,8 @@ pub enum WarpError {
     TooFewPoints { count: usize, needed: usize },
     #[error("the destination points: {0}")]
     Triangulation(#[from] TriangulationError),
+    #[error("{0}")]
+    Degenerate(&'static str),
     #[error("the image is empty ({width} × {height})")]
     EmptyImage { width: usize, height: usize },
 }
