@@ -12,7 +12,7 @@ venv="$PWD/target/bench-venv"
 mkdir -p "$out"
 if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
-  "$venv/bin/pip" install -q scikit-image opencv-python-headless scipy numpy
+  "$venv/bin/pip" install -q scikit-image opencv-contrib-python-headless scipy numpy
 fi
 py="$venv/bin/python"
 echo "== $(date -u +%Y-%m-%d) on $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"

@@ -72,11 +72,26 @@ for size in (folder / "sizes.txt").read_text().split():
     m = float(ours[size]["warp_alloc_ms"]) / 1e3
     big = int(size) >= 2048
     rows = []
-    tform = PiecewiseAffineTransform()
-    tform.estimate(dst, src)  # maps output coordinates to input coordinates
+    tform = PiecewiseAffineTransform.from_estimate(dst, src)  # output → input coordinates
     rows.append(("scikit-image PiecewiseAffine+warp", timed(lambda: warp(img, tform, order=1), 1 if big else 3)))
     rows.append(("OpenCV per-triangle warpAffine", timed(lambda: per_triangle(img, src, dst, tri), 3)))
     mx, my = remap_maps(img.shape, src, dst, tri)
     rows.append(("cv2.remap, maps precomputed", timed(lambda: cv2.remap(img, mx, my, cv2.INTER_LINEAR), 10)))
     for name, t in rows:
         print(f"{size + '²':<8} {name:<34} {t * 1e3:>7.1f} ms {m * 1e3:>7.1f} ms {t / m:>8.1f}×")
+    # Thin-plate spline peers, against morphkit's TPS time (tolerance 0.1 px, solve included).
+    mt = float(ours[size]["tps_ms"]) / 1e3
+    tps_rows = []
+    if int(size) <= 512:
+        from skimage.transform import ThinPlateSplineTransform
+        t = ThinPlateSplineTransform.from_estimate(dst, src)
+        tps_rows.append(("scikit-image ThinPlateSpline+warp", timed(lambda: warp(img, t, order=1), 1)))
+    def opencv_tps():
+        shape = cv2.createThinPlateSplineShapeTransformer()
+        matches = [cv2.DMatch(i, i, 0) for i in range(len(src))]
+        shape.estimateTransformation(dst.reshape(1, -1, 2).astype(np.float32), src.reshape(1, -1, 2).astype(np.float32), matches)
+        return shape.warpImage(img)
+    if hasattr(cv2, "createThinPlateSplineShapeTransformer"):  # opencv-contrib
+        tps_rows.append(("OpenCV ThinPlateSpline warpImage", timed(opencv_tps, 1)))
+    for name, t in tps_rows:
+        print(f"{size + '²':<8} {name:<34} {t * 1e3:>7.1f} ms {mt * 1e3:>7.1f} ms {t / mt:>8.1f}×")

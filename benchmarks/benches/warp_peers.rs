@@ -1,17 +1,21 @@
-//! morphkit's piecewise affine warp on the inputs that `benchmarks/warp.sh` prepares (an
-//! upscaled photo and 100 control points, frame anchors included), timed best of 10; the
-//! Python peers are timed by `benchmarks/warp_peers.py` on the same files in the same run.
+//! morphkit's piecewise affine and thin-plate spline warps on the inputs that
+//! `benchmarks/warp.sh` prepares (an upscaled photo and 100 control points, frame anchors
+//! included), timed best of k; the Python peers are timed by `benchmarks/warp_peers.py` on
+//! the same files in the same run.
 //!
 //! `MORPHKIT_BENCH_WARP_DIR=DIR cargo bench -p morphkit-benchmarks --bench warp_peers`
-//! reads `DIR/<size>.png`, `DIR/src.txt`, `DIR/dst_<size>.txt` for each size in
+//! reads `DIR/<size>.png`, `DIR/src_<size>.txt`, `DIR/dst_<size>.txt` for each size in
 //! `DIR/sizes.txt` and writes `DIR/morphkit_times.csv`.
 
 use morphkit::points::read_points;
 use morphkit::raster::io::read_image;
 use morphkit::raster::{AnyImage, Image, Interpolation};
-use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine};
+use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine, ThinPlateSpline};
 use morphkit_benchmarks::best_of;
 use std::path::PathBuf;
+
+/// The TPS tolerance the benchmark runs at, pixels.
+const TOLERANCE: f64 = 0.1;
 
 fn main() {
     let Some(dir) = std::env::var_os("MORPHKIT_BENCH_WARP_DIR").map(PathBuf::from) else {
@@ -19,10 +23,10 @@ fn main() {
         return;
     };
     let sizes = std::fs::read_to_string(dir.join("sizes.txt")).expect("sizes.txt");
-    let mut csv = String::from("size,setup_ms,warp_ms,warp_alloc_ms\n");
+    let mut csv = String::from("size,setup_ms,warp_ms,warp_alloc_ms,tps_ms,tps_max_error_px\n");
     println!(
-        "{:<12} {:>10} {:>12} {:>16}",
-        "image", "setup", "warp", "warp + alloc"
+        "{:<8} {:>9} {:>10} {:>15} {:>14} {:>16}",
+        "image", "setup", "affine", "affine + alloc", "tps (0.1 px)", "tps worst error"
     );
     for size in sizes.split_whitespace() {
         let AnyImage::U8(img) = read_image(&dir.join(format!("{size}.png"))).expect("image") else {
@@ -30,30 +34,66 @@ fn main() {
         };
         let src = read_points(&dir.join(format!("src_{size}.txt"))).expect("src");
         let dst = read_points(&dir.join(format!("dst_{size}.txt"))).expect("dst");
-        let (t_setup, warp) = best_of(10, || {
-            let cp = ControlPoints::new(&src, &dst, img.width, img.height, Outside::Transparent, 3)
-                .unwrap();
-            PiecewiseAffine::new(cp).unwrap()
-        });
+        let cp =
+            ControlPoints::new(&src, &dst, img.width, img.height, Outside::Transparent, 3).unwrap();
+        let (t_setup, warp) = best_of(10, || PiecewiseAffine::new(cp.clone()).unwrap());
         let mut out = Image::new(img.width, img.height, img.channels);
         let (t_warp, _) = best_of(10, || {
             warp.warp_into(&img, &mut out, Interpolation::Bilinear)
         });
         let (t_alloc, _) = best_of(10, || warp.warp(&img, Interpolation::Bilinear, false));
+        // Thin-plate spline, the solve included.
+        let (t_tps, tps) = best_of(3, || {
+            let tps = ThinPlateSpline::new(&cp, 0.0).unwrap();
+            tps.warp(&img, Interpolation::Bilinear, TOLERANCE);
+            tps
+        });
+        let max_error = tps_max_error(&tps, img.width, img.height);
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         println!(
-            "{:<12} {:>7.2} ms {:>9.1} ms {:>13.1} ms",
+            "{:<8} {:>6.2} ms {:>7.1} ms {:>12.1} ms {:>11.1} ms {:>13.4} px",
             format!("{size}²"),
             ms(t_setup),
             ms(t_warp),
-            ms(t_alloc)
+            ms(t_alloc),
+            ms(t_tps),
+            max_error
         );
         csv.push_str(&format!(
-            "{size},{:.3},{:.3},{:.3}\n",
+            "{size},{:.3},{:.3},{:.3},{:.3},{max_error:.4}\n",
             ms(t_setup),
             ms(t_warp),
-            ms(t_alloc)
+            ms(t_alloc),
+            ms(t_tps)
         ));
     }
     std::fs::write(dir.join("morphkit_times.csv"), csv).expect("write times");
+}
+
+/// The largest distance, over every 7th row and column, between the source position the
+/// fast TPS warp used and the exact spline: measured on a 16-bit image whose channels encode
+/// each pixel's own coordinates (×16), so the warped copy shows where each pixel came from.
+fn tps_max_error(tps: &ThinPlateSpline, w: usize, h: usize) -> f64 {
+    let mut coords = Image::<u16>::new(w, h, 3);
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) * 3;
+            coords.data[i] = (16 * x).min(65535) as u16;
+            coords.data[i + 1] = (16 * y).min(65535) as u16;
+        }
+    }
+    let (out, _) = tps.warp(&coords, Interpolation::Bilinear, TOLERANCE);
+    let mut worst = 0.0f64;
+    for y in (0..h).step_by(7) {
+        for x in (0..w).step_by(7) {
+            let [ex, ey] = tps.source_at(x as f64, y as f64);
+            let limit = ((w.min(4096) - 1) as f64).min((h.min(4096) - 1) as f64);
+            if ex < 0.0 || ey < 0.0 || ex > limit || ey > limit {
+                continue; // clamped at the border, or beyond what 16-bit ×16 can encode
+            }
+            let px = out.pixel(x, y);
+            worst = worst.max((f64::from(px[0]) / 16.0 - ex).hypot(f64::from(px[1]) / 16.0 - ey));
+        }
+    }
+    worst
 }

@@ -3,12 +3,17 @@
 use crate::output::write_atomic;
 use anyhow::{Context, Result};
 use morphkit::geom::Point2;
+use morphkit::morph::{morph_frame, WarpMethod};
 use morphkit::points::{parse_points, PointFormat};
+use morphkit::raster::draw::draw_line;
+use morphkit::raster::io::{encode_gif, encode_image};
+use morphkit::raster::{AnyImage, Image, Interpolation};
 use morphkit::sample;
 use morphkit::triangulation::svg::{to_svg, SvgOptions};
 use morphkit::triangulation::{
     delaunay, flip_to_delaunay, naive, EdgeOrder, QualityReport, Triangulation,
 };
+use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine, ThinPlateSpline};
 use std::fmt::Write;
 use std::path::PathBuf;
 
@@ -111,6 +116,76 @@ pub fn run(args: Args) -> Result<()> {
         picture(&grid, &grid_t, &caption),
     )?;
 
+    // 5. Warps of a grid image: piecewise affine kinks lines at triangle edges, the thin-plate
+    //    spline bends them smoothly.
+    let (grid_image, src, dst) = warp_scene();
+    let cp = ControlPoints::new(
+        &src,
+        &dst,
+        grid_image.width,
+        grid_image.height,
+        Outside::Anchor,
+        3,
+    )?;
+    let affine = PiecewiseAffine::new(cp.clone())?;
+    let affine_out = affine.warp(&grid_image, Interpolation::Bilinear, false);
+    let (tps_out, deviation) =
+        ThinPlateSpline::new(&cp, 0.0)?.warp(&grid_image, Interpolation::Bilinear, 0.05);
+    let mut overlay = affine_out.clone();
+    for (a, b) in affine.triangulation.edges() {
+        draw_line(
+            &mut overlay,
+            cp.dst[a as usize],
+            cp.dst[b as usize],
+            &[230.0, 40.0, 40.0],
+        );
+    }
+    let strip = side_by_side(&[&grid_image, &overlay, &affine_out, &tps_out]);
+    let file = "warp_affine_vs_tps.png";
+    let caption = format!(
+        "a grid warped by {} control points: input | piecewise affine with its triangulation | piecewise affine (kinks at triangle edges) | thin-plate spline (smooth; within {deviation:.3} px of the exact spline)",
+        src.len()
+    );
+    write_atomic(
+        &dir.join(file),
+        &encode_image(&AnyImage::U8(strip), file.as_ref())?,
+    )?;
+    say!("wrote {}  ({caption})", dir.join(file).display());
+    gallery.push(Entry {
+        file: file.to_string(),
+        caption,
+    });
+
+    // 6. A morph between the grid and its warped, recoloured copy.
+    let mut target = tps_out.clone();
+    for px in target.data.chunks_exact_mut(3) {
+        let (r, g, b) = (px[0], px[1], px[2]);
+        (px[0], px[1], px[2]) = (255 - b / 2, g, 255 - r / 3); // a different palette
+    }
+    let frames: Vec<AnyImage> = (0..16)
+        .map(|k| {
+            let t = k as f64 / 15.0;
+            morph_frame(
+                &grid_image,
+                &target,
+                &src,
+                &dst,
+                t,
+                WarpMethod::ThinPlateSpline { tolerance: 0.05 },
+                Interpolation::Bilinear,
+            )
+            .map(AnyImage::U8)
+        })
+        .collect::<Result<_, _>>()?;
+    let file = "morph.gif";
+    write_atomic(&dir.join(file), &encode_gif(&frames, 90, file)?)?;
+    let caption = "a morph from the grid to its warped, recoloured copy: points interpolated, both images warped (thin-plate spline) and cross-dissolved, 16 frames".to_string();
+    say!("wrote {}  ({caption})", dir.join(file).display());
+    gallery.push(Entry {
+        file: file.to_string(),
+        caption,
+    });
+
     let index = dir.join("index.html");
     write_atomic(&index, index_html(&gallery).as_bytes())?;
     say!(
@@ -118,6 +193,93 @@ pub fn run(args: Args) -> Result<()> {
         index.display()
     );
     Ok(())
+}
+
+/// A white image with a black grid and two colour bands, and control points that push the
+/// middle up and twist the right side.
+fn warp_scene() -> (Image<u8>, Vec<Point2>, Vec<Point2>) {
+    let (w, h) = (480usize, 360usize);
+    let mut img = Image::<u8>::new(w, h, 3);
+    img.data.iter_mut().for_each(|v| *v = 255);
+    for k in (12..w).step_by(24) {
+        draw_line(
+            &mut img,
+            Point2::new(k as f64, 0.0),
+            Point2::new(k as f64, h as f64),
+            &[30.0, 30.0, 30.0],
+        );
+    }
+    for k in (12..h).step_by(24) {
+        draw_line(
+            &mut img,
+            Point2::new(0.0, k as f64),
+            Point2::new(w as f64, k as f64),
+            &[30.0, 30.0, 30.0],
+        );
+    }
+    for d in 0..6 {
+        let o = d as f64;
+        draw_line(
+            &mut img,
+            Point2::new(0.0, 60.0 + o),
+            Point2::new(w as f64, 300.0 + o),
+            &[30.0, 90.0, 220.0],
+        );
+        draw_line(
+            &mut img,
+            Point2::new(0.0, 300.0 + o),
+            Point2::new(w as f64, 60.0 + o),
+            &[220.0, 120.0, 20.0],
+        );
+    }
+    let src: Vec<Point2> = [
+        (120.0, 90.0),
+        (240.0, 90.0),
+        (360.0, 90.0),
+        (120.0, 180.0),
+        (240.0, 180.0),
+        (360.0, 180.0),
+        (120.0, 270.0),
+        (240.0, 270.0),
+        (360.0, 270.0),
+    ]
+    .map(|(x, y)| Point2::new(x, y))
+    .to_vec();
+    let moves = [
+        (0.0, 0.0),
+        (0.0, -20.0),
+        (10.0, 0.0),
+        (0.0, 0.0),
+        (0.0, -40.0),
+        (25.0, 15.0),
+        (0.0, 0.0),
+        (0.0, -20.0),
+        (-10.0, 25.0),
+    ];
+    let dst = src
+        .iter()
+        .zip(moves)
+        .map(|(p, (dx, dy))| Point2::new(p.x + dx, p.y + dy))
+        .collect();
+    (img, src, dst)
+}
+
+/// Images of equal height next to each other with a white gap.
+fn side_by_side(images: &[&Image<u8>]) -> Image<u8> {
+    let gap = 12;
+    let h = images.iter().map(|i| i.height).max().unwrap_or(0);
+    let w = images.iter().map(|i| i.width).sum::<usize>() + gap * images.len().saturating_sub(1);
+    let mut out = Image::<u8>::new(w, h, 3);
+    out.data.iter_mut().for_each(|v| *v = 255);
+    let mut x0 = 0;
+    for img in images {
+        for y in 0..img.height {
+            let row = &img.row(y)[..img.width * 3];
+            out.data[(y * w + x0) * 3..(y * w + x0 + img.width) * 3].copy_from_slice(row);
+        }
+        x0 += img.width + gap;
+    }
+    out
 }
 
 fn summary(points: &[Point2], t: &Triangulation) -> String {
@@ -145,9 +307,10 @@ fn index_html(entries: &[Entry]) -> String {
     let mut s = String::from(
         "<!doctype html>\n<meta charset=\"utf-8\">\n<title>morphkit demo</title>\n\
          <style>body{font-family:sans-serif;max-width:1400px;margin:auto}figure{display:inline-block;margin:8px}\
-         img{width:640px;border:1px solid #ccc}</style>\n<h1>morphkit demo</h1>\n\
+         img{max-width:100%;border:1px solid #ccc}</style>\n<h1>morphkit demo</h1>\n\
          <p>Triangulations coloured by each triangle's smallest angle (red 0°, green 60°). \
-         The Delaunay triangulation maximises the smallest angle.</p>\n",
+         The Delaunay triangulation maximises the smallest angle. Then control-point warps of a \
+         grid image.</p>\n",
     );
     for e in entries {
         let caption = e.caption.replace('\n', ": ");

@@ -15,6 +15,7 @@ macro_rules! say {
 mod compare;
 mod demo;
 mod failure;
+mod morph;
 mod output;
 mod triangulate;
 mod warp;
@@ -38,6 +39,7 @@ enum Command {
     Triangulate(triangulate::Args),
     Compare(compare::Args),
     Warp(warp::Args),
+    Morph(morph::Args),
     Demo(demo::Args),
 }
 
@@ -55,6 +57,7 @@ fn main() -> ExitCode {
         Command::Triangulate(args) => triangulate::run(args),
         Command::Compare(args) => compare::run(args),
         Command::Warp(args) => warp::run(args),
+        Command::Morph(args) => morph::run(args),
         Command::Demo(args) => demo::run(args),
     };
     match result {

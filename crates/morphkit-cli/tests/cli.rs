@@ -329,6 +329,8 @@ fn demo_writes_the_gallery() {
         "naive_input_order.svg",
         "naive_flipped_to_delaunay.svg",
         "face_delaunay.svg",
+        "warp_affine_vs_tps.png",
+        "morph.gif",
         "index.html",
     ] {
         let p = dir.join("gallery").join(f);

@@ -340,3 +340,86 @@ fn bad_input_is_rejected_without_output() {
         "is the input file",
     );
 }
+
+#[test]
+fn morph_writes_frames_gifs_and_rejects_bad_input() {
+    let dir = scratch("morph");
+    save(&dir.join("a.png"), &AnyImage::U8(picture(64, 48, 3)));
+    let mut other = picture(64, 48, 3);
+    other.data.iter_mut().for_each(|v| *v = 255 - *v);
+    save(&dir.join("b.png"), &AnyImage::U8(other));
+    std::fs::write(dir.join("a.txt"), SRC).unwrap();
+    std::fs::write(dir.join("b.txt"), DST).unwrap();
+    let base = [
+        "morph",
+        "a.png",
+        "b.png",
+        "--points-a",
+        "a.txt",
+        "--points-b",
+        "b.txt",
+    ];
+    let run = |extra: &[&str]| morphkit(&[&base[..], extra].concat(), &dir);
+    // t = 0 is image A itself.
+    let o = run(&["--t", "0", "-o", "t0.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(read_image(&dir.join("t0.png")).unwrap() == read_image(&dir.join("a.png")).unwrap());
+    let o = run(&["--frames", "5", "--method", "tps", "-o", "m.gif"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let gif = std::fs::read(dir.join("m.gif")).unwrap();
+    assert!(
+        gif.starts_with(b"GIF89a") && gif.windows(3).filter(|w| w == b"\x21\xf9\x04").count() == 5,
+        "5 frames"
+    );
+    let o = run(&["--frames", "3", "-o", "frames"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for k in 0..3 {
+        assert!(dir.join(format!("frames/frame_{k:03}.png")).exists());
+    }
+    assert_input_error(
+        &run(&["--frames", "1", "-o", "x.gif"]),
+        "--frames 1: expected at least 2",
+    );
+    assert_input_error(
+        &run(&["--t", "2", "-o", "x.png"]),
+        "--t 2: expected a value in [0, 1]",
+    );
+    assert_input_error(&run(&["-o", "x.png"]), "give --t T");
+    std::fs::write(dir.join("short.txt"), "1 1\n5 5\n9 1\n").unwrap();
+    let o = morphkit(
+        &[
+            "morph",
+            "a.png",
+            "b.png",
+            "--points-a",
+            "a.txt",
+            "--points-b",
+            "short.txt",
+            "--t",
+            "0.5",
+            "-o",
+            "x.png",
+        ],
+        &dir,
+    );
+    assert_input_error(&o, "a.txt has 4 points but short.txt has 3");
+    save(&dir.join("small.png"), &AnyImage::U8(picture(20, 20, 3)));
+    let o = morphkit(
+        &[
+            "morph",
+            "a.png",
+            "small.png",
+            "--points-a",
+            "a.txt",
+            "--points-b",
+            "b.txt",
+            "--t",
+            "0.5",
+            "-o",
+            "x.png",
+        ],
+        &dir,
+    );
+    assert_input_error(&o, "the images differ in size");
+    assert!(!dir.join("x.png").exists() && !dir.join("x.gif").exists());
+}

@@ -8,7 +8,8 @@
 //! - [`triangulation`] — Delaunay, the naive O(n³) triangulation, Lawson flips, quality
 //!   measures, point location; [`raster`] — image buffers, sampling, triangle scan
 //!   conversion.
-//! - [`warp`] — control-point image warps (piecewise affine).
+//! - [`warp`] — control-point image warps (piecewise affine, thin-plate spline);
+//!   [`morph`] — morph frames between two images.
 //!
 //! Coordinates are image pixels: x to the right, y down, the centre of the top-left pixel at
 //! (0, 0). The library does no printing; every fallible function returns a typed error.
@@ -23,6 +24,7 @@
 //! ```
 
 pub mod geom;
+pub mod morph;
 pub mod points;
 pub mod raster;
 pub mod sample;
@@ -44,4 +46,6 @@ pub enum Error {
     Image(#[from] raster::io::ImageIoError),
     #[error(transparent)]
     Warp(#[from] warp::WarpError),
+    #[error(transparent)]
+    Morph(#[from] morph::MorphError),
 }

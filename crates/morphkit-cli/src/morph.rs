@@ -1,0 +1,154 @@
+//! `morphkit morph`: frames between two images with corresponding points.
+
+use crate::failure::bad_input;
+use crate::output::{check_not_input, write_atomic};
+use anyhow::{Context, Result};
+use clap::ValueEnum;
+use morphkit::morph::{morph_frame, WarpMethod};
+use morphkit::points::read_points;
+use morphkit::raster::io::{encode_gif, encode_image, output_format, read_image};
+use morphkit::raster::{AnyImage, Interpolation};
+use std::path::{Path, PathBuf};
+
+/// Morph image A into image B: interpolate the points, warp both, cross-dissolve.
+#[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit morph a.png b.png --points-a a.pts --points-b b.pts --t 0.5 -o middle.png
+  morphkit morph a.png b.png --points-a a.pts --points-b b.pts --frames 30 -o morph.gif
+  morphkit morph a.png b.png --points-a a.pts --points-b b.pts --frames 30 -o frames/
+
+The frame at t warps A so that its points move to (1 − t)·PA + t·PB, warps B to the same
+points, and blends (1 − t)·A′ + t·B′. Both images must have the same size.")]
+pub struct Args {
+    /// First image (t = 0).
+    a: PathBuf,
+    /// Second image (t = 1).
+    b: PathBuf,
+    /// Points of image A.
+    #[arg(long, value_name = "PA")]
+    points_a: PathBuf,
+    /// Points of image B, in the same order.
+    #[arg(long, value_name = "PB")]
+    points_b: PathBuf,
+    /// One frame at this t in [0, 1].
+    #[arg(long, conflicts_with = "frames")]
+    t: Option<f64>,
+    /// N ≥ 2 frames from t = 0 to 1, as an animated GIF (OUT.gif) or PNGs in a folder (OUT/).
+    #[arg(long)]
+    frames: Option<usize>,
+    /// Warp method for both images.
+    #[arg(long, value_enum, default_value_t = Method::Affine)]
+    method: Method,
+    /// Milliseconds per GIF frame.
+    #[arg(long, default_value_t = 80)]
+    delay: u32,
+    /// Output image (--t), GIF or folder (--frames).
+    #[arg(short, long, value_name = "OUT")]
+    output: PathBuf,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Method {
+    /// Piecewise affine.
+    Affine,
+    /// Thin-plate spline (within 0.05 px of the exact spline).
+    Tps,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let times: Vec<f64> = match (args.t, args.frames) {
+        (Some(t), None) if (0.0..=1.0).contains(&t) => vec![t],
+        (Some(t), None) => return Err(bad_input(format!("--t {t}: expected a value in [0, 1]"))),
+        (None, Some(n)) if n >= 2 => (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
+        (None, Some(n)) => {
+            return Err(bad_input(format!(
+                "--frames {n}: expected at least 2 frames"
+            )))
+        }
+        _ => {
+            return Err(bad_input(
+                "give --t T for one frame or --frames N for a sequence",
+            ))
+        }
+    };
+    let folder = args.frames.is_some() && !is_gif(&args.output);
+    let inputs = [
+        args.a.as_path(),
+        args.b.as_path(),
+        args.points_a.as_path(),
+        args.points_b.as_path(),
+    ];
+    check_not_input(&args.output, &inputs)?;
+    if !folder && !is_gif(&args.output) {
+        output_format(&args.output).map_err(|e| bad_input(format!("output: {e}")))?;
+    }
+    let (a, b) = (read_image(&args.a)?, read_image(&args.b)?);
+    let (pa, pb) = (read_points(&args.points_a)?, read_points(&args.points_b)?);
+    if pa.len() != pb.len() {
+        return Err(bad_input(format!(
+            "{} has {} points but {} has {}; expected the same points in the same order",
+            args.points_a.display(),
+            pa.len(),
+            args.points_b.display(),
+            pb.len()
+        )));
+    }
+    let method = match args.method {
+        Method::Affine => WarpMethod::PiecewiseAffine,
+        Method::Tps => WarpMethod::ThinPlateSpline { tolerance: 0.05 },
+    };
+    let names = format!("{} → {}", args.a.display(), args.b.display());
+    let mut frames = Vec::with_capacity(times.len());
+    for (k, &t) in times.iter().enumerate() {
+        let frame = match (&a, &b) {
+            (AnyImage::U8(x), AnyImage::U8(y)) => AnyImage::U8(
+                morph_frame(x, y, &pa, &pb, t, method, Interpolation::Bilinear)
+                    .with_context(|| names.clone())?,
+            ),
+            (AnyImage::U16(x), AnyImage::U16(y)) => AnyImage::U16(
+                morph_frame(x, y, &pa, &pb, t, method, Interpolation::Bilinear)
+                    .with_context(|| names.clone())?,
+            ),
+            _ => {
+                return Err(bad_input(format!(
+                    "{names}: one image is 8-bit and the other 16-bit; expected the same depth"
+                )))
+            }
+        };
+        if folder {
+            std::fs::create_dir_all(&args.output)
+                .with_context(|| format!("cannot create '{}'", args.output.display()))?;
+            let path = args.output.join(format!("frame_{k:03}.png"));
+            write_atomic(&path, &encode_image(&frame, &path)?)?;
+        } else {
+            frames.push(frame);
+        }
+        if times.len() > 1 {
+            eprint!("\rframe {}/{}", k + 1, times.len());
+        }
+    }
+    if times.len() > 1 {
+        eprintln!();
+    }
+    if folder {
+        say!(
+            "wrote {} frames into {}",
+            times.len(),
+            args.output.display()
+        );
+    } else if is_gif(&args.output) {
+        write_atomic(
+            &args.output,
+            &encode_gif(&frames, args.delay, &args.output.display().to_string())?,
+        )?;
+        say!("wrote {} ({} frames)", args.output.display(), frames.len());
+    } else {
+        write_atomic(&args.output, &encode_image(&frames[0], &args.output)?)?;
+    }
+    Ok(())
+}
+
+fn is_gif(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gif"))
+}

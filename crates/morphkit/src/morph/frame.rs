@@ -1,0 +1,196 @@
+//! One frame of a morph between images A and B with corresponding points PA and PB.
+//!
+//! # Definition
+//! At time t ∈ [0, 1] the intermediate points are P(t) = (1 − t)·PA + t·PB. Image A is warped
+//! so that its points PA land on P(t), image B so that PB lands on P(t), with the same warp
+//! method; the frame is the cross-dissolve (1 − t)·A′ + t·B′. At t = 0 the frame is A, at t = 1
+//! it is B. Both images must have the same size and channels.
+//!
+//! # Complexity
+//! Two warps and one blend pass over the pixels.
+//!
+//! ```
+//! use morphkit::geom::Point2;
+//! use morphkit::morph::{morph_frame, WarpMethod};
+//! use morphkit::raster::{Image, Interpolation};
+//! let (a, b) = (Image::<u8>::new(32, 32, 3), Image::<u8>::new(32, 32, 3));
+//! let pa = [Point2::new(8.0, 8.0), Point2::new(24.0, 8.0), Point2::new(16.0, 24.0)];
+//! let pb = [Point2::new(10.0, 8.0), Point2::new(22.0, 10.0), Point2::new(16.0, 20.0)];
+//! let mid = morph_frame(&a, &b, &pa, &pb, 0.5, WarpMethod::PiecewiseAffine, Interpolation::Bilinear).unwrap();
+//! assert_eq!((mid.width, mid.height), (32, 32));
+//! ```
+
+use crate::geom::Point2;
+use crate::raster::{Image, Interpolation, Sample};
+use crate::warp::{ControlPoints, Outside, PiecewiseAffine, ThinPlateSpline, WarpError};
+use rayon::prelude::*;
+
+/// The warp a morph uses for both images.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum WarpMethod {
+    /// Piecewise affine over the Delaunay triangulation of the intermediate points (default).
+    #[default]
+    PiecewiseAffine,
+    /// Thin-plate spline, evaluated within `tolerance` pixels of the exact spline.
+    ThinPlateSpline { tolerance: f64 },
+}
+
+/// Why a morph frame cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MorphError {
+    #[error("the images differ in size or channels: {a:?} and {b:?} (width, height, channels); expected the same")]
+    DifferentImages {
+        a: (usize, usize, usize),
+        b: (usize, usize, usize),
+    },
+    #[error("t = {0} is outside [0, 1]")]
+    TimeOutOfRange(f64),
+    #[error("image {which}: {source}")]
+    Warp { which: char, source: WarpError },
+}
+
+/// P(t) = (1 − t)·PA + t·PB.
+pub fn intermediate_points(pa: &[Point2], pb: &[Point2], t: f64) -> Vec<Point2> {
+    pa.iter()
+        .zip(pb)
+        .map(|(a, b)| Point2::new((1.0 - t) * a.x + t * b.x, (1.0 - t) * a.y + t * b.y))
+        .collect()
+}
+
+/// The morph frame at time `t` (see the module docs).
+pub fn morph_frame<T: Sample>(
+    a: &Image<T>,
+    b: &Image<T>,
+    pa: &[Point2],
+    pb: &[Point2],
+    t: f64,
+    method: WarpMethod,
+    interpolation: Interpolation,
+) -> Result<Image<T>, MorphError> {
+    let shape = |i: &Image<T>| (i.width, i.height, i.channels);
+    if shape(a) != shape(b) {
+        return Err(MorphError::DifferentImages {
+            a: shape(a),
+            b: shape(b),
+        });
+    }
+    if !(0.0..=1.0).contains(&t) {
+        return Err(MorphError::TimeOutOfRange(t));
+    }
+    let pt = intermediate_points(pa, pb, t);
+    let warp = |img: &Image<T>, from: &[Point2], which: char| -> Result<Image<T>, MorphError> {
+        let err = |source| MorphError::Warp { which, source };
+        let cp = ControlPoints::new(from, &pt, img.width, img.height, Outside::Anchor, 3)
+            .map_err(err)?;
+        Ok(match method {
+            WarpMethod::PiecewiseAffine => {
+                PiecewiseAffine::new(cp)
+                    .map_err(err)?
+                    .warp(img, interpolation, false)
+            }
+            WarpMethod::ThinPlateSpline { tolerance } => {
+                ThinPlateSpline::new(&cp, 0.0)
+                    .map_err(err)?
+                    .warp(img, interpolation, tolerance)
+                    .0
+            }
+        })
+    };
+    let (wa, wb) = (warp(a, pa, 'A')?, warp(b, pb, 'B')?);
+    Ok(dissolve(&wa, &wb, t))
+}
+
+/// (1 − t)·A + t·B, per sample.
+pub fn dissolve<T: Sample>(a: &Image<T>, b: &Image<T>, t: f64) -> Image<T> {
+    let t = t as f32;
+    let data = a
+        .data
+        .par_iter()
+        .zip(&b.data)
+        .map(|(x, y)| T::from_f32((1.0 - t) * x.to_f32() + t * y.to_f32()))
+        .collect();
+    Image {
+        width: a.width,
+        height: a.height,
+        channels: a.channels,
+        data,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn image(value: u8) -> Image<u8> {
+        let mut i = Image::<u8>::new(40, 30, 3);
+        i.data
+            .iter_mut()
+            .enumerate()
+            .for_each(|(k, v)| *v = value.wrapping_add((k % 97) as u8));
+        i
+    }
+
+    #[test]
+    fn ends_are_the_inputs_and_the_middle_is_a_blend() {
+        let (a, b) = (image(0), image(100));
+        let pa = [
+            Point2::new(10.0, 10.0),
+            Point2::new(30.0, 10.0),
+            Point2::new(20.0, 25.0),
+        ];
+        let pb = [
+            Point2::new(12.0, 9.0),
+            Point2::new(28.0, 12.0),
+            Point2::new(21.0, 22.0),
+        ];
+        for method in [
+            WarpMethod::PiecewiseAffine,
+            WarpMethod::ThinPlateSpline { tolerance: 0.05 },
+        ] {
+            assert_eq!(
+                morph_frame(&a, &b, &pa, &pb, 0.0, method, Interpolation::Bilinear).unwrap(),
+                a
+            );
+            assert_eq!(
+                morph_frame(&a, &b, &pa, &pb, 1.0, method, Interpolation::Bilinear).unwrap(),
+                b
+            );
+        }
+        // With no motion the middle frame is the plain dissolve.
+        let mid = morph_frame(
+            &a,
+            &b,
+            &pa,
+            &pa,
+            0.5,
+            WarpMethod::PiecewiseAffine,
+            Interpolation::Bilinear,
+        )
+        .unwrap();
+        assert_eq!(mid, dissolve(&a, &b, 0.5));
+        assert!(matches!(
+            morph_frame(
+                &a,
+                &Image::<u8>::new(10, 10, 3),
+                &pa,
+                &pb,
+                0.5,
+                WarpMethod::PiecewiseAffine,
+                Interpolation::Bilinear
+            ),
+            Err(MorphError::DifferentImages { .. })
+        ));
+        assert!(matches!(
+            morph_frame(
+                &a,
+                &b,
+                &pa,
+                &pb,
+                1.5,
+                WarpMethod::PiecewiseAffine,
+                Interpolation::Bilinear
+            ),
+            Err(MorphError::TimeOutOfRange(_))
+        ));
+    }
+}
