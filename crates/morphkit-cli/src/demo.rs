@@ -13,7 +13,9 @@ use morphkit::triangulation::svg::{to_svg, SvgOptions};
 use morphkit::triangulation::{
     delaunay, flip_to_delaunay, naive, EdgeOrder, QualityReport, Triangulation,
 };
-use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine, ThinPlateSpline};
+use morphkit::warp::{
+    ControlPoints, MlsKind, MovingLeastSquares, Outside, PiecewiseAffine, ThinPlateSpline,
+};
 use std::fmt::Write;
 use std::path::PathBuf;
 
@@ -140,10 +142,15 @@ pub fn run(args: Args) -> Result<()> {
             &[230.0, 40.0, 40.0],
         );
     }
-    let strip = side_by_side(&[&grid_image, &overlay, &affine_out, &tps_out]);
+    let (mls_out, _) = MovingLeastSquares::new(&cp, MlsKind::Rigid)?.warp(
+        &grid_image,
+        Interpolation::Bilinear,
+        0.05,
+    );
+    let strip = side_by_side(&[&grid_image, &overlay, &affine_out, &tps_out, &mls_out]);
     let file = "warp_affine_vs_tps.png";
     let caption = format!(
-        "a grid warped by {} control points: input | piecewise affine with its triangulation | piecewise affine (kinks at triangle edges) | thin-plate spline (smooth; within {deviation:.3} px of the exact spline)",
+        "a grid warped by {} control points: input | piecewise affine with its triangulation | piecewise affine (kinks at triangle edges) | thin-plate spline (smooth; within {deviation:.3} px of the exact spline) | moving least squares, rigid",
         src.len()
     );
     write_atomic(

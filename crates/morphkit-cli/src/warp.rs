@@ -8,7 +8,10 @@ use morphkit::points::read_points;
 use morphkit::raster::draw::draw_line;
 use morphkit::raster::io::{encode_image, output_format, read_image};
 use morphkit::raster::{AnyImage, Image, Interpolation, Sample};
-use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine, ThinPlateSpline, WarpWarning};
+use morphkit::warp::{
+    ControlPoints, MlsKind, MovingLeastSquares, Outside, PiecewiseAffine, ThinPlateSpline,
+    WarpWarning,
+};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -20,7 +23,9 @@ use std::time::Instant;
 
 --method affine triangulates the destination points (Delaunay) and maps each triangle
 affinely onto its source triangle; it kinks straight lines at triangle edges. --method tps is
-smooth everywhere (a thin-plate spline), evaluated within --tolerance of the exact spline. Point files as for `triangulate`: .pts,
+smooth everywhere (a thin-plate spline); --method mls-affine|mls-similarity|mls-rigid are
+Schaefer et al.'s moving least squares warps. Both are evaluated within --tolerance of the
+exact map. Point files as for `triangulate`: .pts,
 .txt/.csv, .json, in pixels (x right, y down, the top-left pixel's centre at (0, 0)); both
 files list the same points in the same order.")]
 pub struct Args {
@@ -41,8 +46,8 @@ pub struct Args {
     /// Outside the destination points' hull: fixed anchors on the image frame, or transparent.
     #[arg(long, value_enum, default_value_t = OutsideArg::Anchor)]
     outside: OutsideArg,
-    /// For --method tps: the largest allowed deviation (pixels) of the fast evaluation from
-    /// the exact spline.
+    /// For --method tps and mls-*: the largest allowed deviation (pixels) of the fast
+    /// evaluation from the exact map.
     #[arg(long, default_value_t = 0.05, value_name = "PX")]
     tolerance: f64,
     /// For --method tps: smoothing λ ≥ 0 (0 interpolates the control points exactly).
@@ -65,6 +70,12 @@ enum Method {
     Affine,
     /// Thin-plate spline (Bookstein 1989): smooth, exact at the control points.
     Tps,
+    /// Moving least squares, affine (Schaefer, McPhail & Warren 2006).
+    MlsAffine,
+    /// Moving least squares, similarity.
+    MlsSimilarity,
+    /// Moving least squares, as-rigid-as-possible.
+    MlsRigid,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -129,17 +140,17 @@ pub fn run(args: Args) -> Result<()> {
                 AnyImage::U16(img) => AnyImage::U16(warp.warp(img, interpolation, transparent)),
             }
         }
-        Method::Tps => {
+        Method::Tps | Method::MlsAffine | Method::MlsSimilarity | Method::MlsRigid => {
             report_warnings(&points.warnings, points.user, &args);
-            let tps = ThinPlateSpline::new(&points, args.regularization)
+            let map = SmoothMap::new(args.method, &points, args.regularization)
                 .with_context(|| names.clone())?;
             let (out, bound) = match &image {
                 AnyImage::U8(img) => {
-                    let (o, b) = tps.warp(img, interpolation, args.tolerance);
+                    let (o, b) = map.warp(img, interpolation, args.tolerance);
                     (AnyImage::U8(o), b)
                 }
                 AnyImage::U16(img) => {
-                    let (o, b) = tps.warp(img, interpolation, args.tolerance);
+                    let (o, b) = map.warp(img, interpolation, args.tolerance);
                     (AnyImage::U16(o), b)
                 }
             };
@@ -168,10 +179,44 @@ pub fn run(args: Args) -> Result<()> {
             elapsed.as_secs_f64() * 1e3
         );
         if let Some(bound) = deviation {
-            say!("largest deviation from the exact spline at the check points: {bound:.4} px");
+            say!("largest deviation from the exact map at the check points: {bound:.4} px");
         }
     }
     Ok(())
+}
+
+/// The warps whose map costs O(n) per point, evaluated within a tolerance.
+enum SmoothMap {
+    Tps(ThinPlateSpline),
+    Mls(MovingLeastSquares),
+}
+
+impl SmoothMap {
+    fn new(
+        method: Method,
+        points: &ControlPoints,
+        regularization: f64,
+    ) -> Result<Self, morphkit::warp::WarpError> {
+        let mls = |kind| MovingLeastSquares::new(points, kind).map(SmoothMap::Mls);
+        match method {
+            Method::MlsAffine => mls(MlsKind::Affine),
+            Method::MlsSimilarity => mls(MlsKind::Similarity),
+            Method::MlsRigid => mls(MlsKind::Rigid),
+            _ => ThinPlateSpline::new(points, regularization).map(SmoothMap::Tps),
+        }
+    }
+
+    fn warp<T: Sample>(
+        &self,
+        img: &Image<T>,
+        interpolation: Interpolation,
+        tolerance: f64,
+    ) -> (Image<T>, f64) {
+        match self {
+            SmoothMap::Tps(t) => t.warp(img, interpolation, tolerance),
+            SmoothMap::Mls(m) => m.warp(img, interpolation, tolerance),
+        }
+    }
 }
 
 /// The warped image with the destination triangulation drawn in yellow, user points' edges

@@ -180,11 +180,29 @@ fn warps_move_content_and_write_overlays_and_other_formats() {
         &dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("deviation from the exact spline"));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("deviation from the exact map"));
     let AnyImage::U8(tps) = read_image(&dir.join("tps.png")).unwrap() else {
         panic!()
     };
     assert_eq!(tps.pixel(22, 31), input.pixel(20, 30));
+    for method in ["mls-affine", "mls-similarity", "mls-rigid"] {
+        let o = morphkit(
+            &[
+                "warp", "in.png", "--from", "a.txt", "--to", "b.txt", "--method", method, "-o",
+                "mls.png",
+            ],
+            &dir,
+        );
+        assert!(o.status.success(), "{method}: {}", stderr(&o));
+        let AnyImage::U8(mls) = read_image(&dir.join("mls.png")).unwrap() else {
+            panic!()
+        };
+        assert_eq!(
+            mls.pixel(22, 31),
+            input.pixel(20, 30),
+            "{method} is exact at a control point"
+        );
+    }
     for ext in ["tif", "webp", "bmp"] {
         let name = format!("o.{ext}");
         let o = morphkit(
@@ -275,15 +293,9 @@ fn bad_input_is_rejected_without_output() {
         ),
         (
             &[
-                "in.png",
-                "--from",
-                "a.txt",
-                "--to",
-                "a.txt",
-                "--method",
-                "mls-rigid",
+                "in.png", "--from", "a.txt", "--to", "a.txt", "--method", "bogus",
             ],
-            "invalid value 'mls-rigid'",
+            "invalid value 'bogus'",
         ),
         (
             &[

@@ -313,3 +313,43 @@ fn piecewise_affine_positions_match_the_definition() {
         "largest deviation from the f64 definition: {worst} px"
     );
 }
+
+#[test]
+fn moving_least_squares_within_the_tolerance_of_the_exact_map() {
+    use morphkit::warp::{MlsKind, MovingLeastSquares};
+    let (w, h) = (240, 180);
+    let img = coordinate_image(w, h);
+    let (src, dst) = random_pairs(20, w, h, 25.0, 21);
+    let cp = ControlPoints::new(&src, &dst, w, h, Outside::Anchor, 3).unwrap();
+    for kind in [MlsKind::Affine, MlsKind::Similarity, MlsKind::Rigid] {
+        let mls = MovingLeastSquares::new(&cp, kind).unwrap();
+        for (s, d) in src.iter().zip(&dst) {
+            assert!(
+                mls.source_of(*d).distance_squared(*s) < 1e-12,
+                "{kind:?} interpolates"
+            );
+        }
+        let (out, measured) = mls.warp(&img, Interpolation::Bilinear, 0.05);
+        assert!(measured <= 0.05);
+        let mut worst = 0.0f64;
+        for y in 0..h {
+            for x in 0..w {
+                let exact = mls.source_of(Point2::new(x as f64, y as f64));
+                if exact.x < 0.0
+                    || exact.y < 0.0
+                    || exact.x > (w - 1) as f64
+                    || exact.y > (h - 1) as f64
+                {
+                    continue;
+                }
+                let px = out.pixel(x, y);
+                worst = worst.max(
+                    Point2::new(f64::from(px[0]) / 16.0, f64::from(px[1]) / 16.0)
+                        .distance_squared(exact)
+                        .sqrt(),
+                );
+            }
+        }
+        assert!(worst <= 0.05 + 0.04, "{kind:?}: deviation {worst} px");
+    }
+}
