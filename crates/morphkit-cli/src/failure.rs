@@ -28,6 +28,7 @@ fn is_library_input_error(c: &(dyn std::error::Error + 'static)) -> bool {
         || c.is::<morphkit::triangulation::json::TrianglesError>()
         || c.is::<morphkit::warp::WarpError>()
         || c.is::<morphkit::morph::MorphError>()
+        || c.is::<morphkit::morph::AverageError>()
         || c.is::<morphkit::raster::io::ImageIoError>()
 }
 

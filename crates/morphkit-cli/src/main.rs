@@ -12,6 +12,7 @@ macro_rules! say {
     }};
 }
 
+mod average;
 mod compare;
 mod demo;
 mod failure;
@@ -40,6 +41,7 @@ enum Command {
     Compare(compare::Args),
     Warp(warp::Args),
     Morph(morph::Args),
+    Average(average::Args),
     Demo(demo::Args),
 }
 
@@ -58,6 +60,7 @@ fn main() -> ExitCode {
         Command::Compare(args) => compare::run(args),
         Command::Warp(args) => warp::run(args),
         Command::Morph(args) => morph::run(args),
+        Command::Average(args) => average::run(args),
         Command::Demo(args) => demo::run(args),
     };
     match result {

@@ -308,7 +308,7 @@ fn never_writes_over_the_input() {
 #[test]
 fn help_shows_examples() {
     let dir = scratch("help");
-    for sub in ["triangulate", "compare", "demo"] {
+    for sub in ["triangulate", "compare", "warp", "morph", "average", "demo"] {
         let o = morphkit(&[sub, "--help"], &dir);
         assert!(o.status.success());
         assert!(

@@ -435,3 +435,61 @@ fn morph_writes_frames_gifs_and_rejects_bad_input() {
     assert_input_error(&o, "the images differ in size");
     assert!(!dir.join("x.png").exists() && !dir.join("x.gif").exists());
 }
+
+#[test]
+fn average_of_images() {
+    let dir = scratch("average");
+    save(&dir.join("a.png"), &AnyImage::U8(picture(64, 48, 3)));
+    let mut other = picture(64, 48, 3);
+    other.data.iter_mut().for_each(|v| *v = 255 - *v);
+    save(&dir.join("b.png"), &AnyImage::U8(other));
+    std::fs::write(dir.join("a.txt"), SRC).unwrap();
+    std::fs::write(dir.join("b.txt"), DST).unwrap();
+    let o = morphkit(
+        &[
+            "average",
+            "a.png",
+            "b.png",
+            "--points",
+            "a.txt",
+            "b.txt",
+            "-o",
+            "avg.png",
+            "--save-shape",
+            "mean.pts",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("avg.png").exists());
+    let mean = morphkit::points::read_points(&dir.join("mean.pts")).unwrap();
+    assert_eq!(mean[0], morphkit::geom::Point2::new(11.0, 9.5));
+    // The average of two images equals the morph frame at t = ½.
+    let o = morphkit(
+        &[
+            "morph",
+            "a.png",
+            "b.png",
+            "--points-a",
+            "a.txt",
+            "--points-b",
+            "b.txt",
+            "--t",
+            "0.5",
+            "-o",
+            "mid.png",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(read_image(&dir.join("avg.png")).unwrap() == read_image(&dir.join("mid.png")).unwrap());
+    assert_input_error(
+        &morphkit(
+            &[
+                "average", "a.png", "b.png", "--points", "a.txt", "-o", "x.png",
+            ],
+            &dir,
+        ),
+        "2 images but 1 point files",
+    );
+}

@@ -353,3 +353,35 @@ fn moving_least_squares_within_the_tolerance_of_the_exact_map() {
         assert!(worst <= 0.05 + 0.04, "{kind:?}: deviation {worst} px");
     }
 }
+
+/// OpenCV's remap stops at 32,767 px a side; morphkit has no such limit.
+#[test]
+fn a_40000_pixel_wide_image_warps() {
+    let (w, h) = (40_000, 600);
+    let mut img = Image::<u8>::new(w, h, 1);
+    img.data
+        .iter_mut()
+        .enumerate()
+        .for_each(|(i, v)| *v = ((i % w) / 157) as u8);
+    let src = vec![
+        Point2::new(5_000.0, 300.0),
+        Point2::new(20_000.0, 200.0),
+        Point2::new(35_000.0, 400.0),
+    ];
+    let dst = vec![
+        Point2::new(5_100.0, 310.0),
+        Point2::new(20_000.0, 220.0),
+        Point2::new(34_900.0, 390.0),
+    ];
+    let cp = ControlPoints::new(&src, &dst, w, h, Outside::Anchor, 3).unwrap();
+    let warp = PiecewiseAffine::new(cp).unwrap();
+    let out = warp.warp(&img, Interpolation::Nearest, false);
+    for (s, d) in src.iter().zip(&dst) {
+        assert_eq!(
+            out.pixel(d.x as usize, d.y as usize),
+            img.pixel(s.x as usize, s.y as usize)
+        );
+    }
+    // The frame stays in place.
+    assert_eq!(out.pixel(w - 1, h - 1), img.pixel(w - 1, h - 1));
+}

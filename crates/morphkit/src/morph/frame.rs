@@ -78,26 +78,30 @@ pub fn morph_frame<T: Sample>(
         return Err(MorphError::TimeOutOfRange(t));
     }
     let pt = intermediate_points(pa, pb, t);
-    let warp = |img: &Image<T>, from: &[Point2], which: char| -> Result<Image<T>, MorphError> {
-        let err = |source| MorphError::Warp { which, source };
-        let cp = ControlPoints::new(from, &pt, img.width, img.height, Outside::Anchor, 3)
-            .map_err(err)?;
-        Ok(match method {
-            WarpMethod::PiecewiseAffine => {
-                PiecewiseAffine::new(cp)
-                    .map_err(err)?
-                    .warp(img, interpolation, false)
-            }
-            WarpMethod::ThinPlateSpline { tolerance } => {
-                ThinPlateSpline::new(&cp, 0.0)
-                    .map_err(err)?
-                    .warp(img, interpolation, tolerance)
-                    .0
-            }
-        })
-    };
-    let (wa, wb) = (warp(a, pa, 'A')?, warp(b, pb, 'B')?);
+    let wa = warp_to(a, pa, &pt, method, interpolation)
+        .map_err(|source| MorphError::Warp { which: 'A', source })?;
+    let wb = warp_to(b, pb, &pt, method, interpolation)
+        .map_err(|source| MorphError::Warp { which: 'B', source })?;
     Ok(dissolve(&wa, &wb, t))
+}
+
+/// Warps `img` so that its points `from` move to `to` (frame anchors fixed), by `method`.
+pub fn warp_to<T: Sample>(
+    img: &Image<T>,
+    from: &[Point2],
+    to: &[Point2],
+    method: WarpMethod,
+    interpolation: Interpolation,
+) -> Result<Image<T>, WarpError> {
+    let cp = ControlPoints::new(from, to, img.width, img.height, Outside::Anchor, 3)?;
+    Ok(match method {
+        WarpMethod::PiecewiseAffine => PiecewiseAffine::new(cp)?.warp(img, interpolation, false),
+        WarpMethod::ThinPlateSpline { tolerance } => {
+            ThinPlateSpline::new(&cp, 0.0)?
+                .warp(img, interpolation, tolerance)
+                .0
+        }
+    })
 }
 
 /// (1 − t)·A + t·B, per sample.

@@ -1,0 +1,129 @@
+//! `morphkit average`: warp every image to the mean shape and average them.
+
+use crate::failure::bad_input;
+use crate::output::{check_not_input, write_atomic};
+use anyhow::{Context, Result};
+use clap::ValueEnum;
+use morphkit::morph::{average, WarpMethod};
+use morphkit::points::{format_points, read_points, PointFormat};
+use morphkit::raster::io::{encode_image, output_format, read_image};
+use morphkit::raster::{AnyImage, Image, Interpolation};
+use std::path::{Path, PathBuf};
+
+/// Average images with corresponding points (the "average face").
+#[derive(clap::Args)]
+#[command(after_help = "Example:
+  morphkit average a.png b.png c.png --points a.pts b.pts c.pts -o average.png --save-shape mean.pts
+
+The mean shape is the point-wise mean of the point files; every image is warped to it and the
+warped images are averaged. Images must have the same size; point files list the same points
+in the same order.")]
+pub struct Args {
+    /// The images.
+    #[arg(required = true, num_args = 1..)]
+    images: Vec<PathBuf>,
+    /// One point file per image, in the same order.
+    #[arg(long, required = true, num_args = 1..)]
+    points: Vec<PathBuf>,
+    /// Warp method.
+    #[arg(long, value_enum, default_value_t = Method::Affine)]
+    method: Method,
+    /// Also write the mean shape as a point file (.pts, .txt, .csv or .json).
+    #[arg(long, value_name = "POINTS")]
+    save_shape: Option<PathBuf>,
+    /// Output image.
+    #[arg(short, long, value_name = "OUT")]
+    output: PathBuf,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Method {
+    Affine,
+    Tps,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    if args.images.len() != args.points.len() {
+        return Err(bad_input(format!(
+            "{} images but {} point files; expected one point file per image",
+            args.images.len(),
+            args.points.len()
+        )));
+    }
+    let inputs: Vec<&Path> = args
+        .images
+        .iter()
+        .chain(&args.points)
+        .map(PathBuf::as_path)
+        .collect();
+    check_not_input(&args.output, &inputs)?;
+    output_format(&args.output).map_err(|e| bad_input(format!("output: {e}")))?;
+    let shape_format = match &args.save_shape {
+        Some(p) => {
+            check_not_input(p, &inputs)?;
+            Some(PointFormat::from_path(p).ok_or_else(|| {
+                bad_input(format!(
+                    "--save-shape '{}': unknown extension; expected .pts, .txt, .csv or .json",
+                    p.display()
+                ))
+            })?)
+        }
+        None => None,
+    };
+    let point_sets = args
+        .points
+        .iter()
+        .map(|p| read_points(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let images = args
+        .images
+        .iter()
+        .map(|p| read_image(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let method = match args.method {
+        Method::Affine => WarpMethod::PiecewiseAffine,
+        Method::Tps => WarpMethod::ThinPlateSpline { tolerance: 0.05 },
+    };
+    let depth_error = || bad_input("the images mix 8-bit and 16-bit; expected one depth");
+    let (out, shape) = if images.iter().all(|i| matches!(i, AnyImage::U8(_))) {
+        let imgs: Vec<Image<u8>> = images
+            .into_iter()
+            .map(|i| {
+                if let AnyImage::U8(x) = i {
+                    x
+                } else {
+                    unreachable!()
+                }
+            })
+            .collect();
+        let (a, s) =
+            average(&imgs, &point_sets, method, Interpolation::Bilinear).context("averaging")?;
+        (AnyImage::U8(a), s)
+    } else if images.iter().all(|i| matches!(i, AnyImage::U16(_))) {
+        let imgs: Vec<Image<u16>> = images
+            .into_iter()
+            .map(|i| {
+                if let AnyImage::U16(x) = i {
+                    x
+                } else {
+                    unreachable!()
+                }
+            })
+            .collect();
+        let (a, s) =
+            average(&imgs, &point_sets, method, Interpolation::Bilinear).context("averaging")?;
+        (AnyImage::U16(a), s)
+    } else {
+        return Err(depth_error());
+    };
+    write_atomic(&args.output, &encode_image(&out, &args.output)?)?;
+    if let (Some(path), Some(format)) = (&args.save_shape, shape_format) {
+        write_atomic(path, format_points(&shape, format).as_bytes())?;
+    }
+    say!(
+        "wrote {} (the average of {} images)",
+        args.output.display(),
+        args.images.len()
+    );
+    Ok(())
+}
