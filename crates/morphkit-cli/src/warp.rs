@@ -53,6 +53,10 @@ pub struct Args {
     /// For --method tps: smoothing λ ≥ 0 (0 interpolates the control points exactly).
     #[arg(long, default_value_t = 0.0)]
     regularization: f64,
+    /// Anti-alias where the warp shrinks the image (piecewise affine): supersample each
+    /// triangle by its map's scale.
+    #[arg(long)]
+    antialias: bool,
     /// Also write the output with the destination triangulation drawn on it.
     #[arg(long, value_name = "OUT2")]
     overlay: Option<PathBuf>,
@@ -133,7 +137,8 @@ pub fn run(args: Args) -> Result<()> {
     let mut deviation = None;
     let out = match args.method {
         Method::Affine => {
-            let warp = affine.clone().with_context(|| names.clone())?;
+            let mut warp = affine.clone().with_context(|| names.clone())?;
+            warp.antialias = args.antialias;
             report_warnings(warp.warnings(), warp.points.user, &args);
             match &image {
                 AnyImage::U8(img) => AnyImage::U8(warp.warp(img, interpolation, transparent)),

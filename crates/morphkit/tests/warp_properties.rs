@@ -385,3 +385,52 @@ fn a_40000_pixel_wide_image_warps() {
     // The frame stays in place.
     assert_eq!(out.pixel(w - 1, h - 1), img.pixel(w - 1, h - 1));
 }
+
+#[test]
+fn antialiasing_where_the_warp_shrinks() {
+    // A one-pixel checkerboard shrunk four times: point sampling aliases (values far from
+    // the mean), the supersampled warp averages each footprint to mid-grey.
+    let (w, h) = (256, 256);
+    let mut img = Image::<u8>::new(w, h, 1);
+    img.data
+        .iter_mut()
+        .enumerate()
+        .for_each(|(i, v)| *v = if (i % w + i / w) % 2 == 0 { 0 } else { 255 });
+    // Destination square a quarter of the size of the source square.
+    let src = vec![
+        Point2::new(0.0, 0.0),
+        Point2::new(255.0, 0.0),
+        Point2::new(0.0, 255.0),
+        Point2::new(255.0, 255.0),
+    ];
+    let dst: Vec<Point2> = src
+        .iter()
+        .map(|p| Point2::new(p.x / 4.0, p.y / 4.0))
+        .collect();
+    let cp = ControlPoints::new(&src, &dst, w, h, Outside::Transparent, 3).unwrap();
+    let mut warp = PiecewiseAffine::new(cp).unwrap();
+    let spread = |out: &Image<u8>| {
+        let inner: Vec<f64> = (4..60)
+            .flat_map(|y| (4..60).map(move |x| (x, y)))
+            .map(|(x, y)| f64::from(out.pixel(x, y)[0]))
+            .collect();
+        inner.iter().map(|v| (v - 127.5).abs()).sum::<f64>() / inner.len() as f64
+    };
+    let plain = warp.warp(&img, Interpolation::Nearest, false);
+    warp.antialias = true;
+    let smooth = warp.warp(&img, Interpolation::Nearest, false);
+    assert!(
+        spread(&plain) > 100.0,
+        "point sampling aliases: {}",
+        spread(&plain)
+    );
+    assert!(spread(&smooth) < 5.0, "supersampled: {}", spread(&smooth));
+    assert_eq!(
+        morphkit::warp::piecewise_affine::supersampling(&[4.0, 0.0, 0.0, 0.0, 4.0, 0.0]),
+        4
+    );
+    assert_eq!(
+        morphkit::warp::piecewise_affine::supersampling(&[0.5, 0.0, 0.0, 0.0, 1.0, 0.0]),
+        1
+    );
+}

@@ -33,7 +33,7 @@
 //! assert_eq!((out.width, out.height, out.channels), (64, 48, 3));
 //! ```
 
-use super::resample::{affine_span, Span};
+use super::resample::{affine_span, supersampled_span, Span};
 use super::{ControlPoints, WarpError, WarpWarning};
 use crate::geom::{orient2d, Point2};
 use crate::raster::triangle_scan::ScanTriangle;
@@ -55,6 +55,21 @@ pub struct PiecewiseAffine {
     maps: Vec<[f64; 6]>,
     scans: Vec<Option<ScanTriangle>>,
     warnings: Vec<WarpWarning>,
+    /// Anti-alias where the warp shrinks the image: each triangle whose map stretches an
+    /// output pixel over more than one source pixel (largest singular value σ of its linear
+    /// part > 1) is supersampled with ⌈σ⌉² samples per pixel (at most 8²), a box filter over
+    /// the pixel's footprint. Default value: false (the plain definition).
+    pub antialias: bool,
+}
+
+/// Supersampling factor per axis for an affine map's linear part [[a, b], [d, e]]: ⌈σ_max⌉,
+/// at most 8.
+pub fn supersampling(m: &[f64; 6]) -> usize {
+    let (a, b, d, e) = (m[0], m[1], m[3], m[4]);
+    // Largest eigenvalue of JᵀJ.
+    let (p, q, r) = (a * a + d * d, a * b + d * e, b * b + e * e);
+    let sigma2 = 0.5 * (p + r) + (0.25 * (p - r).powi(2) + q * q).sqrt();
+    (sigma2.sqrt() - 1e-9).ceil().clamp(1.0, 8.0) as usize
 }
 
 /// The affine map taking triangle `d` onto triangle `s` (vertex i to vertex i), as
@@ -102,6 +117,7 @@ impl PiecewiseAffine {
             scans.push(ScanTriangle::new(d));
         }
         Ok(PiecewiseAffine {
+            antialias: false,
             points,
             triangulation,
             maps,
@@ -212,7 +228,18 @@ impl PiecewiseAffine {
                             start,
                             step: [m[0], m[3]],
                         };
-                        affine_span(img, span, interpolation);
+                        let k = if self.antialias { supersampling(m) } else { 1 };
+                        if k == 1 {
+                            affine_span(img, span, interpolation);
+                        } else {
+                            supersampled_span(
+                                img,
+                                span,
+                                [[m[0], m[1]], [m[3], m[4]]],
+                                k,
+                                interpolation,
+                            );
+                        }
                     }
                 }
             });

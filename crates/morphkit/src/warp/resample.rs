@@ -52,6 +52,63 @@ pub fn affine_span<T: Sample>(img: &Image<T>, span: Span<'_, T>, interpolation: 
     }
 }
 
+/// Like [`affine_span`], but each output pixel is the mean of k × k samples at the centres of
+/// a k × k subdivision of the pixel, mapped through the linear part `jacobian` (output →
+/// source): a box filter over the pixel's footprint, for anti-aliasing where the warp shrinks.
+pub fn supersampled_span<T: Sample>(
+    img: &Image<T>,
+    span: Span<'_, T>,
+    jacobian: [[f64; 2]; 2],
+    k: usize,
+    interpolation: Interpolation,
+) {
+    let Span {
+        out,
+        out_channels,
+        start,
+        step,
+    } = span;
+    let c = img.channels;
+    let mut value = [0.0f32; 4];
+    let mut sum = [0.0f32; 4];
+    let opaque = T::from_f32(T::MAX);
+    let offsets: Vec<(f64, f64)> = (0..k * k)
+        .map(|s| {
+            let (u, v) = (
+                ((s % k) as f64 + 0.5) / k as f64 - 0.5,
+                ((s / k) as f64 + 0.5) / k as f64 - 0.5,
+            );
+            (
+                jacobian[0][0] * u + jacobian[0][1] * v,
+                jacobian[1][0] * u + jacobian[1][1] * v,
+            )
+        })
+        .collect();
+    let n = (k * k) as f32;
+    for (i, px) in out.chunks_exact_mut(out_channels).enumerate() {
+        let (sx, sy) = (start[0] + step[0] * i as f64, start[1] + step[1] * i as f64);
+        sum[..c].iter_mut().for_each(|s| *s = 0.0);
+        for &(ox, oy) in &offsets {
+            sample(
+                img,
+                (sx + ox) as f32,
+                (sy + oy) as f32,
+                interpolation,
+                &mut value,
+            );
+            for (s, v) in sum.iter_mut().zip(&value[..c]) {
+                *s += v;
+            }
+        }
+        for (o, s) in px.iter_mut().zip(&sum[..c]) {
+            *o = T::from_f32(s / n);
+        }
+        if out_channels > c {
+            px[c] = opaque;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
