@@ -185,7 +185,26 @@ fn bilinear_span<const C: usize, const OC: usize>(
         sy.saturating_add(dy.saturating_mul(last)),
     );
     if inside(sx, sy) && inside(end.0, end.1) {
-        for px in out.chunks_exact_mut(OC) {
+        let mut done = 0;
+        #[cfg(target_arch = "x86_64")]
+        if C == 3
+            && OC == 3
+            && n >= 8
+            && w < 32_768
+            && data.len() < (1 << 31) - 64
+            && (sx.max(end.0) >> FRAC) < w - 2
+            && std::is_x86_feature_detected!("avx2")
+        {
+            let groups = n / 8;
+            // SAFETY: AVX2 is available (checked above); every position of the span has its
+            // 2 × 2 footprint inside the image with x0 < w − 2, so each 4-byte gather at a
+            // corner stays inside its row; the output slice holds `groups` × 24 bytes.
+            (sx, sy) = unsafe {
+                avx2::rgb8_bilinear_groups(data, stride, &mut out[..groups * 24], sx, sy, dx, dy)
+            };
+            done = groups * 8;
+        }
+        for px in out[done * OC..].chunks_exact_mut(OC) {
             let i = (sy >> FRAC) as usize * stride + (sx >> FRAC) as usize * C;
             let (fx, fy) = weights(sx, sy);
             // The position moves linearly along the span and both ends have 0 ≤ x0 < w − 1 and
@@ -225,6 +244,111 @@ fn bilinear_span<const C: usize, const OC: usize>(
         }
         sx = sx.saturating_add(dx);
         sy = sy.saturating_add(dy);
+    }
+}
+
+/// The 8-bit RGB bilinear kernel with AVX2: eight pixels at a time, corners fetched with
+/// gathers, two channels per 16-bit multiply (each lerp rounds to nearest, so results may
+/// differ from the scalar kernel by one level).
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::FRAC;
+    use std::arch::x86_64::*;
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn lerp(a: __m256i, b: __m256i, wa: __m256i, wb: __m256i) -> __m256i {
+        let round = _mm256_set1_epi32(0x0080_0080);
+        let sum = _mm256_add_epi16(
+            _mm256_add_epi16(_mm256_mullo_epi16(a, wa), _mm256_mullo_epi16(b, wb)),
+            round,
+        );
+        _mm256_srli_epi16::<8>(sum)
+    }
+
+    /// Weights (256 − f, f), each in both 16-bit halves of every lane.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn weights(f: __m256i) -> (__m256i, __m256i) {
+        let g = _mm256_sub_epi32(_mm256_set1_epi32(256), f);
+        (
+            _mm256_or_si256(g, _mm256_slli_epi32::<16>(g)),
+            _mm256_or_si256(f, _mm256_slli_epi32::<16>(f)),
+        )
+    }
+
+    /// Fills `out` (a multiple of 24 bytes: groups of 8 RGB pixels) from positions
+    /// (sx, sy) + k·(dx, dy) in 40.24 fixed point; returns the position after the last pixel.
+    ///
+    /// # Safety
+    /// AVX2 must be available, every position's 2 × 2 footprint must lie inside the image
+    /// with x0 < width − 2, and `data` must be shorter than 2³¹ bytes.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn rgb8_bilinear_groups(
+        data: &[u8],
+        stride: usize,
+        out: &mut [u8],
+        mut sx: i64,
+        mut sy: i64,
+        dx: i64,
+        dy: i64,
+    ) -> (i64, i64) {
+        let shift = FRAC - 16; // to 16.16 positions
+        let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let offset_x = _mm256_mullo_epi32(lanes, _mm256_set1_epi32((dx >> shift) as i32));
+        let offset_y = _mm256_mullo_epi32(lanes, _mm256_set1_epi32((dy >> shift) as i32));
+        let stride_v = _mm256_set1_epi32(stride as i32);
+        let mask = _mm256_set1_epi32(0x00ff_00ff);
+        let byte = _mm256_set1_epi32(255);
+        let pack = _mm256_setr_epi8(
+            0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1, 0, 1, 2, 4, 5, 6, 8, 9, 10, 12,
+            13, 14, -1, -1, -1, -1,
+        );
+        let base = data.as_ptr() as *const i32;
+        for group in out.chunks_exact_mut(24) {
+            let x = _mm256_add_epi32(_mm256_set1_epi32((sx >> shift) as i32), offset_x);
+            let y = _mm256_add_epi32(_mm256_set1_epi32((sy >> shift) as i32), offset_y);
+            let (x0, y0) = (_mm256_srai_epi32::<16>(x), _mm256_srai_epi32::<16>(y));
+            let (fx, fy) = (
+                _mm256_and_si256(_mm256_srai_epi32::<8>(x), byte),
+                _mm256_and_si256(_mm256_srai_epi32::<8>(y), byte),
+            );
+            let index = _mm256_add_epi32(
+                _mm256_mullo_epi32(y0, stride_v),
+                _mm256_add_epi32(x0, _mm256_add_epi32(x0, x0)),
+            );
+            // SAFETY (all four): the caller guarantees every corner plus one byte is inside `data`.
+            let p00 = unsafe { _mm256_i32gather_epi32::<1>(base, index) };
+            let p01 = unsafe { _mm256_i32gather_epi32::<1>(base.byte_add(3), index) };
+            let p10 = unsafe { _mm256_i32gather_epi32::<1>(base.byte_add(stride), index) };
+            let p11 = unsafe { _mm256_i32gather_epi32::<1>(base.byte_add(stride + 3), index) };
+            let (wx0, wx1) = weights(fx);
+            let (wy0, wy1) = weights(fy);
+            let rb = |p: __m256i| _mm256_and_si256(p, mask);
+            let g = |p: __m256i| _mm256_and_si256(_mm256_srli_epi32::<8>(p), mask);
+            let rb_out = lerp(
+                lerp(rb(p00), rb(p01), wx0, wx1),
+                lerp(rb(p10), rb(p11), wx0, wx1),
+                wy0,
+                wy1,
+            );
+            let g_out = lerp(
+                lerp(g(p00), g(p01), wx0, wx1),
+                lerp(g(p10), g(p11), wx0, wx1),
+                wy0,
+                wy1,
+            );
+            let pixels =
+                _mm256_shuffle_epi8(_mm256_or_si256(rb_out, _mm256_slli_epi32::<8>(g_out)), pack);
+            let mut bytes = [0u8; 32];
+            // SAFETY: `bytes` is 32 bytes, the size of one __m256i.
+            unsafe { _mm256_storeu_si256(bytes.as_mut_ptr() as *mut __m256i, pixels) };
+            group[..12].copy_from_slice(&bytes[..12]);
+            group[12..].copy_from_slice(&bytes[16..28]);
+            sx += 8 * dx;
+            sy += 8 * dy;
+        }
+        (sx, sy)
     }
 }
 

@@ -114,6 +114,57 @@ mod tests {
     use super::*;
 
     #[test]
+    fn vector_path_matches_the_general_sampler() {
+        // A long span well inside the image takes the AVX2 path where the CPU has it.
+        let mut r = crate::sample::Rng::new(8);
+        let (w, h) = (64, 48);
+        let img = Image {
+            width: w,
+            height: h,
+            channels: 3,
+            data: (0..w * h * 3).map(|_| r.next_u64() as u8).collect(),
+        };
+        for (start, step) in [
+            ([2.3, 3.7], [0.61, 0.13]),
+            ([40.9, 30.2], [-0.47, 0.21]),
+            ([5.0, 5.0], [1.0, 0.0]),
+        ] {
+            let n = 61;
+            let mut fast = vec![0u8; n * 3];
+            affine_span(
+                &img,
+                Span {
+                    out: &mut fast,
+                    out_channels: 3,
+                    start,
+                    step,
+                },
+                Interpolation::Bilinear,
+            );
+            let mut value = [0.0f32; 4];
+            for k in 0..n {
+                let (sx, sy) = (start[0] + step[0] * k as f64, start[1] + step[1] * k as f64);
+                sample(
+                    &img,
+                    sx as f32,
+                    sy as f32,
+                    Interpolation::Bilinear,
+                    &mut value,
+                );
+                for ch in 0..3 {
+                    let d = (f32::from(fast[3 * k + ch]) - value[ch]).abs();
+                    assert!(
+                        d <= 1.5,
+                        "start {start:?}, pixel {k} channel {ch}: {} vs {}",
+                        fast[3 * k + ch],
+                        value[ch]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
     fn fast_path_matches_the_general_sampler() {
         let mut r = crate::sample::Rng::new(3);
         let img = Image {
