@@ -26,11 +26,33 @@ use crate::raster::{Image, Interpolation, Sample};
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 
-/// U(r) = r² log r², as a function of r².
+/// U(r) = r² log r², as a function of r² (0 at 0). The logarithm is computed inline without
+/// branches or calls — exponent and mantissa split, then ln m = 2 atanh((m − 1)/(m + 1)) by
+/// its series to s²⁰ (relative error below 1e-15) — so that the loop over the control points
+/// vectorises.
 #[inline(always)]
 fn kernel(r2: f64) -> f64 {
-    if r2 > 0.0 {
-        r2 * r2.ln()
+    const LN2_HI: f64 = 6.931_471_803_691_238e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    let bits = r2.to_bits();
+    let exponent = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000); // [1, 2)
+    let big = m > std::f64::consts::SQRT_2;
+    let (m, e) = if big {
+        (0.5 * m, (exponent + 1) as f64)
+    } else {
+        (m, exponent as f64)
+    };
+    let s = (m - 1.0) / (m + 1.0);
+    let z = s * s;
+    let mut series = 1.0 / 21.0;
+    for k in (1..10).rev() {
+        series = series * z + 1.0 / (2 * k + 1) as f64;
+    }
+    let ln_m = 2.0 * s * (series * z + 1.0);
+    let ln = e * LN2_HI + (e * LN2_LO + ln_m);
+    if r2 > 1e-300 {
+        r2 * ln
     } else {
         0.0
     }
@@ -40,9 +62,12 @@ fn kernel(r2: f64) -> f64 {
 #[derive(Clone, Debug)]
 pub struct ThinPlateSpline {
     /// Destination points, normalised: (p − centre) · scale.
-    centres: Vec<[f64; 2]>,
-    /// Kernel weights, for the x and y source coordinate.
-    weights: Vec<[f64; 2]>,
+    /// Destination points, normalised, as separate x and y arrays (for vectorisation).
+    cx: Vec<f64>,
+    cy: Vec<f64>,
+    /// Kernel weights for the x and y source coordinate.
+    wx: Vec<f64>,
+    wy: Vec<f64>,
     /// Affine part: source = a[0] + a[1]·x̂ + a[2]·ŷ per coordinate (normalised x̂, ŷ).
     affine: [[f64; 3]; 2],
     centre: [f64; 2],
@@ -99,14 +124,23 @@ impl ThinPlateSpline {
                 "the thin-plate spline system is singular for these points",
             ));
         }
-        let weights = (0..n).map(|i| [x[(i, 0)], x[(i, 1)]]).collect();
+        let (wx, wy) = (
+            (0..n).map(|i| x[(i, 0)]).collect(),
+            (0..n).map(|i| x[(i, 1)]).collect(),
+        );
+        let (cx, cy) = (
+            centres.iter().map(|c| c[0]).collect(),
+            centres.iter().map(|c| c[1]).collect(),
+        );
         let affine = [
             [x[(n, 0)], x[(n + 1, 0)], x[(n + 2, 0)]],
             [x[(n, 1)], x[(n + 1, 1)], x[(n + 2, 1)]],
         ];
         Ok(ThinPlateSpline {
-            centres,
-            weights,
+            cx,
+            cy,
+            wx,
+            wy,
             affine,
             centre,
             scale,
@@ -123,15 +157,58 @@ impl ThinPlateSpline {
 
     /// The exact source position of output point (x, y): O(n).
     pub fn source_at(&self, x: f64, y: f64) -> [f64; 2] {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has AVX2 and FMA (checked just above).
+            return unsafe { self.source_at_avx2(x, y) };
+        }
+        self.source_at_portable(x, y)
+    }
+
+    /// [`source_at`](Self::source_at) compiled for AVX2 and FMA (4-wide vectorised kernel).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn source_at_avx2(&self, x: f64, y: f64) -> [f64; 2] {
+        self.source_at_portable(x, y)
+    }
+
+    #[inline(always)]
+    fn source_at_portable(&self, x: f64, y: f64) -> [f64; 2] {
         let [u, v] = self.normalise(x, y);
         let (mut sx, mut sy) = (
             self.affine[0][0] + self.affine[0][1] * u + self.affine[0][2] * v,
             self.affine[1][0] + self.affine[1][1] * u + self.affine[1][2] * v,
         );
-        for (c, w) in self.centres.iter().zip(&self.weights) {
-            let k = kernel((u - c[0]).powi(2) + (v - c[1]).powi(2));
-            sx += w[0] * k;
-            sy += w[1] * k;
+        // Kernel values a block at a time (a loop without a reduction, which vectorises), then
+        // the weighted sums.
+        const BLOCK: usize = 64;
+        let mut k = [0.0f64; BLOCK];
+        for start in (0..self.cx.len()).step_by(BLOCK) {
+            let end = (start + BLOCK).min(self.cx.len());
+            let k = &mut k[..end - start];
+            for ((kk, cx), cy) in k
+                .iter_mut()
+                .zip(&self.cx[start..end])
+                .zip(&self.cy[start..end])
+            {
+                *kk = kernel((u - cx) * (u - cx) + (v - cy) * (v - cy));
+            }
+            // Four partial sums per coordinate, so the additions do not wait on each other.
+            let (mut ax, mut ay) = ([0.0f64; 4], [0.0f64; 4]);
+            let (wx, wy) = (&self.wx[start..end], &self.wy[start..end]);
+            let whole = k.len() / 4 * 4;
+            for i in (0..whole).step_by(4) {
+                for j in 0..4 {
+                    ax[j] += wx[i + j] * k[i + j];
+                    ay[j] += wy[i + j] * k[i + j];
+                }
+            }
+            for i in whole..k.len() {
+                ax[0] += wx[i] * k[i];
+                ay[0] += wy[i] * k[i];
+            }
+            sx += (ax[0] + ax[1]) + (ax[2] + ax[3]);
+            sy += (ay[0] + ay[1]) + (ay[2] + ay[3]);
         }
         [sx, sy]
     }
@@ -173,5 +250,28 @@ impl ThinPlateSpline {
             interpolation,
             tolerance,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::kernel;
+
+    #[test]
+    fn inline_logarithm_is_accurate() {
+        let mut r = crate::sample::Rng::new(3);
+        for _ in 0..200_000 {
+            let x = 10f64.powf(r.uniform() * 40.0 - 20.0);
+            let exact = x * x.ln();
+            let err = (kernel(x) - exact).abs();
+            assert!(
+                err <= 4e-16 * exact.abs().max(x),
+                "r² = {x}: {} vs {exact}",
+                kernel(x)
+            );
+        }
+        assert_eq!(kernel(0.0), 0.0);
+        assert_eq!(kernel(1.0), 0.0);
+        assert!((kernel(std::f64::consts::E) - std::f64::consts::E).abs() < 1e-15);
     }
 }
