@@ -1,46 +1,9 @@
 //! Integration tests: the real `morphkit` binary on real files, including every bad-input
 //! case and its message.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-/// A fresh scratch folder per test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("morphkit-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn morphkit(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_morphkit"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// Asserts exit code 2 and one `error:` line containing `expected`, without a backtrace.
-fn assert_input_error(o: &Output, expected: &str) {
-    assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(o));
-    let e = stderr(o);
-    assert!(
-        e.contains(expected),
-        "stderr {e:?} does not contain {expected:?}"
-    );
-    assert!(
-        !e.contains("panicked") && !e.contains("RUST_BACKTRACE"),
-        "{e}"
-    );
-}
+use common::{assert_input_error, morphkit, scratch, stderr, stdout};
 
 const SQUARE: &str = "version: 1\nn_points: 5\n{\n0 0\n10 0\n10 10\n0 10\n5 4\n}\n";
 

@@ -1,38 +1,11 @@
 //! `morphkit warp` on real image files: depths, channels, formats, warnings, bad input.
 
+mod common;
+
+use common::{assert_input_error, morphkit, scratch, stderr};
 use morphkit::raster::io::{encode_image, read_image};
 use morphkit::raster::{AnyImage, Image};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("morphkit-warp-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn morphkit(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_morphkit"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn assert_input_error(o: &Output, expected: &str) {
-    assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(o));
-    assert!(
-        stderr(o).contains(expected),
-        "stderr {:?} does not contain {expected:?}",
-        stderr(o)
-    );
-    assert!(!stderr(o).contains("panicked"));
-}
+use std::path::Path;
 
 /// A w × h test picture with `channels` channels, as an 8-bit image.
 fn picture(w: usize, h: usize, channels: usize) -> Image<u8> {

@@ -194,6 +194,28 @@ fn coordinate_image(w: usize, h: usize) -> Image<u16> {
     img
 }
 
+/// The largest distance between where each pixel of a warped [`coordinate_image`] came from
+/// (its red and green channels / 16) and the exact source position `exact` gives, over the
+/// pixels whose exact source is inside the image (elsewhere sampling clamps).
+fn worst_position_error(out: &Image<u16>, exact: impl Fn(Point2) -> Option<Point2>) -> f64 {
+    let (w, h) = (out.width, out.height);
+    let mut worst = 0.0f64;
+    for y in 0..h {
+        for x in 0..w {
+            let Some(e) = exact(Point2::new(x as f64, y as f64)) else {
+                continue;
+            };
+            if e.x < 0.0 || e.y < 0.0 || e.x > (w - 1) as f64 || e.y > (h - 1) as f64 {
+                continue;
+            }
+            let px = out.pixel(x, y);
+            let got = Point2::new(f64::from(px[0]) / 16.0, f64::from(px[1]) / 16.0);
+            worst = worst.max(got.distance_squared(e).sqrt());
+        }
+    }
+    worst
+}
+
 mod thin_plate_spline {
     use super::*;
     use morphkit::warp::ThinPlateSpline;
@@ -233,22 +255,7 @@ mod thin_plate_spline {
                 bound <= tolerance,
                 "measured deviation {bound} > tolerance {tolerance}"
             );
-            let mut worst = 0.0f64;
-            for y in 0..h {
-                for x in 0..w {
-                    let exact = tps.source_of(Point2::new(x as f64, y as f64));
-                    if exact.x < 0.0
-                        || exact.y < 0.0
-                        || exact.x > (w - 1) as f64
-                        || exact.y > (h - 1) as f64
-                    {
-                        continue; // clamped at the border
-                    }
-                    let px = out.pixel(x, y);
-                    let got = Point2::new(f64::from(px[0]) / 16.0, f64::from(px[1]) / 16.0);
-                    worst = worst.max(got.distance_squared(exact).sqrt());
-                }
-            }
+            let worst = worst_position_error(&out, |p| Some(tps.source_of(p)));
             // Sample rounding: 1/32 px per channel in 16-bit, 1/4096 px position quantisation.
             assert!(
                 worst <= tolerance + 0.04,
@@ -289,25 +296,7 @@ fn piecewise_affine_positions_match_the_definition() {
     let cp = ControlPoints::new(&src, &dst, w, h, Outside::Anchor, 3).unwrap();
     let warp = PiecewiseAffine::new(cp).unwrap();
     let out = warp.warp(&img, Interpolation::Bilinear, false);
-    let mut worst = 0.0f64;
-    for y in 0..h {
-        for x in 0..w {
-            let exact = warp.source_of(Point2::new(x as f64, y as f64)).unwrap();
-            if exact.x < 0.0
-                || exact.y < 0.0
-                || exact.x > (w - 1) as f64
-                || exact.y > (h - 1) as f64
-            {
-                continue;
-            }
-            let px = out.pixel(x, y);
-            worst = worst.max(
-                Point2::new(f64::from(px[0]) / 16.0, f64::from(px[1]) / 16.0)
-                    .distance_squared(exact)
-                    .sqrt(),
-            );
-        }
-    }
+    let worst = worst_position_error(&out, |p| warp.source_of(p));
     assert!(
         worst <= 0.05,
         "largest deviation from the f64 definition: {worst} px"
@@ -331,25 +320,7 @@ fn moving_least_squares_within_the_tolerance_of_the_exact_map() {
         }
         let (out, measured) = mls.warp(&img, Interpolation::Bilinear, 0.05);
         assert!(measured <= 0.05);
-        let mut worst = 0.0f64;
-        for y in 0..h {
-            for x in 0..w {
-                let exact = mls.source_of(Point2::new(x as f64, y as f64));
-                if exact.x < 0.0
-                    || exact.y < 0.0
-                    || exact.x > (w - 1) as f64
-                    || exact.y > (h - 1) as f64
-                {
-                    continue;
-                }
-                let px = out.pixel(x, y);
-                worst = worst.max(
-                    Point2::new(f64::from(px[0]) / 16.0, f64::from(px[1]) / 16.0)
-                        .distance_squared(exact)
-                        .sqrt(),
-                );
-            }
-        }
+        let worst = worst_position_error(&out, |p| Some(mls.source_of(p)));
         assert!(worst <= 0.05 + 0.04, "{kind:?}: deviation {worst} px");
     }
 }

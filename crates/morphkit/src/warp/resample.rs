@@ -113,71 +113,21 @@ pub fn supersampled_span<T: Sample>(
 mod tests {
     use super::*;
 
-    #[test]
-    fn vector_path_matches_the_general_sampler() {
-        // A long span well inside the image takes the AVX2 path where the CPU has it.
-        let mut r = crate::sample::Rng::new(8);
-        let (w, h) = (64, 48);
-        let img = Image {
+    fn noise(w: usize, h: usize, seed: u64) -> Image<u8> {
+        let mut r = crate::sample::Rng::new(seed);
+        Image {
             width: w,
             height: h,
             channels: 3,
             data: (0..w * h * 3).map(|_| r.next_u64() as u8).collect(),
-        };
-        for (start, step) in [
-            ([2.3, 3.7], [0.61, 0.13]),
-            ([40.9, 30.2], [-0.47, 0.21]),
-            ([5.0, 5.0], [1.0, 0.0]),
-        ] {
-            let n = 61;
-            let mut fast = vec![0u8; n * 3];
-            affine_span(
-                &img,
-                Span {
-                    out: &mut fast,
-                    out_channels: 3,
-                    start,
-                    step,
-                },
-                Interpolation::Bilinear,
-            );
-            let mut value = [0.0f32; 4];
-            for k in 0..n {
-                let (sx, sy) = (start[0] + step[0] * k as f64, start[1] + step[1] * k as f64);
-                sample(
-                    &img,
-                    sx as f32,
-                    sy as f32,
-                    Interpolation::Bilinear,
-                    &mut value,
-                );
-                for ch in 0..3 {
-                    let d = (f32::from(fast[3 * k + ch]) - value[ch]).abs();
-                    assert!(
-                        d <= 1.5,
-                        "start {start:?}, pixel {k} channel {ch}: {} vs {}",
-                        fast[3 * k + ch],
-                        value[ch]
-                    );
-                }
-            }
         }
     }
 
-    #[test]
-    fn fast_path_matches_the_general_sampler() {
-        let mut r = crate::sample::Rng::new(3);
-        let img = Image {
-            width: 17,
-            height: 11,
-            channels: 3,
-            data: (0..17 * 11 * 3).map(|_| r.next_u64() as u8).collect(),
-        };
-        let mut fast = vec![0u8; 40 * 3];
-        let start = [-1.3, 2.7];
-        let step = [0.437, 0.211];
+    /// The fixed-point (and, where available, AVX2) span kernel against the f32 sampler.
+    fn assert_span_matches_sampler(img: &Image<u8>, start: [f64; 2], step: [f64; 2], n: usize) {
+        let mut fast = vec![0u8; n * 3];
         affine_span(
-            &img,
+            img,
             Span {
                 out: &mut fast,
                 out_channels: 3,
@@ -187,24 +137,41 @@ mod tests {
             Interpolation::Bilinear,
         );
         let mut value = [0.0f32; 4];
-        for k in 0..40 {
+        for k in 0..n {
             let (sx, sy) = (start[0] + step[0] * k as f64, start[1] + step[1] * k as f64);
             sample(
-                &img,
+                img,
                 sx as f32,
                 sy as f32,
                 Interpolation::Bilinear,
                 &mut value,
             );
-            for ch in 0..3 {
-                let d = (f32::from(fast[3 * k + ch]) - value[ch]).abs();
+            for (ch, v) in value[..3].iter().enumerate() {
+                let got = f32::from(fast[3 * k + ch]);
                 assert!(
-                    d <= 1.5,
-                    "pixel {k} channel {ch}: {} vs {}",
-                    fast[3 * k + ch],
-                    value[ch]
+                    (got - v).abs() <= 1.5,
+                    "start {start:?}, pixel {k} channel {ch}: {got} vs {v}"
                 );
             }
         }
+    }
+
+    #[test]
+    fn vector_path_matches_the_general_sampler() {
+        // Long spans well inside the image take the AVX2 path where the CPU has it.
+        let img = noise(64, 48, 8);
+        for (start, step) in [
+            ([2.3, 3.7], [0.61, 0.13]),
+            ([40.9, 30.2], [-0.47, 0.21]),
+            ([5.0, 5.0], [1.0, 0.0]),
+        ] {
+            assert_span_matches_sampler(&img, start, step, 61);
+        }
+    }
+
+    #[test]
+    fn clamped_path_matches_the_general_sampler() {
+        // A span that leaves the image: the clamping scalar loop.
+        assert_span_matches_sampler(&noise(17, 11, 3), [-1.3, 2.7], [0.437, 0.211], 40);
     }
 }
