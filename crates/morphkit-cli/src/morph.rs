@@ -7,6 +7,7 @@ use clap::ValueEnum;
 use morphkit::morph::{morph_frame, WarpMethod};
 use morphkit::points::read_points;
 use morphkit::raster::io::{encode_gif, encode_image, output_format, read_image};
+use morphkit::raster::resize::{resize, resize_points};
 use morphkit::raster::{AnyImage, Interpolation};
 use std::path::{Path, PathBuf};
 
@@ -18,7 +19,7 @@ use std::path::{Path, PathBuf};
   morphkit morph a.png b.png --points-a a.pts --points-b b.pts --frames 30 -o frames/
 
 The frame at t warps A so that its points move to (1 − t)·PA + t·PB, warps B to the same
-points, and blends (1 − t)·A′ + t·B′. Both images must have the same size.")]
+points, and blends (1 − t)·A′ + t·B′. Images of different sizes need --size WxH.")]
 pub struct Args {
     /// First image (t = 0).
     a: PathBuf,
@@ -39,6 +40,10 @@ pub struct Args {
     /// Warp method for both images.
     #[arg(long, value_enum, default_value_t = Method::Affine)]
     method: Method,
+    /// Resize both images (and their points) to WxH first, e.g. 512x512; needed when the
+    /// images differ in size.
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    size: Option<(usize, usize)>,
     /// Milliseconds per GIF frame.
     #[arg(long, default_value_t = 80)]
     delay: u32,
@@ -82,8 +87,26 @@ pub fn run(args: Args) -> Result<()> {
     if !folder && !is_gif(&args.output) {
         output_format(&args.output).map_err(|e| bad_input(format!("output: {e}")))?;
     }
-    let (a, b) = (read_image(&args.a)?, read_image(&args.b)?);
-    let (pa, pb) = (read_points(&args.points_a)?, read_points(&args.points_b)?);
+    let (mut a, mut b) = (read_image(&args.a)?, read_image(&args.b)?);
+    let (mut pa, mut pb) = (read_points(&args.points_a)?, read_points(&args.points_b)?);
+    if let Some(size) = args.size {
+        for (img, pts) in [(&mut a, &mut pa), (&mut b, &mut pb)] {
+            *pts = resize_points(pts, img.size(), size);
+            *img = match &*img {
+                AnyImage::U8(i) => AnyImage::U8(resize(i, size.0, size.1, Interpolation::Bilinear)),
+                AnyImage::U16(i) => {
+                    AnyImage::U16(resize(i, size.0, size.1, Interpolation::Bilinear))
+                }
+            };
+        }
+    } else if a.size() != b.size() {
+        let ((wa, ha), (wb, hb)) = (a.size(), b.size());
+        return Err(bad_input(format!(
+            "{} is {wa}x{ha} but {} is {wb}x{hb}; give --size WxH to resize both",
+            args.a.display(),
+            args.b.display()
+        )));
+    }
     if pa.len() != pb.len() {
         return Err(bad_input(format!(
             "{} has {} points but {} has {}; expected the same points in the same order",
@@ -99,6 +122,16 @@ pub fn run(args: Args) -> Result<()> {
     };
     let names = format!("{} → {}", args.a.display(), args.b.display());
     let mut frames = Vec::with_capacity(times.len());
+    // A progress bar on a terminal (hidden when stderr is not one).
+    let progress = indicatif::ProgressBar::new(times.len() as u64);
+    if times.len() > 1 {
+        progress.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {elapsed} (eta {eta})")
+                .expect("a valid template"),
+        );
+    } else {
+        progress.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
     for (k, &t) in times.iter().enumerate() {
         let frame = match (&a, &b) {
             (AnyImage::U8(x), AnyImage::U8(y)) => AnyImage::U8(
@@ -123,13 +156,9 @@ pub fn run(args: Args) -> Result<()> {
         } else {
             frames.push(frame);
         }
-        if times.len() > 1 {
-            eprint!("\rframe {}/{}", k + 1, times.len());
-        }
+        progress.inc(1);
     }
-    if times.len() > 1 {
-        eprintln!();
-    }
+    progress.finish_and_clear();
     if folder {
         say!(
             "wrote {} frames into {}",
@@ -146,6 +175,18 @@ pub fn run(args: Args) -> Result<()> {
         write_atomic(&args.output, &encode_image(&frames[0], &args.output)?)?;
     }
     Ok(())
+}
+
+fn parse_size(text: &str) -> Result<(usize, usize), String> {
+    let parsed = text
+        .split_once(['x', 'X'])
+        .and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)));
+    match parsed {
+        Some((w, h)) if w > 0 && h > 0 && w <= 1 << 20 && h <= 1 << 20 => Ok((w, h)),
+        _ => Err(format!(
+            "'{text}' is not a size; expected WIDTHxHEIGHT, e.g. 512x512"
+        )),
+    }
 }
 
 fn is_gif(path: &Path) -> bool {

@@ -405,7 +405,32 @@ fn morph_writes_frames_gifs_and_rejects_bad_input() {
         ],
         &dir,
     );
-    assert_input_error(&o, "the images differ in size");
+    assert_input_error(&o, "a.png is 64x48 but small.png is 20x20; give --size WxH");
+    let o = morphkit(
+        &[
+            "morph",
+            "a.png",
+            "small.png",
+            "--points-a",
+            "a.txt",
+            "--points-b",
+            "b.txt",
+            "--t",
+            "0.5",
+            "--size",
+            "32x24",
+            "-o",
+            "s.png",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(read_image(&dir.join("s.png")).unwrap().size(), (32, 24));
+    std::fs::remove_file(dir.join("s.png")).unwrap();
+    assert_input_error(
+        &run(&["--t", "0.5", "--size", "12", "-o", "x.png"]),
+        "'12' is not a size",
+    );
     assert!(!dir.join("x.png").exists() && !dir.join("x.gif").exists());
 }
 

@@ -9,7 +9,7 @@ pub trait Sample: Copy + Default + Send + Sync + 'static {
     /// Rounds and clamps an f32 to the sample range.
     fn from_f32(v: f32) -> Self;
     /// A fast bilinear kernel for images without alpha along an affine span of source
-    /// positions (see [`affine_span`](crate::warp::resample::affine_span)); returns false
+    /// positions (see [`affine_span`](crate::raster::span::affine_span)); returns false
     /// when this sample type has none.
     #[doc(hidden)]
     fn bilinear_span(

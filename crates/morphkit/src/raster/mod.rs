@@ -6,7 +6,9 @@
 //! | [`draw`] | anti-aliased lines for debugging overlays |
 //! | [`image`] | [`Image`]: an interleaved 8- or 16-bit buffer with 1–4 channels |
 //! | [`io`] | decoding and encoding PNG, JPEG, TIFF, WebP, GIF through the `image` crate |
+//! | [`resize`] | resizing with a box filter when shrinking |
 //! | [`sample`] | nearest, bilinear and bicubic interpolation, alpha-weighted (premultiplied) |
+//! | [`span`] | the inner loop of every warp: sample the input along a run of output pixels |
 //! | [`triangle_scan`] | which pixel centres a triangle covers: exact fixed-point edge functions with a top-left fill rule |
 //!
 //! Pixel convention: pixel (i, j) is the unit square centred at (i, j); the image covers
@@ -15,7 +17,9 @@
 pub mod draw;
 pub mod image;
 pub mod io;
+pub mod resize;
 pub mod sample;
+pub mod span;
 pub mod triangle_scan;
 
 pub use self::image::{AnyImage, Image, Sample};

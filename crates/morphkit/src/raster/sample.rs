@@ -7,7 +7,7 @@
 //!   results are clamped to the sample range.
 //!
 //! Positions are quantised to 1/4096 px (the 8-bit bilinear fast path of
-//! [`affine_span`](crate::warp::resample::affine_span) to 1/256 px).
+//! [`affine_span`](crate::raster::span::affine_span) to 1/256 px).
 //! Outside the image the nearest edge pixel is used (clamp-to-edge). Images with alpha are
 //! interpolated premultiplied: colour = Σ wᵢ aᵢ cᵢ / Σ wᵢ aᵢ and alpha = Σ wᵢ aᵢ, so that
 //! transparent pixels do not bleed their (meaningless) colour into the result. Where every

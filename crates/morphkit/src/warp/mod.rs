@@ -8,7 +8,6 @@
 //! | [`moving_least_squares`] | Schaefer et al.'s moving least squares: affine, similarity, rigid |
 //! | [`thin_plate_spline`] | Bookstein's thin-plate spline, evaluated on a refined grid within a proven error bound |
 //! | [`refined_grid`] | warping by any O(n)-per-point map: exact on a refined grid, interpolated within a tolerance |
-//! | [`resample`] | the shared inner loop: sample the input along a span of output pixels |
 //!
 //! Every warp maps *backwards*: for each output pixel p it finds the source position s(p)
 //! and samples the input there, so the output has no holes.
@@ -17,7 +16,6 @@ pub mod control_points;
 pub mod moving_least_squares;
 pub mod piecewise_affine;
 pub mod refined_grid;
-pub mod resample;
 pub mod thin_plate_spline;
 
 pub use control_points::{ControlPoints, Outside};

@@ -33,9 +33,9 @@
 //! assert_eq!((out.width, out.height, out.channels), (64, 48, 3));
 //! ```
 
-use super::resample::{affine_span, supersampled_span, Span};
 use super::{ControlPoints, WarpError, WarpWarning};
 use crate::geom::{orient2d, Point2};
+use crate::raster::span::{affine_span, supersampled_span, Span};
 use crate::raster::triangle_scan::ScanTriangle;
 use crate::raster::{Image, Interpolation, Sample};
 use crate::triangulation::{delaunay, locate, Triangulation};

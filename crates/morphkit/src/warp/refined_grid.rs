@@ -17,7 +17,7 @@
 //! # Complexity
 //! 5 exact evaluations per accepted cell, O(1) per pixel; rows of cells run in parallel.
 
-use super::resample::{affine_span, Span};
+use crate::raster::span::{affine_span, Span};
 use crate::raster::{Image, Interpolation, Sample};
 use rayon::prelude::*;
 
