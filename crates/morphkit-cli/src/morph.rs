@@ -126,8 +126,10 @@ pub fn run(args: Args) -> Result<()> {
     let progress = indicatif::ProgressBar::new(times.len() as u64);
     if times.len() > 1 {
         progress.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {elapsed} (eta {eta})")
-                .expect("a valid template"),
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} frames, {elapsed} (eta {eta})",
+            )
+            .expect("a valid template"),
         );
     } else {
         progress.set_draw_target(indicatif::ProgressDrawTarget::hidden());

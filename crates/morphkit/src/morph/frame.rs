@@ -7,7 +7,9 @@
 //! it is B. Both images must have the same size and channels.
 //!
 //! # Complexity
-//! Two warps and one blend pass over the pixels.
+//! With the piecewise affine warp the frame is one fused pass: P(t) is triangulated once,
+//! each triangle scanned once, and both images sampled and blended per span before the single
+//! write. With the spline, two warps and a blend pass.
 //!
 //! ```
 //! use morphkit::geom::Point2;
@@ -78,6 +80,17 @@ pub fn morph_frame<T: Sample>(
         return Err(MorphError::TimeOutOfRange(t));
     }
     let pt = intermediate_points(pa, pb, t);
+    if method == WarpMethod::PiecewiseAffine {
+        // Fused: one triangulation of P(t), one scan, both images sampled and blended per span.
+        let err_a = |source| MorphError::Warp { which: 'A', source };
+        let err_b = |source| MorphError::Warp { which: 'B', source };
+        let cp_a =
+            ControlPoints::new(pa, &pt, a.width, a.height, Outside::Anchor, 3).map_err(err_a)?;
+        let cp_b =
+            ControlPoints::new(pb, &pt, b.width, b.height, Outside::Anchor, 3).map_err(err_b)?;
+        let warp = PiecewiseAffine::new(cp_a).map_err(err_a)?;
+        return Ok(warp.warp_blend(a, b, &cp_b.src, t, interpolation));
+    }
     let wa = warp_to(a, pa, &pt, method, interpolation)
         .map_err(|source| MorphError::Warp { which: 'A', source })?;
     let wb = warp_to(b, pb, &pt, method, interpolation)
@@ -160,6 +173,42 @@ mod tests {
                 b
             );
         }
+        // The fused piecewise affine frame equals two warps and a dissolve (to ±1 level).
+        let pt = intermediate_points(&pa, &pb, 0.3);
+        let separate = dissolve(
+            &warp_to(
+                &a,
+                &pa,
+                &pt,
+                WarpMethod::PiecewiseAffine,
+                Interpolation::Bilinear,
+            )
+            .unwrap(),
+            &warp_to(
+                &b,
+                &pb,
+                &pt,
+                WarpMethod::PiecewiseAffine,
+                Interpolation::Bilinear,
+            )
+            .unwrap(),
+            0.3,
+        );
+        let fused = morph_frame(
+            &a,
+            &b,
+            &pa,
+            &pb,
+            0.3,
+            WarpMethod::PiecewiseAffine,
+            Interpolation::Bilinear,
+        )
+        .unwrap();
+        assert!(fused
+            .data
+            .iter()
+            .zip(&separate.data)
+            .all(|(x, y)| x.abs_diff(*y) <= 1));
         // With no motion the middle frame is the plain dissolve.
         let mid = morph_frame(
             &a,

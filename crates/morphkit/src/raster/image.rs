@@ -8,6 +8,12 @@ pub trait Sample: Copy + Default + Send + Sync + 'static {
     fn to_f32(self) -> f32;
     /// Rounds and clamps an f32 to the sample range.
     fn from_f32(v: f32) -> Self;
+    /// (1 − t)·a + t·b for a weight t = `tb` / 65536 (`tb` ≤ 65536), rounded.
+    #[inline(always)]
+    fn blend(a: Self, b: Self, tb: u32) -> Self {
+        let t = tb as f32 / 65536.0;
+        Self::from_f32((1.0 - t) * a.to_f32() + t * b.to_f32())
+    }
     /// A fast bilinear kernel for images without alpha along an affine span of source
     /// positions (see [`affine_span`](crate::raster::span::affine_span)); returns false
     /// when this sample type has none.
@@ -32,6 +38,10 @@ impl Sample for u8 {
     #[inline(always)]
     fn from_f32(v: f32) -> Self {
         (v + 0.5).clamp(0.0, 255.0) as u8
+    }
+    #[inline(always)]
+    fn blend(a: u8, b: u8, tb: u32) -> u8 {
+        ((u32::from(a) * (65536 - tb) + u32::from(b) * tb + 32768) >> 16) as u8
     }
     fn bilinear_span(
         img: &Image<u8>,

@@ -62,6 +62,13 @@ pub struct PiecewiseAffine {
     pub antialias: bool,
 }
 
+/// The source position of pixel (x, y) under map `m`.
+#[inline]
+fn start_of(m: &[f64; 6], x: usize, y: usize) -> [f64; 2] {
+    let (xf, yf) = (x as f64, y as f64);
+    [m[0] * xf + m[1] * yf + m[2], m[3] * xf + m[4] * yf + m[5]]
+}
+
 /// Supersampling factor per axis for an affine map's linear part [[a, b], [d, e]]: ⌈σ_max⌉,
 /// at most 8.
 pub fn supersampling(m: &[f64; 6]) -> usize {
@@ -185,6 +192,109 @@ impl PiecewiseAffine {
         if w == 0 || h == 0 {
             return;
         }
+        self.for_each_span(&mut out.data, w, h, oc, |t, y, x0, pixels| {
+            let m = &self.maps[t];
+            let span = Span {
+                out: pixels,
+                out_channels: oc,
+                start: start_of(m, x0, y),
+                step: [m[0], m[3]],
+            };
+            let k = if self.antialias { supersampling(m) } else { 1 };
+            if k == 1 {
+                affine_span(img, span, interpolation);
+            } else {
+                supersampled_span(img, span, [[m[0], m[1]], [m[3], m[4]]], k, interpolation);
+            }
+        });
+    }
+
+    /// One fused morph frame: (1 − t)·A′ + t·B′, where A′ is `img_a` warped by this warp and
+    /// B′ is `img_b` warped over the same destination triangulation from `sources_b` (one per
+    /// control point, anchors included, in the order of `self.points.src`). One scan of the
+    /// triangles, both images sampled per span and blended before the single write.
+    ///
+    /// # Panics
+    /// When `sources_b` has a different length from the control points, or the images differ
+    /// in size or channels.
+    pub fn warp_blend<T: Sample>(
+        &self,
+        img_a: &Image<T>,
+        img_b: &Image<T>,
+        sources_b: &[Point2],
+        t: f64,
+        interpolation: Interpolation,
+    ) -> Image<T> {
+        assert_eq!(
+            sources_b.len(),
+            self.points.src.len(),
+            "one source per control point"
+        );
+        assert!(
+            (img_a.width, img_a.height, img_a.channels)
+                == (img_b.width, img_b.height, img_b.channels),
+            "same image shapes"
+        );
+        let maps_b: Vec<[f64; 6]> = self
+            .triangulation
+            .iter()
+            .map(|tri| {
+                let d = tri.map(|v| self.points.dst[v as usize]);
+                affine_between(d, tri.map(|v| sources_b[v as usize]))
+                    .expect("Delaunay triangles have positive area")
+            })
+            .collect();
+        let (w, h, c) = (img_a.width, img_a.height, img_a.channels);
+        let mut out = Image::new(w, h, c);
+        let tb = (t.clamp(0.0, 1.0) * 65536.0).round() as u32;
+        const CHUNK: usize = 1024; // samples per scratch buffer (a multiple of 1, 2, 3 and 4)
+        let chunk_pixels = CHUNK / c / 4 * 4;
+        self.for_each_span(&mut out.data, w, h, c, |tri, y, x0, pixels| {
+            let (ma, mb) = (&self.maps[tri], &maps_b[tri]);
+            let mut a = [T::default(); CHUNK];
+            let mut b = [T::default(); CHUNK];
+            for (k, part) in pixels.chunks_mut(chunk_pixels * c).enumerate() {
+                let x = x0 + k * chunk_pixels;
+                let n = part.len();
+                affine_span(
+                    img_a,
+                    Span {
+                        out: &mut a[..n],
+                        out_channels: c,
+                        start: start_of(ma, x, y),
+                        step: [ma[0], ma[3]],
+                    },
+                    interpolation,
+                );
+                affine_span(
+                    img_b,
+                    Span {
+                        out: &mut b[..n],
+                        out_channels: c,
+                        start: start_of(mb, x, y),
+                        step: [mb[0], mb[3]],
+                    },
+                    interpolation,
+                );
+                for ((o, u), v) in part.iter_mut().zip(&a[..n]).zip(&b[..n]) {
+                    *o = T::blend(*u, *v, tb);
+                }
+            }
+        });
+        out
+    }
+
+    /// Calls `fill(triangle, y, x0, pixels)` for every covered span of every destination
+    /// triangle, where `pixels` is row y's samples from column x0 on (`oc` per pixel); bands
+    /// of rows run in parallel, each pixel inside the hull in exactly one call.
+    fn for_each_span<T: Send>(
+        &self,
+        data: &mut [T],
+        w: usize,
+        h: usize,
+        oc: usize,
+        fill: impl Fn(usize, usize, usize, &mut [T]) + Sync,
+    ) {
         // Which triangles touch which band of rows.
         let bands = h.div_ceil(BAND);
         let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); bands];
@@ -198,8 +308,7 @@ impl PiecewiseAffine {
                 }
             }
         }
-        out.data
-            .par_chunks_mut(BAND * w * oc)
+        data.par_chunks_mut(BAND * w * oc)
             .zip(buckets.par_iter())
             .enumerate()
             .for_each(|(band, (rows, bucket))| {
@@ -209,36 +318,15 @@ impl PiecewiseAffine {
                     let scan = self.scans[t as usize]
                         .as_ref()
                         .expect("bucketed triangles have a scan");
-                    let m = &self.maps[t as usize];
                     let (r0, r1) = scan.rows();
                     for y in
                         (r0.max(y_start as i64) as usize)..(r1.min(y_end as i64).max(0) as usize)
                     {
                         let (x0, x1) = scan.span(y as i64);
                         let (x0, x1) = (x0.max(0) as usize, x1.min(w as i64).max(0) as usize);
-                        if x0 >= x1 {
-                            continue;
-                        }
-                        let row = &mut rows[(y - y_start) * w * oc..(y - y_start + 1) * w * oc];
-                        let (xf, yf) = (x0 as f64, y as f64);
-                        let start = [m[0] * xf + m[1] * yf + m[2], m[3] * xf + m[4] * yf + m[5]];
-                        let span = Span {
-                            out: &mut row[x0 * oc..x1 * oc],
-                            out_channels: oc,
-                            start,
-                            step: [m[0], m[3]],
-                        };
-                        let k = if self.antialias { supersampling(m) } else { 1 };
-                        if k == 1 {
-                            affine_span(img, span, interpolation);
-                        } else {
-                            supersampled_span(
-                                img,
-                                span,
-                                [[m[0], m[1]], [m[3], m[4]]],
-                                k,
-                                interpolation,
-                            );
+                        if x0 < x1 {
+                            let row = &mut rows[(y - y_start) * w * oc..(y - y_start + 1) * w * oc];
+                            fill(t as usize, y, x0, &mut row[x0 * oc..x1 * oc]);
                         }
                     }
                 }
