@@ -2,9 +2,9 @@
 
 use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic};
+use crate::shape_method::ShapeMethod;
 use anyhow::{Context, Result};
-use clap::ValueEnum;
-use morphkit::morph::{average, WarpMethod};
+use morphkit::morph::average;
 use morphkit::points::{format_points, read_points, PointFormat};
 use morphkit::raster::io::{encode_image, output_format, read_image};
 use morphkit::raster::{AnyImage, Image, Interpolation};
@@ -26,20 +26,14 @@ pub struct Args {
     #[arg(long, required = true, num_args = 1..)]
     points: Vec<PathBuf>,
     /// Warp method.
-    #[arg(long, value_enum, default_value_t = Method::Affine)]
-    method: Method,
+    #[arg(long, value_enum, default_value_t = ShapeMethod::Affine)]
+    method: ShapeMethod,
     /// Also write the mean shape as a point file (.pts, .txt, .csv or .json).
     #[arg(long, value_name = "POINTS")]
     save_shape: Option<PathBuf>,
     /// Output image.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Method {
-    Affine,
-    Tps,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -80,10 +74,7 @@ pub fn run(args: Args) -> Result<()> {
         .iter()
         .map(|p| read_image(p))
         .collect::<Result<Vec<_>, _>>()?;
-    let method = match args.method {
-        Method::Affine => WarpMethod::PiecewiseAffine,
-        Method::Tps => WarpMethod::ThinPlateSpline { tolerance: 0.05 },
-    };
+    let method = args.method.warp_method();
     let depth_error = || bad_input("the images mix 8-bit and 16-bit; expected one depth");
     let (out, shape) = if images.iter().all(|i| matches!(i, AnyImage::U8(_))) {
         let imgs: Vec<Image<u8>> = images

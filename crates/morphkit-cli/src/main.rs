@@ -18,6 +18,7 @@ mod demo;
 mod failure;
 mod morph;
 mod output;
+mod shape_method;
 mod triangulate;
 mod warp;
 

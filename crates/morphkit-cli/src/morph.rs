@@ -2,9 +2,9 @@
 
 use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic};
+use crate::shape_method::ShapeMethod;
 use anyhow::{Context, Result};
-use clap::ValueEnum;
-use morphkit::morph::{morph_frame, WarpMethod};
+use morphkit::morph::morph_frame;
 use morphkit::points::read_points;
 use morphkit::raster::io::{encode_gif, encode_image, output_format, read_image};
 use morphkit::raster::resize::{resize, resize_points};
@@ -38,8 +38,8 @@ pub struct Args {
     #[arg(long)]
     frames: Option<usize>,
     /// Warp method for both images.
-    #[arg(long, value_enum, default_value_t = Method::Affine)]
-    method: Method,
+    #[arg(long, value_enum, default_value_t = ShapeMethod::Affine)]
+    method: ShapeMethod,
     /// Resize both images (and their points) to WxH first, e.g. 512x512; needed when the
     /// images differ in size.
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
@@ -50,14 +50,6 @@ pub struct Args {
     /// Output image (--t), GIF or folder (--frames).
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Method {
-    /// Piecewise affine.
-    Affine,
-    /// Thin-plate spline (within 0.05 px of the exact spline).
-    Tps,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -116,10 +108,7 @@ pub fn run(args: Args) -> Result<()> {
             pb.len()
         )));
     }
-    let method = match args.method {
-        Method::Affine => WarpMethod::PiecewiseAffine,
-        Method::Tps => WarpMethod::ThinPlateSpline { tolerance: 0.05 },
-    };
+    let method = args.method.warp_method();
     let names = format!("{} → {}", args.a.display(), args.b.display());
     let mut frames = Vec::with_capacity(times.len());
     // A progress bar on a terminal (hidden when stderr is not one).
