@@ -9,7 +9,8 @@
 //!   measures, point location; [`raster`] — image buffers, sampling, triangle scan
 //!   conversion.
 //! - [`warp`] — control-point image warps (piecewise affine, thin-plate spline);
-//!   [`morph`] — morph frames between two images.
+//!   [`morph`] — morph frames between two images; [`ffd`] — free-form deformation of
+//!   space by a lattice of control points (Bernstein or B-spline), its Jacobian.
 //!
 //! Coordinates are image pixels: x to the right, y down, the centre of the top-left pixel at
 //! (0, 0). The library does no printing; every fallible function returns a typed error.
@@ -23,6 +24,7 @@
 //! assert!(q.min_angle_deg > 0.0);
 //! ```
 
+pub mod ffd;
 pub mod geom;
 pub mod morph;
 pub mod points;
@@ -48,4 +50,6 @@ pub enum Error {
     Warp(#[from] warp::WarpError),
     #[error(transparent)]
     Morph(#[from] morph::MorphError),
+    #[error(transparent)]
+    Ffd(#[from] ffd::FfdError),
 }

@@ -1,0 +1,37 @@
+//! Free-form deformation (Sederberg & Parry, SIGGRAPH 1986): embed an object in a lattice of
+//! control points, move the control points, and every point of space inside the lattice
+//! follows, X̂ = Σᵢⱼₖ Bᵢ(s) Bⱼ(t) Bₖ(u) P̂ᵢⱼₖ.
+//!
+//! | file | what it computes |
+//! |---|---|
+//! | [`lattice`] | the parallelepiped lattice (2D or 3D), rest positions, validation, degree elevation |
+//! | [`bernstein`] | the Bernstein basis of any degree, its derivative, degree elevation |
+//! | [`bspline`] | uniform cubic B-splines with any number of control points per axis (local control) |
+//! | [`map`] | [`Ffd`]: a lattice prepared for evaluation; local coordinates; deforming one point |
+//! | [`apply`] | deforming millions of points: SIMD over points, separable contraction, in parallel |
+//! | [`jacobian`] | J = ∂X̂/∂X, det J (volume change, folds), normals by the cofactor matrix |
+//! | [`direct_manipulation`] | Hsu, Hughes & Kaufman 1992: the smallest lattice change that moves given points to given targets |
+//! | [`json`] | the lattice file |
+//!
+//! A 2D lattice deforms the plane (images, point sets); a 3D lattice deforms space (meshes).
+
+// Coordinate loops (`for c in 0..3`) index several arrays at once; iterators would hide that.
+#![allow(clippy::needless_range_loop)]
+
+pub mod apply;
+pub mod bernstein;
+pub mod bspline;
+pub mod jacobian;
+pub mod lattice;
+pub mod map;
+
+pub use jacobian::JacobianStats;
+pub use lattice::{Basis, Lattice};
+pub use map::Ffd;
+
+/// Why a lattice or a deformation request is not usable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FfdError {
+    #[error("invalid lattice: {0}")]
+    Invalid(String),
+}
