@@ -426,12 +426,15 @@ mod tests {
             for ((p, b), b32) in pts.iter().zip(&batch).zip(&batch32) {
                 let exact = ffd.deform(*p);
                 inside += usize::from(exact != *p);
+                // Near a (moved) face, f32 rounding may put the point on the other side.
+                let stu = ffd.local_coords(*p);
+                let near_face = stu
+                    .iter()
+                    .any(|&c| c.abs() < 1e-5 || (c - 1.0).abs() < 1e-5);
                 for c in 0..3 {
                     assert!((exact[c] - b[c]).abs() < 1e-13, "{basis:?} {p:?}");
-                    assert!(
-                        (exact[c] - b32[c] as f64).abs() < 2e-6,
-                        "{basis:?} f32 {p:?}"
-                    );
+                    let e32 = (exact[c] - b32[c] as f64).abs();
+                    assert!(near_face || e32 < 2e-6, "{basis:?} f32 {p:?}");
                 }
             }
             assert!(

@@ -11,6 +11,8 @@
 //! | [`apply`] | deforming millions of points: SIMD over points, separable contraction, in parallel |
 //! | [`jacobian`] | J = ∂X̂/∂X, det J (volume change, folds), normals by the cofactor matrix |
 //! | [`direct_manipulation`] | Hsu, Hughes & Kaufman 1992: the smallest lattice change that moves given points to given targets |
+//! | [`compose`] | several lattices applied in sequence, with the chain rule for J |
+//! | [`image_warp`] | a 2D FFD of an image: the inverse map by Newton's method, on the warp module's refined grid |
 //! | [`json`] | the lattice file |
 //!
 //! A 2D lattice deforms the plane (images, point sets); a 3D lattice deforms space (meshes).
@@ -21,10 +23,15 @@
 pub mod apply;
 pub mod bernstein;
 pub mod bspline;
+pub mod compose;
+pub mod direct_manipulation;
+pub mod image_warp;
 pub mod jacobian;
+pub mod json;
 pub mod lattice;
 pub mod map;
 
+pub use compose::Sequence;
 pub use jacobian::JacobianStats;
 pub use lattice::{Basis, Lattice};
 pub use map::Ffd;
@@ -34,4 +41,6 @@ pub use map::Ffd;
 pub enum FfdError {
     #[error("invalid lattice: {0}")]
     Invalid(String),
+    #[error("{file}: {message}")]
+    File { file: String, message: String },
 }
