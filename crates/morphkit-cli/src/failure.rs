@@ -30,6 +30,7 @@ fn is_library_input_error(c: &(dyn std::error::Error + 'static)) -> bool {
         || c.is::<morphkit::morph::MorphError>()
         || c.is::<morphkit::morph::AverageError>()
         || c.is::<morphkit::raster::io::ImageIoError>()
+        || c.is::<morphkit::ffd::FfdError>()
 }
 
 /// Prints `error: …` (with its causes) and returns the exit code.

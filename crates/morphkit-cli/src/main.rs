@@ -16,6 +16,7 @@ mod average;
 mod compare;
 mod demo;
 mod failure;
+mod ffd;
 mod morph;
 mod output;
 mod shape_method;
@@ -43,6 +44,7 @@ enum Command {
     Warp(warp::Args),
     Morph(morph::Args),
     Average(average::Args),
+    Ffd(ffd::Args),
     Demo(demo::Args),
 }
 
@@ -62,6 +64,7 @@ fn main() -> ExitCode {
         Command::Warp(args) => warp::run(args),
         Command::Morph(args) => morph::run(args),
         Command::Average(args) => average::run(args),
+        Command::Ffd(args) => ffd::run(args),
         Command::Demo(args) => demo::run(args),
     };
     match result {

@@ -82,6 +82,21 @@ impl Ffd {
     }
 }
 
+/// A colour for det J, for pictures of volume change: white where volume is kept (det J = 1),
+/// shading to blue where it shrinks to half or less and to red where it doubles or more
+/// (log₂ scale); black where the deformation folds (det J ≤ 0). RGB in [0, 1].
+pub fn det_colour(det: f64) -> [f32; 3] {
+    if det.is_nan() || det <= 0.0 {
+        return [0.0, 0.0, 0.0];
+    }
+    let t = det.log2().clamp(-1.0, 1.0) as f32;
+    if t >= 0.0 {
+        [1.0, 1.0 - 0.85 * t, 1.0 - 0.85 * t]
+    } else {
+        [1.0 + 0.85 * t, 1.0 + 0.85 * t, 1.0]
+    }
+}
+
 /// cof(J) n, normalised; n itself when the result is zero or not finite.
 pub fn transform_normal(j: [[f64; 3]; 3], n: [f64; 3]) -> [f64; 3] {
     let cof = cofactor(j);

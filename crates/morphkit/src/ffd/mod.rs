@@ -14,6 +14,7 @@
 //! | [`compose`] | several lattices applied in sequence, with the chain rule for J |
 //! | [`image_warp`] | a 2D FFD of an image: the inverse map by Newton's method, on the warp module's refined grid |
 //! | [`json`] | the lattice file |
+//! | [`volume`] | the smallest lattice change that keeps a closed mesh's volume (Newton on the constraint) |
 //!
 //! A 2D lattice deforms the plane (images, point sets); a 3D lattice deforms space (meshes).
 
@@ -30,6 +31,7 @@ pub mod jacobian;
 pub mod json;
 pub mod lattice;
 pub mod map;
+pub mod volume;
 
 pub use compose::Sequence;
 pub use jacobian::JacobianStats;
