@@ -291,8 +291,8 @@ fn move_points(a: MoveArgs) -> Result<()> {
         }
         let d = parse_vector(by, dim, "--by")?;
         let index = lattice.index(ijk[0], ijk[1], ijk.get(2).copied().unwrap_or(0));
-        for c in 0..dim {
-            lattice.control_points[index][c] += d[c];
+        for (p, d) in lattice.control_points[index].iter_mut().zip(&d[..dim]) {
+            *p += d;
         }
     }
     lattice.validate()?;
@@ -336,7 +336,7 @@ fn drag_points(a: DragArgs) -> Result<()> {
 fn read_sequence(paths: &[PathBuf]) -> Result<Sequence> {
     let stages = paths
         .iter()
-        .map(|p| Ok(Ffd::new(&read_lattice(p)?).with_context(|| p.display().to_string())?))
+        .map(|p| Ffd::new(&read_lattice(p)?).with_context(|| p.display().to_string()))
         .collect::<Result<Vec<_>>>()?;
     Ok(Sequence::new(stages))
 }
@@ -357,11 +357,10 @@ fn require_dim(seq: &Sequence, paths: &[PathBuf], dim: usize, what: &str) -> Res
 fn apply(a: ApplyArgs) -> Result<()> {
     let kind = kind_of(&a.input)?;
     let out_kind = kind_of(&a.output)?;
-    let same = match (kind, out_kind) {
-        (InputKind::Image, InputKind::Image) => true,
-        (InputKind::Points(_), InputKind::Points(_)) => true,
-        _ => false,
-    };
+    let same = matches!(
+        (kind, out_kind),
+        (InputKind::Image, InputKind::Image) | (InputKind::Points(_), InputKind::Points(_))
+    );
     if !same {
         return Err(bad_input(format!(
             "input '{}' and output '{}' are different kinds of file",
