@@ -19,6 +19,8 @@ use morphkit::warp::{
 use std::fmt::Write;
 use std::path::PathBuf;
 
+mod ffd;
+
 /// Write a gallery of results on built-in data (pictures and an index.html).
 #[derive(clap::Args)]
 #[command(
@@ -31,7 +33,7 @@ pub struct Args {
 }
 
 /// The 468 face-mesh landmarks, projected to pixels (see the file's notice).
-const FACE_LANDMARKS: &str = include_str!("../data/face_landmarks_2d.txt");
+const FACE_LANDMARKS: &str = include_str!("../../data/face_landmarks_2d.txt");
 
 struct Entry {
     file: String,
@@ -187,6 +189,20 @@ pub fn run(args: Args) -> Result<()> {
     let file = "morph.gif";
     write_atomic(&dir.join(file), &encode_gif(&frames, 90, file)?)?;
     let caption = "a morph from the grid to its warped, recoloured copy: points interpolated, both images warped (thin-plate spline) and cross-dissolved, 16 frames".to_string();
+    say!("wrote {}  ({caption})", dir.join(file).display());
+    gallery.push(Entry {
+        file: file.to_string(),
+        caption,
+    });
+
+    // 7. Free-form deformation of the grid image by a 2D lattice.
+    let (pictures, caption) = ffd::image_ffd(&grid_image)?;
+    let strip = side_by_side(&pictures.iter().collect::<Vec<_>>());
+    let file = "ffd_image.png";
+    write_atomic(
+        &dir.join(file),
+        &encode_image(&AnyImage::U8(strip), file.as_ref())?,
+    )?;
     say!("wrote {}  ({caption})", dir.join(file).display());
     gallery.push(Entry {
         file: file.to_string(),
