@@ -46,12 +46,14 @@ pub trait Coord:
     fn to_f64(self) -> f64;
     /// a · b + c, fused when `FMA` (the caller is compiled with FMA) else separate.
     fn madd<const FMA: bool>(a: Self, b: Self, c: Self) -> Self;
-    /// The points as f32, when they are (the hand-written AVX2 kernel takes f32).
+    /// The points as f32, when they are (for the hand-written AVX2 kernels).
     fn as_f32(points: &mut [[Self; 3]]) -> Option<&mut [[f32; 3]]>;
+    /// The points as f64, when they are.
+    fn as_f64(points: &mut [[Self; 3]]) -> Option<&mut [[f64; 3]]>;
 }
 
 macro_rules! coord {
-    ($t:ty, $as_f32:expr) => {
+    ($t:ty, $as_f32:expr, $as_f64:expr) => {
         impl Coord for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -75,11 +77,15 @@ macro_rules! coord {
             fn as_f32(points: &mut [[Self; 3]]) -> Option<&mut [[f32; 3]]> {
                 $as_f32(points)
             }
+            #[inline(always)]
+            fn as_f64(points: &mut [[Self; 3]]) -> Option<&mut [[f64; 3]]> {
+                $as_f64(points)
+            }
         }
     };
 }
-coord!(f32, Some);
-coord!(f64, |_| None);
+coord!(f32, Some, |_| None);
+coord!(f64, |_| None, Some);
 
 /// A Bernstein lattice converted to the point type.
 struct Kernel<T> {
@@ -148,19 +154,17 @@ impl<T: Coord> Kernel<T> {
     fn run(&self, points: &mut [[T; 3]]) {
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-            if let (Some(points), Some(kernel)) = (T::as_f32(points), self.as_f32()) {
-                // SAFETY: the CPU has AVX2 and FMA (checked just above).
-                return unsafe { avx2::run(kernel, points) };
+            let any = self as &dyn std::any::Any;
+            // SAFETY (all three): the CPU has AVX2 and FMA (checked just above).
+            if let (Some(k), Some(p)) = (any.downcast_ref(), T::as_f32(points)) {
+                return unsafe { avx2::run::<avx2::F32x8>(k, p) };
             }
-            // SAFETY: as above.
+            if let (Some(k), Some(p)) = (any.downcast_ref(), T::as_f64(points)) {
+                return unsafe { avx2::run::<avx2::F64x4>(k, p) };
+            }
             return unsafe { self.run_avx2(points) };
         }
         self.run_portable::<false>(points);
-    }
-
-    /// This kernel, when its type is f32.
-    fn as_f32(&self) -> Option<&Kernel<f32>> {
-        (self as &dyn std::any::Any).downcast_ref()
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -281,52 +285,146 @@ impl<T: Coord> Kernel<T> {
     }
 }
 
-/// The f32 Bernstein kernel in AVX2 intrinsics: eight points per register, the displacements
-/// broadcast from memory, accumulators kept in registers.
+/// The Bernstein kernel in AVX2 intrinsics, written once over a lane type (8 × f32 or
+/// 4 × f64 per register): the displacements broadcast once, accumulators in registers.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::Kernel;
+    use super::{Coord, Kernel};
     use std::arch::x86_64::*;
+
+    /// One AVX register of coordinates. Every method needs AVX2 and FMA.
+    pub(super) trait Lanes: Copy {
+        type Scalar: Coord;
+        const N: usize;
+        unsafe fn splat(v: Self::Scalar) -> Self;
+        unsafe fn load(p: &[Self::Scalar]) -> Self;
+        unsafe fn store(self, p: &mut [Self::Scalar]);
+        unsafe fn add(self, o: Self) -> Self;
+        unsafe fn sub(self, o: Self) -> Self;
+        unsafe fn mul(self, o: Self) -> Self;
+        /// self · b + c.
+        unsafe fn fmadd(self, b: Self, c: Self) -> Self;
+        unsafe fn min(self, o: Self) -> Self;
+        unsafe fn max(self, o: Self) -> Self;
+        unsafe fn and(self, o: Self) -> Self;
+        /// All-ones lanes where lo ≤ self ≤ hi.
+        unsafe fn within(self, lo: Self, hi: Self) -> Self;
+        /// One bit per lane of a mask.
+        unsafe fn bits(self) -> i32;
+    }
+
+    macro_rules! lanes {
+        ($name:ident, $reg:ty, $t:ty, $n:expr, $set1:ident, $loadu:ident, $storeu:ident,
+         $add:ident, $sub:ident, $mul:ident, $fmadd:ident, $min:ident, $max:ident, $and:ident,
+         $cmp:ident, $movemask:ident) => {
+            #[derive(Clone, Copy)]
+            pub(super) struct $name($reg);
+            impl Lanes for $name {
+                type Scalar = $t;
+                const N: usize = $n;
+                #[inline(always)]
+                unsafe fn splat(v: $t) -> Self {
+                    Self($set1(v))
+                }
+                #[inline(always)]
+                unsafe fn load(p: &[$t]) -> Self {
+                    assert!(p.len() >= $n);
+                    Self($loadu(p.as_ptr()))
+                }
+                #[inline(always)]
+                unsafe fn store(self, p: &mut [$t]) {
+                    assert!(p.len() >= $n);
+                    $storeu(p.as_mut_ptr(), self.0)
+                }
+                #[inline(always)]
+                unsafe fn add(self, o: Self) -> Self {
+                    Self($add(self.0, o.0))
+                }
+                #[inline(always)]
+                unsafe fn sub(self, o: Self) -> Self {
+                    Self($sub(self.0, o.0))
+                }
+                #[inline(always)]
+                unsafe fn mul(self, o: Self) -> Self {
+                    Self($mul(self.0, o.0))
+                }
+                #[inline(always)]
+                unsafe fn fmadd(self, b: Self, c: Self) -> Self {
+                    Self($fmadd(self.0, b.0, c.0))
+                }
+                #[inline(always)]
+                unsafe fn min(self, o: Self) -> Self {
+                    Self($min(self.0, o.0))
+                }
+                #[inline(always)]
+                unsafe fn max(self, o: Self) -> Self {
+                    Self($max(self.0, o.0))
+                }
+                #[inline(always)]
+                unsafe fn and(self, o: Self) -> Self {
+                    Self($and(self.0, o.0))
+                }
+                #[inline(always)]
+                unsafe fn within(self, lo: Self, hi: Self) -> Self {
+                    Self($and(
+                        $cmp::<_CMP_GE_OQ>(self.0, lo.0),
+                        $cmp::<_CMP_LE_OQ>(self.0, hi.0),
+                    ))
+                }
+                #[inline(always)]
+                unsafe fn bits(self) -> i32 {
+                    $movemask(self.0)
+                }
+            }
+        };
+    }
+    lanes!(F32x8, __m256, f32, 8, _mm256_set1_ps, _mm256_loadu_ps, _mm256_storeu_ps,
+        _mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps, _mm256_fmadd_ps, _mm256_min_ps,
+        _mm256_max_ps, _mm256_and_ps, _mm256_cmp_ps, _mm256_movemask_ps);
+    lanes!(F64x4, __m256d, f64, 4, _mm256_set1_pd, _mm256_loadu_pd, _mm256_storeu_pd,
+        _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_fmadd_pd, _mm256_min_pd,
+        _mm256_max_pd, _mm256_and_pd, _mm256_cmp_pd, _mm256_movemask_pd);
 
     /// # Safety
     /// The CPU must have AVX2 and FMA.
     #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn run(k: &Kernel<f32>, points: &mut [[f32; 3]]) {
+    pub(super) unsafe fn run<V: Lanes>(k: &Kernel<V::Scalar>, points: &mut [[V::Scalar; 3]]) {
+        type S<V> = <V as Lanes>::Scalar;
         let [l, m, n] = k.degree;
-        let mut basis = vec![_mm256_setzero_ps(); l + m + n + 3];
-        let (zero, one) = (_mm256_setzero_ps(), _mm256_set1_ps(1.0));
-        let origin = k.origin.map(|v| _mm256_set1_ps(v));
-        let rows = k.rows.map(|r| r.map(|v| _mm256_set1_ps(v)));
+        let zero = V::splat(S::<V>::ZERO);
+        let one = V::splat(S::<V>::ONE);
+        let mut basis = vec![zero; l + m + n + 3];
+        let origin = k.origin.map(|v| V::splat(v));
+        let rows = k.rows.map(|r| r.map(|v| V::splat(v)));
+        let all = V::splat(S::<V>::ZERO).within(zero, one); // all lanes set
         // The displacements broadcast once, so the inner loop is one FMA with a memory operand.
-        let displacement: Vec<[__m256; 3]> = k
+        let displacement: Vec<[V; 3]> = k
             .displacement
             .iter()
-            .map(|d| d.map(|v| _mm256_set1_ps(v)))
+            .map(|d| d.map(|v| V::splat(v)))
             .collect();
-        for block in points.chunks_mut(8) {
-            let mut xs = k.origin.map(|o| [o; 8]);
+        let mut xs = [[S::<V>::ZERO; 8]; 3];
+        for block in points.chunks_mut(V::N) {
+            for c in 0..3 {
+                xs[c] = [k.origin[c]; 8];
+            }
             for (lane, q) in block.iter().enumerate() {
                 for c in 0..3 {
                     xs[c][lane] = q[c];
                 }
             }
-            let p = xs.map(|v| _mm256_loadu_ps(v.as_ptr()));
-            let d: [__m256; 3] = std::array::from_fn(|c| _mm256_sub_ps(p[c], origin[c]));
-            let mut mask = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+            let p = [V::load(&xs[0]), V::load(&xs[1]), V::load(&xs[2])];
+            let d = [p[0].sub(origin[0]), p[1].sub(origin[1]), p[2].sub(origin[2])];
+            let mut mask = all;
             let mut stu = [zero; 3];
             for a in 0..3 {
                 let r = rows[a];
-                let t = _mm256_fmadd_ps(
-                    r[0],
-                    d[0],
-                    _mm256_fmadd_ps(r[1], d[1], _mm256_mul_ps(r[2], d[2])),
-                );
-                mask = _mm256_and_ps(mask, _mm256_cmp_ps::<_CMP_GE_OQ>(t, zero));
-                mask = _mm256_and_ps(mask, _mm256_cmp_ps::<_CMP_LE_OQ>(t, one));
-                stu[a] = _mm256_min_ps(_mm256_max_ps(t, zero), one);
+                let t = r[0].fmadd(d[0], r[1].fmadd(d[1], r[2].mul(d[2])));
+                mask = mask.and(t.within(zero, one));
+                stu[a] = t.max(zero).min(one);
             }
             let valid = (1i32 << block.len()) - 1;
-            if _mm256_movemask_ps(mask) & valid == 0 {
+            if mask.bits() & valid == 0 {
                 continue;
             }
             // Bernstein values bᵢ = C(d, i) tⁱ (1 − t)^(d − i), axis by axis.
@@ -336,13 +434,13 @@ mod avx2 {
                 offset += b.len();
                 let mut power = one;
                 for (bi, &binom) in b.iter_mut().zip(&k.binomial[axis]) {
-                    *bi = _mm256_mul_ps(_mm256_set1_ps(binom), power);
-                    power = _mm256_mul_ps(power, t);
+                    *bi = V::splat(binom).mul(power);
+                    power = power.mul(t);
                 }
-                let (mut q, s) = (one, _mm256_sub_ps(one, t));
+                let (mut q, s) = (one, one.sub(t));
                 for bi in b.iter_mut().rev() {
-                    *bi = _mm256_mul_ps(*bi, q);
-                    q = _mm256_mul_ps(q, s);
+                    *bi = bi.mul(q);
+                    q = q.mul(s);
                 }
             }
             let (bs, rest) = basis.split_at(l + 1);
@@ -356,20 +454,19 @@ mod avx2 {
                     let mut aj = [zero; 3];
                     for (dk, &buk) in displacement[base..base + n + 1].iter().zip(bu) {
                         for c in 0..3 {
-                            aj[c] = _mm256_fmadd_ps(buk, dk[c], aj[c]);
+                            aj[c] = buk.fmadd(dk[c], aj[c]);
                         }
                     }
                     for c in 0..3 {
-                        ai[c] = _mm256_fmadd_ps(btj, aj[c], ai[c]);
+                        ai[c] = btj.fmadd(aj[c], ai[c]);
                     }
                 }
                 for c in 0..3 {
-                    acc[c] = _mm256_fmadd_ps(bsi, ai[c], acc[c]);
+                    acc[c] = bsi.fmadd(ai[c], acc[c]);
                 }
             }
             for c in 0..3 {
-                let out = _mm256_add_ps(p[c], _mm256_and_ps(acc[c], mask));
-                _mm256_storeu_ps(xs[c].as_mut_ptr(), out);
+                p[c].add(acc[c].and(mask)).store(&mut xs[c]);
             }
             for (lane, q) in block.iter_mut().enumerate() {
                 for c in 0..3 {
