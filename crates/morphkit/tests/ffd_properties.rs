@@ -189,3 +189,22 @@ proptest! {
 fn lat_rest(lat: &Lattice) -> Lattice {
     Lattice::rest(lat.basis, lat.origin, lat.axes, lat.divisions).unwrap()
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// The lattice-file parser returns an error, never panics, on any text and on valid files
+    /// with a byte changed or cut short.
+    #[test]
+    fn lattice_parser_never_panics(text in ".{0,200}", seed in any::<u64>(), cut in 0usize..400, byte in any::<u8>()) {
+        let _ = morphkit::ffd::json::parse_lattice(&text, "fuzz.json");
+        let lat = random_lattice(basis_of(seed % 2 == 0), seed, 3);
+        let mut valid = morphkit::ffd::json::to_json(&lat).into_bytes();
+        let at = cut % valid.len();
+        valid[at] = byte;
+        valid.truncate(at + 1 + (seed % 50) as usize);
+        if let Ok(s) = std::str::from_utf8(&valid) {
+            let _ = morphkit::ffd::json::parse_lattice(s, "fuzz.json");
+        }
+    }
+}
