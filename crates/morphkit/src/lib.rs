@@ -10,7 +10,9 @@
 //!   conversion.
 //! - [`warp`] — control-point image warps (piecewise affine, thin-plate spline);
 //!   [`morph`] — morph frames between two images; [`ffd`] — free-form deformation of
-//!   space by a lattice of control points (Bernstein or B-spline), its Jacobian.
+//!   space by a lattice of control points (Bernstein or B-spline), its Jacobian;
+//!   [`render`] — a software renderer of meshes (Blanz & Vetter's image formation: pose,
+//!   projection, Phong lighting, cast shadows) with per-pixel depth, triangle and barycentrics.
 //!
 //! Coordinates are image pixels: x to the right, y down, the centre of the top-left pixel at
 //! (0, 0). The library does no printing; every fallible function returns a typed error.
@@ -29,6 +31,7 @@ pub mod geom;
 pub mod morph;
 pub mod points;
 pub mod raster;
+pub mod render;
 pub mod sample;
 pub mod triangulation;
 pub mod warp;
@@ -52,4 +55,6 @@ pub enum Error {
     Morph(#[from] morph::MorphError),
     #[error(transparent)]
     Ffd(#[from] ffd::FfdError),
+    #[error(transparent)]
+    Render(#[from] render::RenderError),
 }

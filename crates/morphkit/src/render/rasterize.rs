@@ -1,0 +1,495 @@
+//! Visibility: which triangle is nearest at each pixel centre (a z-buffer), and the
+//! perspective-correct barycentric coordinates there.
+//!
+//! # Algorithm
+//! Each triangle is set up once (in parallel): culled when back-facing or wholly outside the
+//! image, scan-converted by [`ScanTriangle`] (exact fixed-point edge functions with the
+//! top-left rule, so a closed mesh has no cracks and no doubly written pixels), and given the
+//! plane of its *depth key* over the image. The key is affine in image coordinates: the view
+//! depth d itself for orthographic projections, −1/d for perspective ones (1/d, not d, is
+//! affine in the image after a perspective division); smaller keys are nearer. The image is
+//! cut into bands of [`BAND_ROWS`] rows, each triangle binned into the bands its rows touch,
+//! and the bands are filled in parallel: for each row of each triangle its covered span comes
+//! from [`ScanTriangle::span`] and the key is stepped along it, a pixel taking the triangle
+//! when its key is strictly smaller than the stored one. Within a band triangles are visited
+//! in index order, so on equal keys the lower index wins, whatever the thread count.
+//!
+//! Nothing is interpolated here but the key: shading is deferred and recovers the
+//! barycentric coordinates per pixel with [`barycentric`] — cost per pixel, not per
+//! triangle. For image-space barycentrics e = (e₀, e₁, e₂) (the ratios of sub-triangle
+//! areas), the perspective-correct ones are λᵢ = (eᵢ / dᵢ) / Σⱼ (eⱼ / dⱼ).
+//!
+//! # Cost
+//! O(T + Σ rows + covered pixels) for T triangles. `ScanTriangle::span` costs two or three
+//! 64-bit divisions per row; for meshes whose triangles cover a few pixels each this is still
+//! below the per-triangle setup.
+//!
+//! # Failure modes
+//! Triangles degenerate after snapping to 1/256 px, with a vertex that is not finite (a
+//! perspective vertex behind the near plane is given NaN image coordinates) or beyond
+//! ±2²² px are dropped. Depth keys are stored as f32: two surfaces closer than ≈ 1e-7 of
+//! their depth (orthographic) or whose 1/d differ by less than that relative amount
+//! (perspective) may z-fight.
+
+use crate::geom::Point2;
+use crate::raster::triangle_scan::ScanTriangle;
+use rayon::prelude::*;
+
+/// Rows per band: the unit of parallel work.
+pub const BAND_ROWS: usize = 16;
+/// The triangle id of pixels that no triangle covers.
+pub const NO_TRIANGLE: u32 = u32::MAX;
+
+/// A projected vertex: image position in pixels (y down, pixel centres at integers) and view
+/// depth d (distance in front of the camera along its axis).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScreenVertex {
+    pub x: f64,
+    pub y: f64,
+    pub depth: f64,
+}
+
+/// How depth varies over a triangle's image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DepthInterpolation {
+    /// Perspective projection: 1/d is affine in the image.
+    Perspective,
+    /// Orthographic projection: d is affine in the image.
+    Linear,
+}
+
+impl DepthInterpolation {
+    /// The depth key: increasing with d, affine in image coordinates.
+    #[inline]
+    pub fn key(self, depth: f64) -> f64 {
+        match self {
+            DepthInterpolation::Perspective => -1.0 / depth,
+            DepthInterpolation::Linear => depth,
+        }
+    }
+
+    /// The view depth of a key (+∞ for the background key +∞).
+    #[inline]
+    pub fn depth(self, key: f32) -> f32 {
+        match self {
+            DepthInterpolation::Perspective if key.is_finite() => -1.0 / key,
+            _ => key,
+        }
+    }
+}
+
+/// Which triangles are skipped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Culling {
+    /// Draw both sides.
+    None,
+    /// Skip triangles that face away: front faces are counter-clockwise as seen by the camera
+    /// (their normal (v₁ − v₀) × (v₂ − v₀) points towards it), i.e. clockwise in image
+    /// coordinates with y down.
+    #[default]
+    BackFaces,
+}
+
+/// The z-buffer of one image: per pixel, row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Visibility {
+    pub width: usize,
+    pub height: usize,
+    /// The nearest triangle, or [`NO_TRIANGLE`].
+    pub triangle: Vec<u32>,
+    /// Its depth key ([`DepthInterpolation::key`]), +∞ where no triangle is.
+    pub key: Vec<f32>,
+}
+
+/// True when image-space triangle `v` is front-facing (see [`Culling::BackFaces`]).
+#[inline]
+pub fn is_front_facing(v: [ScreenVertex; 3]) -> bool {
+    signed_area(v) < 0.0
+}
+
+/// Twice the signed area in image coordinates (y down).
+#[inline]
+fn signed_area([a, b, c]: [ScreenVertex; 3]) -> f64 {
+    (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x)
+}
+
+/// The perspective-correct (for [`DepthInterpolation::Perspective`]) or affine barycentric
+/// coordinates of image point (x, y) in triangle `v`: the weights λ with Σλ = 1 that
+/// interpolate any vertex attribute linearly *on the 3D triangle*. Outside the triangle some
+/// are negative; NaN for a degenerate triangle.
+///
+/// ```
+/// use morphkit::render::rasterize::{barycentric, DepthInterpolation, ScreenVertex};
+/// let v = |x, y, depth| ScreenVertex { x, y, depth };
+/// let t = [v(0.0, 0.0, 1.0), v(4.0, 0.0, 1.0), v(0.0, 4.0, 3.0)];
+/// let l = barycentric(t, DepthInterpolation::Linear, 1.0, 2.0);
+/// assert_eq!(l, [0.25, 0.25, 0.5]);
+/// // With perspective, the far vertex gets less weight than its image-space share.
+/// let p = barycentric(t, DepthInterpolation::Perspective, 1.0, 2.0);
+/// assert!(p[2] < 0.5 && (p.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+/// ```
+#[inline]
+pub fn barycentric(v: [ScreenVertex; 3], mode: DepthInterpolation, x: f64, y: f64) -> [f64; 3] {
+    let [a, b, c] = v;
+    let area = signed_area(v);
+    let e0 = ((b.x - x) * (c.y - y) - (b.y - y) * (c.x - x)) / area;
+    let e1 = ((c.x - x) * (a.y - y) - (c.y - y) * (a.x - x)) / area;
+    let e2 = 1.0 - e0 - e1;
+    match mode {
+        DepthInterpolation::Linear => [e0, e1, e2],
+        DepthInterpolation::Perspective => {
+            let w = [e0 / a.depth, e1 / b.depth, e2 / c.depth];
+            let s = w[0] + w[1] + w[2];
+            w.map(|wi| wi / s)
+        }
+    }
+}
+
+/// A triangle prepared for the bands.
+struct Setup {
+    scan: ScanTriangle,
+    /// Rows [r0, r1) clipped to the image.
+    r0: usize,
+    r1: usize,
+    /// key(x, y) = k0 + ka·(x − x0) + kb·(y − y0).
+    x0: f64,
+    y0: f64,
+    k0: f64,
+    ka: f64,
+    kb: f64,
+    id: u32,
+}
+
+fn setup(
+    id: u32,
+    v: [ScreenVertex; 3],
+    mode: DepthInterpolation,
+    culling: Culling,
+    width: usize,
+    height: usize,
+) -> Option<Setup> {
+    let [a, b, c] = v;
+    let (xmin, xmax) = (a.x.min(b.x).min(c.x), a.x.max(b.x).max(c.x));
+    let (ymin, ymax) = (a.y.min(b.y).min(c.y), a.y.max(b.y).max(c.y));
+    // Also false for NaN coordinates.
+    let inside = xmax >= -0.5
+        && xmin <= width as f64 - 0.5
+        && ymax >= -0.5
+        && ymin <= height as f64 - 0.5
+        && a.x.is_finite()
+        && b.x.is_finite()
+        && c.x.is_finite();
+    if !inside {
+        return None;
+    }
+    let area = signed_area(v);
+    if area == 0.0 || (culling == Culling::BackFaces && area > 0.0) {
+        return None;
+    }
+    let scan = ScanTriangle::new(v.map(|p| Point2::new(p.x, p.y)))?;
+    let (r0, r1) = scan.rows();
+    let (r0, r1) = (r0.max(0) as usize, r1.clamp(0, height as i64) as usize);
+    if r0 >= r1 {
+        return None;
+    }
+    let k = v.map(|p| mode.key(p.depth));
+    let (dx1, dy1, dk1) = (b.x - a.x, b.y - a.y, k[1] - k[0]);
+    let (dx2, dy2, dk2) = (c.x - a.x, c.y - a.y, k[2] - k[0]);
+    Some(Setup {
+        scan,
+        r0,
+        r1,
+        x0: a.x,
+        y0: a.y,
+        k0: k[0],
+        ka: (dk1 * dy2 - dy1 * dk2) / area,
+        kb: (dx1 * dk2 - dk1 * dx2) / area,
+        id,
+    })
+}
+
+/// The z-buffer of `triangles` over `vertices` on a `width` × `height` image.
+///
+/// # Panics
+/// When a triangle's index is out of range of `vertices`, or there are ≥ 2³² − 1 triangles
+/// (the renderer checks both first).
+///
+/// ```
+/// use morphkit::render::rasterize::{rasterize, Culling, DepthInterpolation, ScreenVertex, NO_TRIANGLE};
+/// let v = |x, y| ScreenVertex { x, y, depth: 1.0 };
+/// let verts = [v(0.0, 0.0), v(0.0, 4.0), v(4.0, 0.0)];
+/// let vis = rasterize(&verts, &[[0, 1, 2]], 4, 4, DepthInterpolation::Linear, Culling::None);
+/// assert_eq!(vis.triangle.iter().filter(|&&t| t == 0).count(), 4 + 3 + 2 + 1);
+/// assert_eq!(vis.triangle[15], NO_TRIANGLE);
+/// ```
+pub fn rasterize(
+    vertices: &[ScreenVertex],
+    triangles: &[[u32; 3]],
+    width: usize,
+    height: usize,
+    mode: DepthInterpolation,
+    culling: Culling,
+) -> Visibility {
+    assert!(triangles.len() < NO_TRIANGLE as usize, "too many triangles");
+    let setups: Vec<Setup> = triangles
+        .par_iter()
+        .enumerate()
+        .with_min_len(1024)
+        .filter_map(|(i, t)| {
+            let v = t.map(|k| vertices[k as usize]);
+            setup(i as u32, v, mode, culling, width, height)
+        })
+        .collect();
+
+    // Bin the triangles into bands (counting sort keeps index order within each band).
+    let bands = height.div_ceil(BAND_ROWS);
+    let mut start = vec![0usize; bands + 1];
+    for s in &setups {
+        for b in s.r0 / BAND_ROWS..=(s.r1 - 1) / BAND_ROWS {
+            start[b + 1] += 1;
+        }
+    }
+    for b in 0..bands {
+        start[b + 1] += start[b];
+    }
+    let mut fill = start.clone();
+    let mut order = vec![0u32; start[bands]];
+    for (i, s) in setups.iter().enumerate() {
+        for b in s.r0 / BAND_ROWS..=(s.r1 - 1) / BAND_ROWS {
+            order[fill[b]] = i as u32;
+            fill[b] += 1;
+        }
+    }
+
+    let mut key = vec![f32::INFINITY; width * height];
+    let mut triangle = vec![NO_TRIANGLE; width * height];
+    if width > 0 {
+        key.par_chunks_mut(BAND_ROWS * width)
+            .zip(triangle.par_chunks_mut(BAND_ROWS * width))
+            .enumerate()
+            .for_each(|(b, (keys, ids))| {
+                let y_start = b * BAND_ROWS;
+                let y_end = (y_start + BAND_ROWS).min(height);
+                for &si in &order[start[b]..start[b + 1]] {
+                    let s = &setups[si as usize];
+                    for y in s.r0.max(y_start)..s.r1.min(y_end) {
+                        let (x0, x1) = s.scan.span(y as i64);
+                        let (x0, x1) = (x0.max(0), x1.min(width as i64));
+                        if x0 >= x1 {
+                            continue;
+                        }
+                        let (x0, x1) = (x0 as usize, x1 as usize);
+                        let row = (y - y_start) * width;
+                        let mut k = s.k0 + s.ka * (x0 as f64 - s.x0) + s.kb * (y as f64 - s.y0);
+                        let keys = &mut keys[row + x0..row + x1];
+                        let ids = &mut ids[row + x0..row + x1];
+                        for (kd, id) in keys.iter_mut().zip(ids.iter_mut()) {
+                            let kf = k as f32;
+                            if kf < *kd {
+                                *kd = kf;
+                                *id = s.id;
+                            }
+                            k += s.ka;
+                        }
+                    }
+                }
+            });
+    }
+    Visibility {
+        width,
+        height,
+        triangle,
+        key,
+    }
+}
+
+/// What the fitting of a model needs besides the image, per pixel centre of the output image
+/// (row-major, `width` × `height`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Buffers {
+    pub width: usize,
+    pub height: usize,
+    /// View depth d of the visible surface (camera units, along the optical axis); +∞ where
+    /// no triangle is.
+    pub depth: Vec<f32>,
+    /// Index of the visible triangle into the mesh's triangle list, or [`NO_TRIANGLE`].
+    pub triangle: Vec<u32>,
+    /// Perspective-correct barycentric coordinates λ of the pixel centre in that triangle
+    /// (weights of its three vertices, in the order the triangle lists them; Σλ = 1);
+    /// zero where no triangle is.
+    pub bary: Vec<[f32; 3]>,
+}
+
+impl Buffers {
+    /// Depth and barycentrics at every pixel of `vis`, from the triangles' projected
+    /// vertices.
+    ///
+    /// # Panics
+    /// When a triangle id of `vis` or an index is out of range.
+    pub fn from_visibility(
+        vis: &Visibility,
+        vertices: &[ScreenVertex],
+        triangles: &[[u32; 3]],
+        mode: DepthInterpolation,
+    ) -> Buffers {
+        let n = vis.width * vis.height;
+        let mut depth = vec![f32::INFINITY; n];
+        let mut bary = vec![[0.0f32; 3]; n];
+        if vis.width > 0 {
+            depth
+                .par_chunks_mut(vis.width)
+                .zip(bary.par_chunks_mut(vis.width))
+                .enumerate()
+                .for_each(|(y, (depth, bary))| {
+                    for x in 0..vis.width {
+                        let t = vis.triangle[y * vis.width + x];
+                        if t == NO_TRIANGLE {
+                            continue;
+                        }
+                        let v = triangles[t as usize].map(|i| vertices[i as usize]);
+                        let l = barycentric(v, mode, x as f64, y as f64);
+                        depth[x] =
+                            (l[0] * v[0].depth + l[1] * v[1].depth + l[2] * v[2].depth) as f32;
+                        bary[x] = l.map(|c| c as f32);
+                    }
+                });
+        }
+        Buffers {
+            width: vis.width,
+            height: vis.height,
+            depth,
+            triangle: vis.triangle.clone(),
+            bary,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: f64, y: f64, depth: f64) -> ScreenVertex {
+        ScreenVertex { x, y, depth }
+    }
+
+    #[test]
+    fn nearer_triangle_wins_in_either_order() {
+        // Two overlapping triangles at depths 2 (far) and 1 (near), clockwise on the image.
+        let verts = [
+            v(0.0, 0.0, 2.0),
+            v(0.0, 20.0, 2.0),
+            v(20.0, 0.0, 2.0),
+            v(5.0, 5.0, 1.0),
+            v(5.0, 25.0, 1.0),
+            v(25.0, 5.0, 1.0),
+        ];
+        for mode in [DepthInterpolation::Linear, DepthInterpolation::Perspective] {
+            for tris in [[[0, 1, 2], [3, 4, 5]], [[3, 4, 5], [0, 1, 2]]] {
+                let vis = rasterize(&verts, &tris, 32, 32, mode, Culling::BackFaces);
+                let near = tris.iter().position(|t| t[0] == 3).unwrap() as u32;
+                let far = 1 - near;
+                let at = |x: usize, y: usize| vis.triangle[y * 32 + x];
+                assert_eq!(at(7, 7), near); // the overlap
+                assert_eq!(at(2, 2), far);
+                assert_eq!(at(15, 10), near);
+                assert_eq!(at(31, 31), NO_TRIANGLE);
+                assert_eq!(mode.depth(vis.key[7 * 32 + 7]), 1.0);
+                assert!((mode.depth(vis.key[2 * 32 + 2]) - 2.0).abs() < 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn a_slanted_plane_interpolates_depth_along_the_span() {
+        // Depth 1 at x = 0 to 3 at x = 16: the key plane must reproduce it.
+        let verts = [v(0.0, 0.0, 1.0), v(16.0, 0.0, 3.0), v(0.0, 16.0, 1.0)];
+        let vis = rasterize(
+            &verts,
+            &[[0, 1, 2]],
+            16,
+            16,
+            DepthInterpolation::Linear,
+            Culling::None,
+        );
+        for x in 0..8 {
+            let d = vis.key[2 * 16 + x];
+            assert!((d - (1.0 + x as f32 / 8.0)).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn back_faces_are_culled_only_when_asked() {
+        let verts = [v(0.0, 0.0, 1.0), v(8.0, 0.0, 1.0), v(0.0, 8.0, 1.0)];
+        let mode = DepthInterpolation::Linear;
+        // Counter-clockwise on the image = clockwise as seen by the camera: a back face.
+        assert!(!is_front_facing([verts[0], verts[1], verts[2]]));
+        let culled = rasterize(&verts, &[[0, 1, 2]], 8, 8, mode, Culling::BackFaces);
+        assert!(culled.triangle.iter().all(|&t| t == NO_TRIANGLE));
+        let drawn = rasterize(&verts, &[[0, 1, 2]], 8, 8, mode, Culling::None);
+        assert!(drawn.triangle.contains(&0));
+        let front = rasterize(&verts, &[[0, 2, 1]], 8, 8, mode, Culling::BackFaces);
+        assert_eq!(front.triangle, drawn.triangle);
+    }
+
+    #[test]
+    fn a_grid_mesh_covers_each_pixel_once_across_bands() {
+        // A 2 × 2-pixel-cell grid over 50 × 40 px, crossing several bands: every pixel
+        // centre inside gets a triangle (no cracks).
+        let (w, h) = (50usize, 40usize);
+        let (nx, ny) = (25, 20);
+        let mut verts = vec![];
+        for j in 0..=ny {
+            for i in 0..=nx {
+                verts.push(v(2.0 * i as f64 - 0.5, 2.0 * j as f64 - 0.5, 1.0));
+            }
+        }
+        let mut tris = vec![];
+        for j in 0..ny {
+            for i in 0..nx {
+                let a = (j * (nx + 1) + i) as u32;
+                let (b, c, d) = (a + 1, a + nx as u32 + 1, a + nx as u32 + 2);
+                tris.push([a, b, c]);
+                tris.push([b, d, c]);
+            }
+        }
+        let vis = rasterize(
+            &verts,
+            &tris,
+            w,
+            h,
+            DepthInterpolation::Linear,
+            Culling::None,
+        );
+        assert!(vis.triangle.iter().all(|&t| t != NO_TRIANGLE));
+        // Each pixel lies in its own cell's triangles.
+        for y in 0..h {
+            for x in 0..w {
+                let t = vis.triangle[y * w + x] as usize;
+                let cell = (y / 2) * nx + x / 2;
+                assert_eq!(t / 2, cell, "pixel ({x}, {y})");
+            }
+        }
+    }
+
+    #[test]
+    fn perspective_barycentrics_reproduce_3d_interpolation() {
+        // A 3D triangle seen by a pinhole camera (f = 100, centre (50, 50)): interpolating the
+        // 3D vertices with λ gives the point whose projection is the pixel.
+        let world = [[-1.0, -1.0, -2.0], [1.5, -0.5, -5.0], [0.0, 1.0, -3.0]];
+        let project = |p: [f64; 3]| {
+            let d = -p[2];
+            v(50.0 + 100.0 * p[0] / d, 50.0 - 100.0 * p[1] / d, d)
+        };
+        let sv = world.map(project);
+        for (x, y) in [(45.0, 60.0), (50.0, 50.0), (60.0, 55.0), (48.3, 41.7)] {
+            let l = barycentric(sv, DepthInterpolation::Perspective, x, y);
+            let p = [0, 1, 2].map(|c| (0..3).map(|i| l[i] * world[i][c]).sum::<f64>());
+            let q = project(p);
+            assert!((q.x - x).abs() < 1e-9 && (q.y - y).abs() < 1e-9, "{q:?}");
+            // And the depth key is affine: the interpolated depth is 1 / Σ eᵢ/dᵢ.
+            let e = barycentric(sv, DepthInterpolation::Linear, x, y);
+            let inv: f64 = (0..3).map(|i| e[i] / sv[i].depth).sum();
+            assert!((1.0 / inv - q.depth).abs() < 1e-9);
+        }
+    }
+}
