@@ -343,7 +343,8 @@ impl Camera {
         if !(cx.is_finite() && cy.is_finite()) {
             return bad(format!("principal point ({cx}, {cy}) is not finite"));
         }
-        if !orthographic && !(self.near.is_finite() && self.near > 0.0) {
+        let near_ok = self.near.is_finite() && self.near > 0.0;
+        if !orthographic && !near_ok {
             return bad(format!("near plane {} must be finite and > 0", self.near));
         }
         let n = supersample as f64;

@@ -4,11 +4,9 @@ use super::*;
 
 /// A UV sphere of radius `r` about the origin: positions, outward counter-clockwise
 /// triangles, exact normals. Pole rows repeat the pole (their degenerate triangles drop out).
-fn uv_sphere(
-    r: f64,
-    stacks: usize,
-    slices: usize,
-) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<[f64; 3]>) {
+type Triangles = Vec<[u32; 3]>;
+
+fn uv_sphere(r: f64, stacks: usize, slices: usize) -> (Vec<[f64; 3]>, Triangles, Vec<[f64; 3]>) {
     let mut pos = vec![];
     let mut nrm = vec![];
     for i in 0..=stacks {
@@ -269,7 +267,8 @@ fn a_known_occluder_casts_its_shadow_on_a_plane() {
             let c = out.color[y * size + x][0];
             let on_occluder = wx.abs() < 0.55 && wy.abs() < 0.55;
             let in_shadow = (wx + 1.0).abs() < 0.4 && wy.abs() < 0.4;
-            let clear = !((wx + 1.0).abs() < 0.6 && wy.abs() < 0.6) && !on_occluder;
+            let near_shadow = (wx + 1.0).abs() < 0.6 && wy.abs() < 0.6;
+            let clear = !near_shadow && !on_occluder;
             if in_shadow {
                 assert!(
                     (c - ambient).abs() < 1e-5,
