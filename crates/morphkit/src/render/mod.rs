@@ -182,24 +182,18 @@ impl<'a> MeshData<'a> {
         if self.triangles.len() >= NO_TRIANGLE as usize {
             return Err(RenderError::TooManyTriangles(self.triangles.len()));
         }
-        if let Some((triangle, &index)) = self
-            .triangles
-            .par_iter()
-            .enumerate()
-            .flat_map_iter(|(t, tri)| tri.iter().map(move |i| (t, i)))
-            .find_first(|(_, &i)| i as usize >= n)
-        {
-            return Err(RenderError::IndexOutOfRange {
-                triangle,
-                index,
-                vertices: n,
-            });
+        // Sequential: a few hundred thousand comparisons cost less than waking threads.
+        for (triangle, t) in self.triangles.iter().enumerate() {
+            if let Some(&index) = t.iter().find(|&&i| i as usize >= n) {
+                return Err(RenderError::IndexOutOfRange {
+                    triangle,
+                    index,
+                    vertices: n,
+                });
+            }
         }
-        if let Some(vertex) = self
-            .positions
-            .par_iter()
-            .position_first(|p| !p.iter().all(|c| c.is_finite()))
-        {
+        let finite = |v: &[f64; 3]| v.iter().all(|c| c.is_finite());
+        if let Some(vertex) = self.positions.iter().position(|p| !finite(p)) {
             return Err(RenderError::NonFinitePosition {
                 vertex,
                 position: self.positions[vertex],
@@ -212,10 +206,7 @@ impl<'a> MeshData<'a> {
                     vertices: n,
                 });
             }
-            if let Some(vertex) = colors
-                .par_iter()
-                .position_first(|c| !c.iter().all(|v| v.is_finite()))
-            {
+            if let Some(vertex) = colors.iter().position(|c| !c.iter().all(|v| v.is_finite())) {
                 return Err(RenderError::NonFiniteColor {
                     vertex,
                     color: colors[vertex],
@@ -229,10 +220,7 @@ impl<'a> MeshData<'a> {
                     vertices: n,
                 });
             }
-            if let Some(vertex) = normals
-                .par_iter()
-                .position_first(|c| !c.iter().all(|v| v.is_finite()))
-            {
+            if let Some(vertex) = normals.iter().position(|v| !finite(v)) {
                 return Err(RenderError::NonFiniteNormal {
                     vertex,
                     normal: normals[vertex],
@@ -445,19 +433,24 @@ pub fn render(
         background,
         two_sided: options.culling == Culling::None,
     };
-    let samples = shade::shade(&input);
-    let color = shade::downsample(&samples, n, w, h);
-    drop(samples);
-
-    let buffers = if n == 1 {
-        Buffers::from_visibility(&vis, &screen, mesh.triangles, mode)
-    } else {
-        let one = camera.projector(w, h, 1)?;
-        let screen1 = screen_at(one);
-        let vis1 = rasterize(&screen1, mesh.triangles, w, h, mode, options.culling);
-        Buffers::from_visibility(&vis1, &screen1, mesh.triangles, mode)
+    let (samples, sample_buffers) = shade::shade(&input, n == 1);
+    let color = shade::downsample(samples, n, w, h);
+    let buffers = match sample_buffers {
+        // Without supersampling the samples are the pixel centres.
+        Some((depth, bary)) => Buffers {
+            width: w,
+            height: h,
+            depth,
+            triangle: vis.triangle,
+            bary,
+        },
+        None => {
+            let one = camera.projector(w, h, 1)?;
+            let screen1 = screen_at(one);
+            let vis1 = rasterize(&screen1, mesh.triangles, w, h, mode, options.culling);
+            Buffers::from_visibility(&vis1, &screen1, mesh.triangles, mode)
+        }
     };
-
     let mut image = Image::<u8>::new(w, h, 4);
     image
         .data

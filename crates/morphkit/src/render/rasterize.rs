@@ -3,16 +3,24 @@
 //!
 //! # Algorithm
 //! Each triangle is set up once (in parallel): culled when back-facing or wholly outside the
-//! image, scan-converted by [`ScanTriangle`] (exact fixed-point edge functions with the
-//! top-left rule, so a closed mesh has no cracks and no doubly written pixels), and given the
-//! plane of its *depth key* over the image. The key is affine in image coordinates: the view
-//! depth d itself for orthographic projections, −1/d for perspective ones (1/d, not d, is
-//! affine in the image after a perspective division); smaller keys are nearer. The image is
-//! cut into bands of [`BAND_ROWS`] rows, each triangle binned into the bands its rows touch,
-//! and the bands are filled in parallel: for each row of each triangle its covered span comes
-//! from [`ScanTriangle::span`] and the key is stepped along it, a pixel taking the triangle
-//! when its key is strictly smaller than the stored one. Within a band triangles are visited
-//! in index order, so on equal keys the lower index wins, whatever the thread count.
+//! image, snapped to the fixed-point grid of [`ScanTriangle`] (1/256 px) with its exact
+//! integer edge functions and top-left rule — so a closed mesh has no cracks and no doubly
+//! written pixels — and given the plane of its *depth key* over the image. The key is affine
+//! in image coordinates: the view depth d itself for orthographic projections, −1/d for
+//! perspective ones (1/d, not d, is affine in the image after a perspective division);
+//! smaller keys are nearer. The image is cut into bands of [`BAND_ROWS`] rows, each triangle
+//! binned into the bands its rows touch, and the bands are filled in parallel, a pixel taking
+//! the triangle when its key is strictly smaller than the stored one. Within a band triangles
+//! are visited in index order, so on equal keys the lower index wins, whatever the thread
+//! count.
+//!
+//! Coverage comes from `ScanTriangle` itself for triangles whose bounding box holds more
+//! than [`SMALL_TRIANGLE_PIXELS`] pixels: one span per row from [`ScanTriangle::span`]. For
+//! smaller ones — nearly all triangles of a dense mesh — the same edge functions are stepped
+//! by additions over the pixels of the bounding box instead: `span` costs two or three 64-bit
+//! divisions per row, which for a triangle of two or three pixels is more than testing its
+//! whole box, and `ScanTriangle` keeps its edges private. Both give exactly the same pixels
+//! (tested on random triangles).
 //!
 //! Nothing is interpolated here but the key: shading is deferred and recovers the
 //! barycentric coordinates per pixel with [`barycentric`] — cost per pixel, not per
@@ -20,9 +28,8 @@
 //! areas), the perspective-correct ones are λᵢ = (eᵢ / dᵢ) / Σⱼ (eⱼ / dⱼ).
 //!
 //! # Cost
-//! O(T + Σ rows + covered pixels) for T triangles. `ScanTriangle::span` costs two or three
-//! 64-bit divisions per row; for meshes whose triangles cover a few pixels each this is still
-//! below the per-triangle setup.
+//! O(T + Σ rows + covered pixels) for T triangles, the per-triangle setup dominating for
+//! dense meshes.
 //!
 //! # Failure modes
 //! Triangles degenerate after snapping to 1/256 px, with a vertex that is not finite (a
@@ -145,9 +152,93 @@ pub fn barycentric(v: [ScreenVertex; 3], mode: DepthInterpolation, x: f64, y: f6
     }
 }
 
+/// Fractional bits of snapped vertex coordinates, as in [`ScanTriangle`].
+const SUBPIXEL_BITS: u32 = crate::raster::triangle_scan::SUBPIXEL_BITS;
+const ONE: i64 = 1 << SUBPIXEL_BITS;
+/// Triangles whose pixel bounding box has at most this many pixels are covered by testing
+/// the edge functions at each pixel of the box.
+pub const SMALL_TRIANGLE_PIXELS: i64 = 48;
+
+/// E(X, Y) = a·X + b·Y + c on snapped coordinates, the top-left threshold folded into c:
+/// a pixel centre is covered when E ≥ 0 for all three edges.
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    a: i64,
+    b: i64,
+    c: i64,
+}
+
+/// The edge functions of snapped triangle `v`, exactly those of [`ScanTriangle`] (same
+/// snapping, orientation and top-left rule), and its candidate rows and columns
+/// `[first, end)`. `None` when degenerate after snapping or beyond the coordinate range.
+fn snapped_edges(v: [ScreenVertex; 3]) -> Option<([Edge; 3], Range, Range)> {
+    use crate::raster::triangle_scan::MAX_COORDINATE;
+    if v.iter()
+        .any(|p| !(p.x.abs() <= MAX_COORDINATE && p.y.abs() <= MAX_COORDINATE))
+    {
+        return None;
+    }
+    let snap = |p: ScreenVertex| (round(p.x * ONE as f64), round(p.y * ONE as f64));
+    let mut s = v.map(snap);
+    let area = (s[1].0 - s[0].0) * (s[2].1 - s[0].1) - (s[1].1 - s[0].1) * (s[2].0 - s[0].0);
+    if area == 0 {
+        return None;
+    }
+    if area < 0 {
+        s.swap(1, 2);
+    }
+    let edge = |p: (i64, i64), q: (i64, i64)| {
+        let a = p.1 - q.1;
+        let b = q.0 - p.0;
+        let owns = a > 0 || (a == 0 && b > 0);
+        Edge {
+            a,
+            b,
+            c: -a * p.0 - b * p.1 - i64::from(!owns),
+        }
+    };
+    let edges = [edge(s[0], s[1]), edge(s[1], s[2]), edge(s[2], s[0])];
+    // ⌈lo / ONE⌉ and ⌊hi / ONE⌋ + 1 by arithmetic shifts.
+    let range = |lo: i64, hi: i64| (-((-lo) >> SUBPIXEL_BITS), (hi >> SUBPIXEL_BITS) + 1);
+    let rows = range(
+        s.iter().map(|p| p.1).min().unwrap(),
+        s.iter().map(|p| p.1).max().unwrap(),
+    );
+    let cols = range(
+        s.iter().map(|p| p.0).min().unwrap(),
+        s.iter().map(|p| p.0).max().unwrap(),
+    );
+    Some((edges, rows, cols))
+}
+
+/// `v.round() as i64` (half away from zero, as [`ScanTriangle`] snaps) without the libm call
+/// that `f64::round` becomes on baseline x86-64; exact for |v| < 2⁵².
+#[inline(always)]
+fn round(v: f64) -> i64 {
+    let t = v as i64;
+    let frac = v - t as f64;
+    t + i64::from(frac >= 0.5) - i64::from(frac <= -0.5)
+}
+
+/// A half-open range of pixel rows or columns.
+type Range = (i64, i64);
+
+/// How a triangle's covered pixels are found.
+enum Coverage {
+    /// Few pixels: the edge functions tested at every pixel of the bounding box (columns
+    /// `[c0, c1)`, clipped to the image), stepped by additions — no division.
+    Small {
+        edges: [Edge; 3],
+        c0: usize,
+        c1: usize,
+    },
+    /// Many pixels: one span per row from the scan converter.
+    Large(Box<ScanTriangle>),
+}
+
 /// A triangle prepared for the bands.
 struct Setup {
-    scan: ScanTriangle,
+    coverage: Coverage,
     /// Rows [r0, r1) clipped to the image.
     r0: usize,
     r1: usize,
@@ -186,17 +277,30 @@ fn setup(
     if area == 0.0 || (culling == Culling::BackFaces && area > 0.0) {
         return None;
     }
-    let scan = ScanTriangle::new(v.map(|p| Point2::new(p.x, p.y)))?;
-    let (r0, r1) = scan.rows();
-    let (r0, r1) = (r0.max(0) as usize, r1.clamp(0, height as i64) as usize);
-    if r0 >= r1 {
+    let (edges, rows, cols) = snapped_edges(v)?;
+    let (r0, r1) = (
+        rows.0.max(0) as usize,
+        rows.1.clamp(0, height as i64) as usize,
+    );
+    let (c0, c1) = (
+        cols.0.max(0) as usize,
+        cols.1.clamp(0, width as i64) as usize,
+    );
+    if r0 >= r1 || c0 >= c1 {
         return None;
     }
+    let coverage = if (rows.1 - rows.0) * (cols.1 - cols.0) <= SMALL_TRIANGLE_PIXELS {
+        Coverage::Small { edges, c0, c1 }
+    } else {
+        Coverage::Large(Box::new(ScanTriangle::new(
+            v.map(|p| Point2::new(p.x, p.y)),
+        )?))
+    };
     let k = v.map(|p| mode.key(p.depth));
     let (dx1, dy1, dk1) = (b.x - a.x, b.y - a.y, k[1] - k[0]);
     let (dx2, dy2, dk2) = (c.x - a.x, c.y - a.y, k[2] - k[0]);
     Some(Setup {
-        scan,
+        coverage,
         r0,
         r1,
         x0: a.x,
@@ -206,6 +310,53 @@ fn setup(
         kb: (dx1 * dk2 - dk1 * dx2) / area,
         id,
     })
+}
+
+impl Setup {
+    /// Depth-tests the covered pixels of row `y` (`keys`, `ids`: that row of the image).
+    #[inline]
+    fn fill_row(&self, y: usize, keys: &mut [f32], ids: &mut [u32]) {
+        let key_at =
+            |x: usize| self.k0 + self.ka * (x as f64 - self.x0) + self.kb * (y as f64 - self.y0);
+        match &self.coverage {
+            Coverage::Small { edges, c0, c1 } => {
+                let (yy, xx) = (y as i64 * ONE, *c0 as i64 * ONE);
+                let mut e = edges.map(|e| e.a * xx + e.b * yy + e.c);
+                let step = edges.map(|e| e.a * ONE);
+                let mut k = key_at(*c0);
+                for x in *c0..*c1 {
+                    if (e[0] | e[1] | e[2]) >= 0 {
+                        let kf = k as f32;
+                        if kf < keys[x] {
+                            keys[x] = kf;
+                            ids[x] = self.id;
+                        }
+                    }
+                    for j in 0..3 {
+                        e[j] += step[j];
+                    }
+                    k += self.ka;
+                }
+            }
+            Coverage::Large(scan) => {
+                let (x0, x1) = scan.span(y as i64);
+                let (x0, x1) = (x0.max(0), x1.min(keys.len() as i64));
+                if x0 >= x1 {
+                    return;
+                }
+                let (x0, x1) = (x0 as usize, x1 as usize);
+                let mut k = key_at(x0);
+                for (kd, id) in keys[x0..x1].iter_mut().zip(ids[x0..x1].iter_mut()) {
+                    let kf = k as f32;
+                    if kf < *kd {
+                        *kd = kf;
+                        *id = self.id;
+                    }
+                    k += self.ka;
+                }
+            }
+        }
+    }
 }
 
 /// The z-buffer of `triangles` over `vertices` on a `width` × `height` image.
@@ -273,24 +424,8 @@ pub fn rasterize(
                 for &si in &order[start[b]..start[b + 1]] {
                     let s = &setups[si as usize];
                     for y in s.r0.max(y_start)..s.r1.min(y_end) {
-                        let (x0, x1) = s.scan.span(y as i64);
-                        let (x0, x1) = (x0.max(0), x1.min(width as i64));
-                        if x0 >= x1 {
-                            continue;
-                        }
-                        let (x0, x1) = (x0 as usize, x1 as usize);
                         let row = (y - y_start) * width;
-                        let mut k = s.k0 + s.ka * (x0 as f64 - s.x0) + s.kb * (y as f64 - s.y0);
-                        let keys = &mut keys[row + x0..row + x1];
-                        let ids = &mut ids[row + x0..row + x1];
-                        for (kd, id) in keys.iter_mut().zip(ids.iter_mut()) {
-                            let kf = k as f32;
-                            if kf < *kd {
-                                *kd = kf;
-                                *id = s.id;
-                            }
-                            k += s.ka;
-                        }
+                        s.fill_row(y, &mut keys[row..row + width], &mut ids[row..row + width]);
                     }
                 }
             });
@@ -370,6 +505,74 @@ mod tests {
 
     fn v(x: f64, y: f64, depth: f64) -> ScreenVertex {
         ScreenVertex { x, y, depth }
+    }
+
+    #[test]
+    fn the_small_triangle_path_covers_exactly_what_the_scan_converter_covers() {
+        // Random triangles of every size, vertices on pixel centres, half pixels and
+        // anywhere: per pixel, the z-buffer's coverage equals ScanTriangle's spans.
+        let mut r = crate::sample::Rng::new(7);
+        let (w, h) = (24usize, 24usize);
+        let mut small = 0;
+        for k in 0..3000 {
+            let scale = [1.0, 3.0, 8.0, 20.0][k % 4];
+            let (cx, cy) = (r.uniform() * 20.0 + 2.0, r.uniform() * 20.0 + 2.0);
+            let mut pt = || {
+                let (x, y) = (
+                    cx + (r.uniform() - 0.5) * scale,
+                    cy + (r.uniform() - 0.5) * scale,
+                );
+                match k % 3 {
+                    0 => (x.round(), y.round()),
+                    1 => (x.round() + 0.5, y.round()),
+                    _ => (x, y),
+                }
+            };
+            let pts = [pt(), pt(), pt()];
+            let verts = pts.map(|(x, y)| v(x, y, 1.0));
+            let vis = rasterize(
+                &verts,
+                &[[0, 1, 2]],
+                w,
+                h,
+                DepthInterpolation::Linear,
+                Culling::None,
+            );
+            let mut want = vec![NO_TRIANGLE; w * h];
+            if let Some(s) = ScanTriangle::new(pts.map(|(x, y)| Point2::new(x, y))) {
+                let (r0, r1) = s.rows();
+                for y in r0.max(0)..r1.min(h as i64) {
+                    let (x0, x1) = s.span(y);
+                    for x in x0.max(0)..x1.min(w as i64) {
+                        want[y as usize * w + x as usize] = 0;
+                    }
+                }
+            }
+            assert_eq!(vis.triangle, want, "triangle {pts:?}");
+            if let Some((_, rows, cols)) = snapped_edges(verts) {
+                small +=
+                    usize::from((rows.1 - rows.0) * (cols.1 - cols.0) <= SMALL_TRIANGLE_PIXELS);
+            }
+        }
+        assert!(small > 1000, "{small}");
+    }
+
+    #[test]
+    fn rounding_matches_f64_round() {
+        for v in [
+            0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.4999999,
+            -2.5000001,
+            1e9 + 0.5,
+            -7.49,
+            3.0,
+        ] {
+            assert_eq!(round(v), v.round() as i64, "{v}");
+        }
     }
 
     #[test]

@@ -58,12 +58,12 @@ fn normalized(v: [f64; 3]) -> Option<[f32; 3]> {
 }
 
 impl ShadeInput<'_> {
-    /// The straight RGBA of sample (x, y).
+    /// The straight RGBA of sample (x, y), its barycentrics and view depth.
     #[inline]
-    fn sample(&self, x: usize, y: usize) -> [f32; 4] {
+    fn sample(&self, x: usize, y: usize) -> ([f32; 4], [f64; 3], f64) {
         let t = self.vis.triangle[y * self.vis.width + x];
         if t == NO_TRIANGLE {
-            return self.background;
+            return (self.background, [0.0; 3], f64::INFINITY);
         }
         let tri = self.triangles[t as usize];
         let sv = tri.map(|i| self.screen[i as usize]);
@@ -112,38 +112,65 @@ impl ShadeInput<'_> {
             self.shadows[i].as_ref().is_none_or(|m| m.is_lit(p, n))
         });
         let [r, g, b] = self.lights.transform(lit);
-        [r, g, b, 1.0]
+        let depth = l[0] * sv[0].depth + l[1] * sv[1].depth + l[2] * sv[2].depth;
+        ([r, g, b, 1.0], l, depth)
     }
 }
 
-/// Shades every sample of the z-buffer: straight RGBA, row-major.
-pub(crate) fn shade(input: &ShadeInput) -> Vec<[f32; 4]> {
+/// View depth and barycentrics per sample.
+pub(crate) type SampleBuffers = (Vec<f32>, Vec<[f32; 3]>);
+
+/// Shades every sample of the z-buffer: straight RGBA, row-major; with `buffers`, also the
+/// view depth and barycentrics of every sample (+∞ and 0 where empty).
+pub(crate) fn shade(input: &ShadeInput, buffers: bool) -> (Vec<[f32; 4]>, Option<SampleBuffers>) {
     let w = input.vis.width;
-    let mut out = vec![[0.0f32; 4]; w * input.vis.height];
+    let n = w * input.vis.height;
+    let mut out = vec![[0.0f32; 4]; n];
+    let (mut depth, mut bary) = if buffers {
+        (vec![0.0f32; n], vec![[0.0f32; 3]; n])
+    } else {
+        (vec![], vec![])
+    };
     if w == 0 {
-        return out;
+        return (out, buffers.then_some((depth, bary)));
     }
-    out.par_chunks_mut(w)
-        .enumerate()
-        .with_min_len(4)
-        .for_each(|(y, row)| {
-            for (x, px) in row.iter_mut().enumerate() {
-                *px = input.sample(x, y);
-            }
-        });
-    out
+    if buffers {
+        out.par_chunks_mut(w)
+            .zip(depth.par_chunks_mut(w))
+            .zip(bary.par_chunks_mut(w))
+            .enumerate()
+            .with_min_len(4)
+            .for_each(|(y, ((row, drow), brow))| {
+                for x in 0..w {
+                    let (c, l, d) = input.sample(x, y);
+                    row[x] = c;
+                    drow[x] = d as f32;
+                    brow[x] = l.map(|v| v as f32);
+                }
+            });
+    } else {
+        out.par_chunks_mut(w)
+            .enumerate()
+            .with_min_len(4)
+            .for_each(|(y, row)| {
+                for (x, px) in row.iter_mut().enumerate() {
+                    *px = input.sample(x, y).0;
+                }
+            });
+    }
+    (out, buffers.then_some((depth, bary)))
 }
 
 /// The box filter: `samples` of `n·width` × `n·height` down to `width` × `height`, alpha
 /// weighted (see the module docs).
 pub(crate) fn downsample(
-    samples: &[[f32; 4]],
+    samples: Vec<[f32; 4]>,
     n: usize,
     width: usize,
     height: usize,
 ) -> Vec<[f32; 4]> {
     if n == 1 {
-        return samples.to_vec();
+        return samples;
     }
     let wide = n * width;
     let mut out = vec![[0.0f32; 4]; width * height];
@@ -227,7 +254,7 @@ mod tests {
             [1.0, 0.0, 0.0, 1.0],
             [0.0, 0.0, 0.0, 0.0],
         ];
-        assert_eq!(downsample(&s, 2, 1, 1), vec![[1.0, 0.0, 0.0, 0.5]]);
+        assert_eq!(downsample(s.to_vec(), 2, 1, 1), vec![[1.0, 0.0, 0.0, 0.5]]);
         // Opaque samples: the plain mean.
         let s = [
             [1.0, 0.0, 0.0, 1.0],
@@ -236,6 +263,9 @@ mod tests {
             [0.0; 4],
         ];
         let s: Vec<[f32; 4]> = s.iter().map(|c| [c[0], c[1], c[2], 1.0]).collect();
-        assert_eq!(downsample(&s, 2, 1, 1), vec![[0.25, 0.25, 0.0, 1.0]]);
+        assert_eq!(
+            downsample(s.to_vec(), 2, 1, 1),
+            vec![[0.25, 0.25, 0.0, 1.0]]
+        );
     }
 }
