@@ -382,20 +382,27 @@ pub fn rasterize(
     culling: Culling,
 ) -> Visibility {
     assert!(triangles.len() < NO_TRIANGLE as usize, "too many triangles");
-    let setups: Vec<Setup> = triangles
-        .par_iter()
+    // Set up in chunks (kept as they are: no concatenation), in triangle order.
+    const CHUNK: usize = 4096;
+    let chunks: Vec<Vec<Setup>> = triangles
+        .par_chunks(CHUNK)
         .enumerate()
-        .with_min_len(1024)
-        .filter_map(|(i, t)| {
-            let v = t.map(|k| vertices[k as usize]);
-            setup(i as u32, v, mode, culling, width, height)
+        .map(|(c, ts)| {
+            ts.iter()
+                .enumerate()
+                .filter_map(|(i, t)| {
+                    let v = t.map(|k| vertices[k as usize]);
+                    setup((c * CHUNK + i) as u32, v, mode, culling, width, height)
+                })
+                .collect()
         })
         .collect();
+    let setups = || chunks.iter().flatten();
 
     // Bin the triangles into bands (counting sort keeps index order within each band).
     let bands = height.div_ceil(BAND_ROWS);
     let mut start = vec![0usize; bands + 1];
-    for s in &setups {
+    for s in setups() {
         for b in s.r0 / BAND_ROWS..=(s.r1 - 1) / BAND_ROWS {
             start[b + 1] += 1;
         }
@@ -404,10 +411,14 @@ pub fn rasterize(
         start[b + 1] += start[b];
     }
     let mut fill = start.clone();
-    let mut order = vec![0u32; start[bands]];
-    for (i, s) in setups.iter().enumerate() {
+    let mut order: Vec<&Setup> = Vec::with_capacity(start[bands]);
+    // Filled with any setup first, then every slot is overwritten.
+    if let Some(first) = setups().next() {
+        order.resize(start[bands], first);
+    }
+    for s in setups() {
         for b in s.r0 / BAND_ROWS..=(s.r1 - 1) / BAND_ROWS {
-            order[fill[b]] = i as u32;
+            order[fill[b]] = s;
             fill[b] += 1;
         }
     }
@@ -421,8 +432,7 @@ pub fn rasterize(
             .for_each(|(b, (keys, ids))| {
                 let y_start = b * BAND_ROWS;
                 let y_end = (y_start + BAND_ROWS).min(height);
-                for &si in &order[start[b]..start[b + 1]] {
-                    let s = &setups[si as usize];
+                for s in &order[start[b]..start[b + 1]] {
                     for y in s.r0.max(y_start)..s.r1.min(y_end) {
                         let row = (y - y_start) * width;
                         s.fill_row(y, &mut keys[row..row + width], &mut ids[row..row + width]);
