@@ -82,6 +82,8 @@ pub(crate) struct PreparedLights {
     pub lights: Vec<([f32; 3], [f32; 3])>,
     specular: f32,
     shininess: f32,
+    /// ν when it is a whole number up to 1024: x^ν by repeated squaring, not `powf`.
+    shininess_int: Option<i32>,
     contrast: f32,
     gains: [f32; 3],
     offsets: [f32; 3],
@@ -143,6 +145,8 @@ impl Illumination {
             lights,
             specular: self.specular,
             shininess: self.shininess,
+            shininess_int: (self.shininess.fract() == 0.0 && self.shininess <= 1024.0)
+                .then_some(self.shininess as i32),
             contrast: self.contrast,
             gains: self.gains,
             offsets: self.offsets,
@@ -206,7 +210,11 @@ impl PreparedLights {
                 ];
                 let rv = dot(r, v);
                 if rv > 0.0 {
-                    spec = self.specular * rv.powf(self.shininess);
+                    spec = self.specular
+                        * match self.shininess_int {
+                            Some(k) => rv.powi(k),
+                            None => rv.powf(self.shininess),
+                        };
                 }
             }
             for c in 0..3 {
@@ -274,6 +282,13 @@ mod tests {
         let (s, co) = 30f32.to_radians().sin_cos();
         let c = ill.shade_point([0.0; 3], [s, 0.0, co], [0.0, 0.0, 1.0], &[]);
         assert!((c[0] - 0.5 * 0.5f32.powi(10)).abs() < 1e-6);
+        // A fractional shininess takes powf.
+        let ill = Illumination {
+            shininess: 2.5,
+            ..ill
+        };
+        let c = ill.shade_point([0.0; 3], [s, 0.0, co], [0.0, 0.0, 1.0], &[]);
+        assert!((c[0] - 0.5 * 0.5f32.powf(2.5)).abs() < 1e-6);
     }
 
     #[test]
