@@ -378,12 +378,42 @@ mod avx2 {
             }
         };
     }
-    lanes!(F32x8, __m256, f32, 8, _mm256_set1_ps, _mm256_loadu_ps, _mm256_storeu_ps,
-        _mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps, _mm256_fmadd_ps, _mm256_min_ps,
-        _mm256_max_ps, _mm256_and_ps, _mm256_cmp_ps, _mm256_movemask_ps);
-    lanes!(F64x4, __m256d, f64, 4, _mm256_set1_pd, _mm256_loadu_pd, _mm256_storeu_pd,
-        _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_fmadd_pd, _mm256_min_pd,
-        _mm256_max_pd, _mm256_and_pd, _mm256_cmp_pd, _mm256_movemask_pd);
+    lanes!(
+        F32x8,
+        __m256,
+        f32,
+        8,
+        _mm256_set1_ps,
+        _mm256_loadu_ps,
+        _mm256_storeu_ps,
+        _mm256_add_ps,
+        _mm256_sub_ps,
+        _mm256_mul_ps,
+        _mm256_fmadd_ps,
+        _mm256_min_ps,
+        _mm256_max_ps,
+        _mm256_and_ps,
+        _mm256_cmp_ps,
+        _mm256_movemask_ps
+    );
+    lanes!(
+        F64x4,
+        __m256d,
+        f64,
+        4,
+        _mm256_set1_pd,
+        _mm256_loadu_pd,
+        _mm256_storeu_pd,
+        _mm256_add_pd,
+        _mm256_sub_pd,
+        _mm256_mul_pd,
+        _mm256_fmadd_pd,
+        _mm256_min_pd,
+        _mm256_max_pd,
+        _mm256_and_pd,
+        _mm256_cmp_pd,
+        _mm256_movemask_pd
+    );
 
     /// # Safety
     /// The CPU must have AVX2 and FMA.
@@ -397,7 +427,7 @@ mod avx2 {
         let origin = k.origin.map(|v| V::splat(v));
         let rows = k.rows.map(|r| r.map(|v| V::splat(v)));
         let all = V::splat(S::<V>::ZERO).within(zero, one); // all lanes set
-        // The displacements broadcast once, so the inner loop is one FMA with a memory operand.
+                                                            // The displacements broadcast once, so the inner loop is one FMA with a memory operand.
         let displacement: Vec<[V; 3]> = k
             .displacement
             .iter()
@@ -414,7 +444,11 @@ mod avx2 {
                 }
             }
             let p = [V::load(&xs[0]), V::load(&xs[1]), V::load(&xs[2])];
-            let d = [p[0].sub(origin[0]), p[1].sub(origin[1]), p[2].sub(origin[2])];
+            let d = [
+                p[0].sub(origin[0]),
+                p[1].sub(origin[1]),
+                p[2].sub(origin[2]),
+            ];
             let mut mask = all;
             let mut stu = [zero; 3];
             for a in 0..3 {

@@ -6,7 +6,7 @@
 //! | [`control_points`] | validation of point pairs, the fixed anchor points on the image frame |
 //! | [`piecewise_affine`] | the lecture's piecewise affine warp over the Delaunay triangulation of the destination points |
 //! | [`moving_least_squares`] | Schaefer et al.'s moving least squares: affine, similarity, rigid |
-//! | [`thin_plate_spline`] | Bookstein's thin-plate spline, evaluated on a refined grid within a proven error bound |
+//! | [`thin_plate_spline`] | Bookstein's thin-plate spline, evaluated on a refined grid within a measured tolerance |
 //! | [`refined_grid`] | warping by any O(n)-per-point map: exact on a refined grid, interpolated within a tolerance |
 //!
 //! Every warp maps *backwards*: for each output pixel p it finds the source position s(p)

@@ -1,36 +1,50 @@
 //! Warping by any backward map, evaluated exactly on a refined grid of cells and
-//! interpolated in between — shared by the thin-plate spline and moving least squares warps,
-//! whose maps cost O(n) per point.
+//! interpolated in between — shared by the thin-plate spline, moving least squares and
+//! image FFD warps, whose maps cost O(n) per point.
 //!
 //! # Algorithm
-//! The map is evaluated exactly at the corners of 32 × 32-pixel cells and interpolated
-//! bilinearly inside, which along each pixel row is an affine span (the fast inner loop of the
-//! piecewise affine warp). Each cell is checked: the exact map at its centre and edge
-//! midpoints — where bilinear interpolation of a locally quadratic map errs most — is compared
-//! with the interpolation, and a cell that deviates by more than half the tolerance is split
-//! in four (the check points become the new corners), down to single pixels, which are
-//! evaluated exactly. The largest deviation measured at the check points is returned. It is a
-//! measurement, not a proof: between check points the deviation can be larger, which the
-//! factor-two margin covers for smooth maps (the tests compare every pixel with the exact
-//! map).
+//! The map is evaluated exactly on a grid of nodes every 32 pixels: the corners, edge
+//! midpoints and centre of 64 × 64-pixel cells. Inside a cell it is interpolated by the
+//! **biquadratic** through those nine values (Lagrange, error O(h³) for a smooth map against
+//! bilinear interpolation's O(h²), so far fewer cells need refining). Each cell is checked at
+//! the sixteen other points of its grid of quarter steps (¼, ¾ of the way along and across
+//! — close to where the cubic error term of quadratic interpolation peaks — on its edges and
+//! inside), and a cell that deviates by more than half the tolerance is split in four (the
+//! check points become the sub-cells' nodes, so a split costs no extra evaluations), down to
+//! 4 × 4 pixels, which are evaluated exactly at every pixel.
+//!
+//! An accepted cell is drawn row by row: along a row the biquadratic is a quadratic q(x), and
+//! it is followed by affine spans (the fast inner loop of the piecewise affine warp) of a
+//! length L chosen per row so that the chord error L²·|q″|/8 stays within the other half of
+//! the tolerance.
+//!
+//! The returned deviation is the largest measured at the check points plus the largest
+//! chord bound. It is a measurement, not a proof: between check points the deviation can be
+//! larger, which the factor-two margin covers for smooth maps (the tests compare every pixel
+//! with the exact map).
 //!
 //! # Complexity
-//! 5 exact evaluations per accepted cell, O(1) per pixel; rows of cells run in parallel.
+//! 16 exact evaluations per checked cell plus the shared node grid (4 per 64 × 64 cell),
+//! O(1) per pixel; rows of cells run in parallel. For the 100-point thin-plate spline of the
+//! benchmark at 4096² and 0.1 px: 157k evaluations, against 795k for the bilinear scheme
+//! with 32-pixel cells it replaces.
 
 use crate::raster::span::{affine_span, Span};
 use crate::raster::{Image, Interpolation, Sample};
 use rayon::prelude::*;
 
 /// Side of the coarse evaluation cells, pixels.
-const CELL: usize = 32;
-/// A cell is interpolated when its measured deviation is below this fraction of the
-/// tolerance (a safety margin for points between the check points).
+const CELL: usize = 64;
+/// A cell is accepted when its measured deviation is below this fraction of the tolerance;
+/// the rest of the tolerance is left to the chords along each row.
 const ACCEPT: f64 = 0.5;
+/// A failing cell this small (pixels a side) is evaluated exactly at every pixel.
+const EXACT_AT: usize = 4;
 
 /// Warps `img` into `out` through the backward map `map` (output pixel (x, y) → source
 /// position), interpolated within `tolerance` pixels as described in the module docs. `out`
 /// may have any size; its channels are the input's, or one more for an opaque alpha. Every
-/// output pixel is written. Returns the largest deviation measured at the check points.
+/// output pixel is written. Returns the largest deviation measured (module docs).
 ///
 /// # Panics
 /// When `out.channels` is neither `img.channels` nor `img.channels + 1`.
@@ -50,13 +64,23 @@ pub fn warp_by_map<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
         return 0.0;
     }
     let (cols, rows) = (w.div_ceil(CELL), h.div_ceil(CELL));
-    // Exact values at the coarse nodes (cols + 1) × (rows + 1).
-    let nodes: Vec<[f64; 2]> = (0..=rows)
+    // Exact values on the half-cell grid (2 cols + 1) × (2 rows + 1).
+    let half = CELL / 2;
+    let stride = 2 * cols + 1;
+    let nodes: Vec<[f64; 2]> = (0..=2 * rows)
         .into_par_iter()
-        .flat_map_iter(|j| (0..=cols).map(move |i| (i, j)))
-        .map(|(i, j)| map((i * CELL) as f64, (j * CELL) as f64))
+        .flat_map_iter(|j| (0..stride).map(move |i| (i, j)))
+        .map(|(i, j)| map((i * half) as f64, (j * half) as f64))
         .collect();
-    let node = |i: usize, j: usize| nodes[j * (cols + 1) + i];
+    let node = |i: usize, j: usize| nodes[j * stride + i];
+    let ctx = Context {
+        map,
+        img,
+        w,
+        oc,
+        interpolation,
+        tolerance,
+    };
     let bounds: Vec<f64> = out
         .data
         .par_chunks_mut(CELL * w * oc)
@@ -64,28 +88,15 @@ pub fn warp_by_map<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
         .map(|(j, band)| {
             let mut worst = 0.0f64;
             for i in 0..cols {
+                let v =
+                    std::array::from_fn(|r| std::array::from_fn(|c| node(2 * i + c, 2 * j + r)));
                 let cell = Cell {
                     x0: i * CELL,
                     y0: j * CELL,
                     size: CELL,
-                    corners: [
-                        node(i, j),
-                        node(i + 1, j),
-                        node(i, j + 1),
-                        node(i + 1, j + 1),
-                    ],
+                    v,
                 };
-                worst = worst.max(fill(
-                    map,
-                    img,
-                    band,
-                    j * CELL,
-                    w,
-                    oc,
-                    cell,
-                    interpolation,
-                    tolerance,
-                ));
+                worst = worst.max(ctx.fill(band, j * CELL, cell));
             }
             worst
         })
@@ -93,130 +104,198 @@ pub fn warp_by_map<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
     bounds.into_iter().fold(0.0, f64::max)
 }
 
-/// Fills one cell (clipped to the image) of a band starting at row `band_y`, refining
-/// while the measured deviation exceeds the tolerance. Returns the deviation (0 when exact).
-#[allow(clippy::too_many_arguments)]
-fn fill<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
-    map: &F,
-    img: &Image<T>,
-    band: &mut [T],
-    band_y: usize,
+/// What every cell of one warp shares.
+struct Context<'a, T, F> {
+    map: &'a F,
+    img: &'a Image<T>,
     w: usize,
     oc: usize,
-    cell: Cell,
     interpolation: Interpolation,
     tolerance: f64,
-) -> f64 {
-    let Cell {
-        x0,
-        y0,
-        size,
-        corners,
-    } = cell;
-    let band_rows = band.len() / (w * oc);
-    if x0 >= w || y0 >= band_y + band_rows {
-        return 0.0;
-    }
-    if size == 1 {
-        // A single pixel, exactly.
-        let s = map(x0 as f64, y0 as f64);
-        let row = &mut band[(y0 - band_y) * w * oc..(y0 - band_y + 1) * w * oc];
-        affine_span(
-            img,
-            Span {
-                out: &mut row[x0 * oc..(x0 + 1) * oc],
-                out_channels: oc,
-                start: s,
-                step: [0.0, 0.0],
-            },
-            interpolation,
-        );
-        return 0.0;
-    }
-    let h = size as f64;
-    let half = size / 2;
-    let exact = |x: usize, y: usize| map(x as f64, y as f64);
-    let (xm, ym, x1, y1) = (x0 + half, y0 + half, x0 + size, y0 + size);
-    let [a, b, c, d] = corners;
-    let (top, left, centre, right, bottom) = (
-        exact(xm, y0),
-        exact(x0, ym),
-        exact(xm, ym),
-        exact(x1, ym),
-        exact(xm, y1),
-    );
-    // Bilinear interpolation at the centre and the edge midpoints, against the exact map.
-    let avg = |p: [f64; 2], q: [f64; 2]| [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0];
-    let off = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
-    let deviation = [
-        off(top, avg(a, b)),
-        off(bottom, avg(c, d)),
-        off(left, avg(a, c)),
-        off(right, avg(b, d)),
-        off(centre, avg(avg(a, b), avg(c, d))),
-    ]
-    .into_iter()
-    .fold(0.0, f64::max);
-    if deviation > tolerance * ACCEPT {
-        let subcells = [
-            Cell {
-                x0,
-                y0,
-                size: half,
-                corners: [a, top, left, centre],
-            },
-            Cell {
-                x0: xm,
-                y0,
-                size: half,
-                corners: [top, b, centre, right],
-            },
-            Cell {
-                x0,
-                y0: ym,
-                size: half,
-                corners: [left, centre, c, bottom],
-            },
-            Cell {
-                x0: xm,
-                y0: ym,
-                size: half,
-                corners: [centre, right, bottom, d],
-            },
-        ];
-        return subcells
-            .into_iter()
-            .map(|sub| fill(map, img, band, band_y, w, oc, sub, interpolation, tolerance))
-            .fold(0.0, f64::max);
-    }
-    let [a, b, c, d] = corners;
-    let x_end = (x0 + size).min(w);
-    for y in y0..(y0 + size).min(band_y + band_rows) {
-        let t = (y - y0) as f64 / h;
-        let left = [a[0] + t * (c[0] - a[0]), a[1] + t * (c[1] - a[1])];
-        let right = [b[0] + t * (d[0] - b[0]), b[1] + t * (d[1] - b[1])];
-        let step = [(right[0] - left[0]) / h, (right[1] - left[1]) / h];
-        let row = &mut band[(y - band_y) * w * oc..(y - band_y + 1) * w * oc];
-        affine_span(
-            img,
-            Span {
-                out: &mut row[x0 * oc..x_end * oc],
-                out_channels: oc,
-                start: left,
-                step,
-            },
-            interpolation,
-        );
-    }
-    deviation
 }
 
-/// A square cell of the evaluation grid with the exact map at its corners
-/// (top-left, top-right, bottom-left, bottom-right).
+/// A square cell with the exact map at its 3 × 3 nodes: `v[row][column]` at
+/// (x0 + column·size/2, y0 + row·size/2).
 #[derive(Clone, Copy)]
 struct Cell {
     x0: usize,
     y0: usize,
     size: usize,
-    corners: [[f64; 2]; 4],
+    v: [[[f64; 2]; 3]; 3],
+}
+
+/// The quadratic Lagrange basis on the nodes 0, ½, 1.
+#[inline]
+fn lagrange(t: f64) -> [f64; 3] {
+    [
+        2.0 * (t - 0.5) * (t - 1.0),
+        -4.0 * t * (t - 1.0),
+        2.0 * t * (t - 0.5),
+    ]
+}
+
+impl Cell {
+    /// The values of the biquadratic at u = 0, ½, 1 along the row at v.
+    #[inline]
+    fn row(&self, v: f64) -> [[f64; 2]; 3] {
+        let l = lagrange(v);
+        std::array::from_fn(|c| {
+            std::array::from_fn(|k| {
+                l[0] * self.v[0][c][k] + l[1] * self.v[1][c][k] + l[2] * self.v[2][c][k]
+            })
+        })
+    }
+
+    /// The biquadratic at (u, v) in cell units.
+    #[inline]
+    fn at(&self, u: f64, v: f64) -> [f64; 2] {
+        quadratic(&self.row(v), u)
+    }
+}
+
+/// The quadratic through `g` (values at 0, ½, 1) at t.
+#[inline]
+fn quadratic(g: &[[f64; 2]; 3], t: f64) -> [f64; 2] {
+    let l = lagrange(t);
+    std::array::from_fn(|k| l[0] * g[0][k] + l[1] * g[1][k] + l[2] * g[2][k])
+}
+
+impl<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync> Context<'_, T, F> {
+    fn exact(&self, x: f64, y: f64) -> [f64; 2] {
+        (self.map)(x, y)
+    }
+
+    /// Fills one cell (clipped to the image) of a band starting at row `band_y`, refining
+    /// while the measured deviation exceeds the tolerance. Returns the deviation.
+    fn fill(&self, band: &mut [T], band_y: usize, cell: Cell) -> f64 {
+        let (w, oc) = (self.w, self.oc);
+        let band_rows = band.len() / (w * oc);
+        let Cell { x0, y0, size, .. } = cell;
+        if x0 >= w || y0 >= band_y + band_rows {
+            return 0.0;
+        }
+        let s = size as f64;
+        let (xf, yf) = (x0 as f64, y0 as f64);
+        // The 5 × 5 grid at quarter steps: the nine nodes known, the other sixteen points
+        // are the checks (and, if the cell splits, the sub-cells' nodes).
+        let mut g = [[[0.0; 2]; 5]; 5];
+        let mut deviation = 0.0f64;
+        let q = s / 4.0;
+        for (r, grow) in g.iter_mut().enumerate() {
+            for (c, gv) in grow.iter_mut().enumerate() {
+                *gv = if r % 2 == 0 && c % 2 == 0 {
+                    cell.v[r / 2][c / 2]
+                } else {
+                    let e = self.exact(xf + c as f64 * q, yf + r as f64 * q);
+                    let i = cell.at(c as f64 / 4.0, r as f64 / 4.0);
+                    deviation = deviation.max((e[0] - i[0]).hypot(e[1] - i[1]));
+                    e
+                };
+            }
+        }
+        if deviation > self.tolerance * ACCEPT {
+            if size <= EXACT_AT {
+                self.exact_pixels(band, band_y, x0, y0, size);
+                return 0.0;
+            }
+            return self.split(band, band_y, cell, &g);
+        }
+        deviation + self.draw(band, band_y, &cell)
+    }
+
+    /// Splits a cell in four, given its 5 × 5 grid of exact values at quarter steps (the
+    /// sub-cells' nodes).
+    fn split(&self, band: &mut [T], band_y: usize, cell: Cell, g: &[[[f64; 2]; 5]; 5]) -> f64 {
+        let Cell { x0, y0, size, .. } = cell;
+        let half = size / 2;
+        [(0, 0), (0, 1), (1, 0), (1, 1)]
+            .into_iter()
+            .map(|(r, c)| {
+                let sub = Cell {
+                    x0: x0 + c * half,
+                    y0: y0 + r * half,
+                    size: half,
+                    v: std::array::from_fn(|i| std::array::from_fn(|j| g[2 * r + i][2 * c + j])),
+                };
+                self.fill(band, band_y, sub)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Draws an accepted cell: per row, affine spans along the row's quadratic, short enough
+    /// that the chords stay within half the tolerance. Returns the largest chord bound.
+    fn draw(&self, band: &mut [T], band_y: usize, cell: &Cell) -> f64 {
+        let (w, oc) = (self.w, self.oc);
+        let band_rows = band.len() / (w * oc);
+        let Cell { x0, y0, size, .. } = *cell;
+        let s = size as f64;
+        let x_end = (x0 + size).min(w);
+        let budget = self.tolerance * (1.0 - ACCEPT);
+        let mut worst = 0.0f64;
+        for y in y0..(y0 + size).min(band_y + band_rows) {
+            let g = cell.row((y - y0) as f64 / s);
+            // q(x) along the row: q″ = 4 (g₀ − 2g₁ + g₂) / s² per pixel²; a chord of L pixels
+            // errs by at most L² |q″| / 8.
+            let d2 = (g[0][0] - 2.0 * g[1][0] + g[2][0]).hypot(g[0][1] - 2.0 * g[1][1] + g[2][1]);
+            let mut pieces = 1;
+            let chord = |pieces: usize| {
+                if pieces >= size {
+                    return 0.0; // every pixel on the quadratic itself
+                }
+                let l = s / pieces as f64;
+                l * l * 4.0 * d2 / (s * s) / 8.0
+            };
+            while pieces < size && chord(pieces) > budget {
+                pieces *= 2;
+            }
+            worst = worst.max(chord(pieces));
+            let len = size / pieces;
+            let row = &mut band[(y - band_y) * w * oc..(y - band_y + 1) * w * oc];
+            let mut start = quadratic(&g, 0.0);
+            for k in 0..pieces {
+                let xa = x0 + k * len;
+                if xa >= x_end {
+                    break;
+                }
+                let end = quadratic(&g, ((k + 1) * len) as f64 / s);
+                let step = [
+                    (end[0] - start[0]) / len as f64,
+                    (end[1] - start[1]) / len as f64,
+                ];
+                affine_span(
+                    self.img,
+                    Span {
+                        out: &mut row[xa * oc..(xa + len).min(x_end) * oc],
+                        out_channels: oc,
+                        start,
+                        step,
+                    },
+                    self.interpolation,
+                );
+                start = end;
+            }
+        }
+        worst
+    }
+
+    /// Every pixel of a (clipped) cell mapped exactly.
+    fn exact_pixels(&self, band: &mut [T], band_y: usize, x0: usize, y0: usize, size: usize) {
+        let (w, oc) = (self.w, self.oc);
+        let band_rows = band.len() / (w * oc);
+        for y in y0..(y0 + size).min(band_y + band_rows) {
+            let row = &mut band[(y - band_y) * w * oc..(y - band_y + 1) * w * oc];
+            for x in x0..(x0 + size).min(w) {
+                affine_span(
+                    self.img,
+                    Span {
+                        out: &mut row[x * oc..(x + 1) * oc],
+                        out_channels: oc,
+                        start: self.exact(x as f64, y as f64),
+                        step: [0.0, 0.0],
+                    },
+                    self.interpolation,
+                );
+            }
+        }
+    }
 }
