@@ -127,6 +127,9 @@ struct ApplyArgs {
     /// map from the exact one.
     #[arg(long, default_value_t = 0.05, value_name = "PX")]
     tolerance: f64,
+    /// Images: anti-alias where the deformation shrinks the image (supersampling).
+    #[arg(long)]
+    antialias: bool,
     /// Output (same kind as the input; the format follows the extension).
     #[arg(short, long, value_name = "OUTPUT")]
     output: PathBuf,
@@ -401,8 +404,12 @@ fn apply_image(a: &ApplyArgs, seq: &Sequence) -> Result<()> {
         Interp::Bicubic => Interpolation::Bicubic,
     };
     let out = match &image {
-        AnyImage::U8(img) => AnyImage::U8(warp_image(seq, img, interpolation, a.tolerance)?.0),
-        AnyImage::U16(img) => AnyImage::U16(warp_image(seq, img, interpolation, a.tolerance)?.0),
+        AnyImage::U8(img) => {
+            AnyImage::U8(warp_image(seq, img, interpolation, a.tolerance, a.antialias)?.0)
+        }
+        AnyImage::U16(img) => {
+            AnyImage::U16(warp_image(seq, img, interpolation, a.tolerance, a.antialias)?.0)
+        }
     };
     write_atomic(&a.output, &encode_image(&out, &a.output)?)
 }

@@ -53,8 +53,8 @@ pub struct Args {
     /// For --method tps: smoothing λ ≥ 0 (0 interpolates the control points exactly).
     #[arg(long, default_value_t = 0.0)]
     regularization: f64,
-    /// Anti-alias where the warp shrinks the image (piecewise affine): supersample each
-    /// triangle by its map's scale.
+    /// Anti-alias where the warp shrinks the image: supersample each pixel over its
+    /// footprint, by the local scale of the map (each triangle's, for piecewise affine).
     #[arg(long)]
     antialias: bool,
     /// Also write the output with the destination triangulation drawn on it.
@@ -147,8 +147,9 @@ pub fn run(args: Args) -> Result<()> {
         }
         Method::Tps | Method::MlsAffine | Method::MlsSimilarity | Method::MlsRigid => {
             report_warnings(&points.warnings, points.user, &args);
-            let map = SmoothMap::new(args.method, &points, args.regularization)
+            let mut map = SmoothMap::new(args.method, &points, args.regularization)
                 .with_context(|| names.clone())?;
+            map.set_antialias(args.antialias);
             let (out, bound) = match &image {
                 AnyImage::U8(img) => {
                     let (o, b) = map.warp(img, interpolation, args.tolerance);
@@ -208,6 +209,13 @@ impl SmoothMap {
             Method::MlsSimilarity => mls(MlsKind::Similarity),
             Method::MlsRigid => mls(MlsKind::Rigid),
             _ => ThinPlateSpline::new(points, regularization).map(SmoothMap::Tps),
+        }
+    }
+
+    fn set_antialias(&mut self, on: bool) {
+        match self {
+            SmoothMap::Tps(t) => t.antialias = on,
+            SmoothMap::Mls(m) => m.antialias = on,
         }
     }
 

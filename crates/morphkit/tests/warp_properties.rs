@@ -405,3 +405,59 @@ fn antialiasing_where_the_warp_shrinks() {
         1
     );
 }
+
+#[test]
+fn antialiasing_of_the_smooth_warps() {
+    // The same shrink by four with the thin-plate spline and moving least squares (both
+    // reproduce the affine map exactly): supersampling averages the checkerboard to grey.
+    use morphkit::warp::{MlsKind, MovingLeastSquares};
+    let (w, h) = (256, 256);
+    let mut img = Image::<u8>::new(w, h, 1);
+    img.data
+        .iter_mut()
+        .enumerate()
+        .for_each(|(i, v)| *v = if (i % w + i / w) % 2 == 0 { 0 } else { 255 });
+    let src: Vec<Point2> = [
+        (0.0, 0.0),
+        (255.0, 0.0),
+        (0.0, 255.0),
+        (255.0, 255.0),
+        (100.0, 60.0),
+    ]
+    .map(|(x, y)| Point2::new(x, y))
+    .to_vec();
+    let dst: Vec<Point2> = src
+        .iter()
+        .map(|p| Point2::new(p.x / 4.0, p.y / 4.0))
+        .collect();
+    let cp = ControlPoints::new(&src, &dst, w, h, Outside::Transparent, 3).unwrap();
+    let spread = |out: &Image<u8>| {
+        let inner: Vec<f64> = (4..60)
+            .flat_map(|y| (4..60).map(move |x| (x, y)))
+            .map(|(x, y)| f64::from(out.pixel(x, y)[0]))
+            .collect();
+        inner.iter().map(|v| (v - 127.5).abs()).sum::<f64>() / inner.len() as f64
+    };
+    let mut tps = morphkit::warp::ThinPlateSpline::new(&cp, 0.0).unwrap();
+    let plain = tps.warp(&img, Interpolation::Nearest, 0.05).0;
+    tps.antialias = true;
+    let smooth = tps.warp(&img, Interpolation::Nearest, 0.05).0;
+    assert!(
+        spread(&plain) > 100.0,
+        "TPS point sampling aliases: {}",
+        spread(&plain)
+    );
+    assert!(
+        spread(&smooth) < 5.0,
+        "TPS supersampled: {}",
+        spread(&smooth)
+    );
+    let mut mls = MovingLeastSquares::new(&cp, MlsKind::Affine).unwrap();
+    mls.antialias = true;
+    let smooth = mls.warp(&img, Interpolation::Nearest, 0.05).0;
+    assert!(
+        spread(&smooth) < 5.0,
+        "MLS supersampled: {}",
+        spread(&smooth)
+    );
+}

@@ -31,7 +31,7 @@ pub fn image_ffd(img: &Image<u8>) -> Result<(Vec<Image<u8>>, String)> {
         moved.control_points[p][1] += dy;
     }
     let seq = Sequence::new(vec![Ffd::new(&moved)?]);
-    let (mut out, deviation) = warp_image(&seq, img, Interpolation::Bilinear, 0.05)?;
+    let (mut out, deviation) = warp_image(&seq, img, Interpolation::Bilinear, 0.05, false)?;
     let mut input = img.clone();
     draw_lattice(&mut input, &rest);
     draw_lattice(&mut out, &moved);

@@ -73,7 +73,8 @@ pub fn inverse(seq: &Sequence, p: [f64; 2]) -> [f64; 2] {
 
 /// Warps `img` by the 2D lattices `seq` (the content at X moves to F(X)); returns the output
 /// (same size and channels) and the largest interpolation deviation measured (pixels), which
-/// is within `tolerance`.
+/// is within `tolerance`. With `antialias`, pixels where the deformation shrinks the image are
+/// supersampled over their footprint.
 ///
 /// # Errors
 /// A 3D lattice in the sequence, or an empty image.
@@ -82,6 +83,7 @@ pub fn warp_image<T: Sample>(
     img: &Image<T>,
     interpolation: Interpolation,
     tolerance: f64,
+    antialias: bool,
 ) -> Result<(Image<T>, f64), FfdError> {
     if let Some(i) = seq.stages.iter().position(|f| f.dim() != 2) {
         return Err(FfdError::Invalid(format!(
@@ -102,6 +104,7 @@ pub fn warp_image<T: Sample>(
         &mut out,
         interpolation,
         tolerance,
+        antialias,
     );
     Ok((out, deviation))
 }
@@ -169,7 +172,7 @@ mod tests {
         let mut img = Image::<u8>::new(64, 64, 1);
         let x = [30.0, 27.0];
         img.data[27 * 64 + 30] = 255;
-        let (out, dev) = warp_image(&seq, &img, Interpolation::Bilinear, 0.05).unwrap();
+        let (out, dev) = warp_image(&seq, &img, Interpolation::Bilinear, 0.05, false).unwrap();
         assert!(dev <= 0.05);
         let f = seq.deform([x[0], x[1], 0.0]);
         let (bx, by) = (0..64 * 64)

@@ -44,6 +44,9 @@ pub struct MovingLeastSquares {
     /// Source points.
     q: Vec<Point2>,
     kind: MlsKind,
+    /// Anti-alias where the map shrinks the image (supersampling by the local Jacobian).
+    /// Default false.
+    pub antialias: bool,
 }
 
 impl MovingLeastSquares {
@@ -62,7 +65,12 @@ impl MovingLeastSquares {
                 "all destination points are collinear; the affine MLS needs three that are not",
             ));
         }
-        Ok(MovingLeastSquares { p, q, kind })
+        Ok(MovingLeastSquares {
+            p,
+            q,
+            kind,
+            antialias: false,
+        })
     }
 
     /// The source position of output point (x, y): O(n).
@@ -143,6 +151,7 @@ impl MovingLeastSquares {
             &mut out,
             interpolation,
             tolerance,
+            self.antialias,
         );
         (out, deviation)
     }

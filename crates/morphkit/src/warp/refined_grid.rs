@@ -29,8 +29,9 @@
 //! benchmark at 4096² and 0.1 px: 157k evaluations, against 795k for the bilinear scheme
 //! with 32-pixel cells it replaces.
 
-use crate::raster::span::{affine_span, Span};
+use crate::raster::span::{affine_span, supersampled_span, Span};
 use crate::raster::{Image, Interpolation, Sample};
+use crate::warp::piecewise_affine::supersampling;
 use rayon::prelude::*;
 
 /// Side of the coarse evaluation cells, pixels.
@@ -46,6 +47,10 @@ const EXACT_AT: usize = 4;
 /// may have any size; its channels are the input's, or one more for an opaque alpha. Every
 /// output pixel is written. Returns the largest deviation measured (module docs).
 ///
+/// With `antialias`, where the map shrinks the image each output pixel averages k × k
+/// samples over its footprint (k from the map's local Jacobian, as for the piecewise affine
+/// warp; the Jacobian is taken by differences of the interpolated map, one pixel apart).
+///
 /// # Panics
 /// When `out.channels` is neither `img.channels` nor `img.channels + 1`.
 pub fn warp_by_map<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
@@ -54,6 +59,7 @@ pub fn warp_by_map<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
     out: &mut Image<T>,
     interpolation: Interpolation,
     tolerance: f64,
+    antialias: bool,
 ) -> f64 {
     assert!(
         out.channels == img.channels || out.channels == img.channels + 1,
@@ -80,6 +86,7 @@ pub fn warp_by_map<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
         oc,
         interpolation,
         tolerance,
+        antialias,
     };
     let bounds: Vec<f64> = out
         .data
@@ -112,6 +119,7 @@ struct Context<'a, T, F> {
     oc: usize,
     interpolation: Interpolation,
     tolerance: f64,
+    antialias: bool,
 }
 
 /// A square cell with the exact map at its 3 × 3 nodes: `v[row][column]` at
@@ -262,20 +270,35 @@ impl<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync> Context<'_, T, F> {
                     (end[0] - start[0]) / len as f64,
                     (end[1] - start[1]) / len as f64,
                 ];
-                affine_span(
-                    self.img,
-                    Span {
-                        out: &mut row[xa * oc..(xa + len).min(x_end) * oc],
-                        out_channels: oc,
-                        start,
-                        step,
-                    },
-                    self.interpolation,
-                );
+                let span = Span {
+                    out: &mut row[xa * oc..(xa + len).min(x_end) * oc],
+                    out_channels: oc,
+                    start,
+                    step,
+                };
+                if self.antialias {
+                    // ∂/∂y by a one-pixel difference of the biquadratic.
+                    let u = (k * len) as f64 / s;
+                    let below = cell.at(u, (y - y0 + 1) as f64 / s);
+                    let dy = [below[0] - start[0], below[1] - start[1]];
+                    self.span_antialiased(span, [[step[0], dy[0]], [step[1], dy[1]]]);
+                } else {
+                    affine_span(self.img, span, self.interpolation);
+                }
                 start = end;
             }
         }
         worst
+    }
+
+    /// A span supersampled by the local Jacobian `j` (output → source) when it shrinks.
+    fn span_antialiased(&self, span: Span<'_, T>, j: [[f64; 2]; 2]) {
+        let k = supersampling(&[j[0][0], j[0][1], 0.0, j[1][0], j[1][1], 0.0]);
+        if k == 1 {
+            affine_span(self.img, span, self.interpolation);
+        } else {
+            supersampled_span(self.img, span, j, k, self.interpolation);
+        }
     }
 
     /// Every pixel of a (clipped) cell mapped exactly.
@@ -285,16 +308,24 @@ impl<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync> Context<'_, T, F> {
         for y in y0..(y0 + size).min(band_y + band_rows) {
             let row = &mut band[(y - band_y) * w * oc..(y - band_y + 1) * w * oc];
             for x in x0..(x0 + size).min(w) {
-                affine_span(
-                    self.img,
-                    Span {
-                        out: &mut row[x * oc..(x + 1) * oc],
-                        out_channels: oc,
-                        start: self.exact(x as f64, y as f64),
-                        step: [0.0, 0.0],
-                    },
-                    self.interpolation,
-                );
+                let (xf, yf) = (x as f64, y as f64);
+                let start = self.exact(xf, yf);
+                let span = Span {
+                    out: &mut row[x * oc..(x + 1) * oc],
+                    out_channels: oc,
+                    start,
+                    step: [0.0, 0.0],
+                };
+                if self.antialias {
+                    let (right, below) = (self.exact(xf + 1.0, yf), self.exact(xf, yf + 1.0));
+                    let j = [
+                        [right[0] - start[0], below[0] - start[0]],
+                        [right[1] - start[1], below[1] - start[1]],
+                    ];
+                    self.span_antialiased(span, j);
+                } else {
+                    affine_span(self.img, span, self.interpolation);
+                }
             }
         }
     }

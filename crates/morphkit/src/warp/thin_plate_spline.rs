@@ -72,6 +72,9 @@ pub struct ThinPlateSpline {
     affine: [[f64; 3]; 2],
     centre: [f64; 2],
     scale: f64,
+    /// Anti-alias where the spline shrinks the image (supersampling by the local Jacobian).
+    /// Default false.
+    pub antialias: bool,
 }
 
 impl ThinPlateSpline {
@@ -144,6 +147,7 @@ impl ThinPlateSpline {
             affine,
             centre,
             scale,
+            antialias: false,
         })
     }
 
@@ -249,6 +253,7 @@ impl ThinPlateSpline {
             out,
             interpolation,
             tolerance,
+            self.antialias,
         )
     }
 }
