@@ -7,7 +7,8 @@
 //!   [`points`] — reading point-set files; [`sample`] — reproducible point sets.
 //! - [`triangulation`] — Delaunay, the naive O(n³) triangulation, Lawson flips, quality
 //!   measures, point location; [`raster`] — image buffers, sampling, triangle scan
-//!   conversion.
+//!   conversion; [`mesh`] — the polygon mesh and its files (OBJ, PLY, STL, OFF), volume,
+//!   closedness, vertex normals, generated primitives.
 //! - [`warp`] — control-point image warps (piecewise affine, thin-plate spline);
 //!   [`morph`] — morph frames between two images.
 //!
@@ -24,6 +25,7 @@
 //! ```
 
 pub mod geom;
+pub mod mesh;
 pub mod morph;
 pub mod points;
 pub mod raster;
@@ -48,4 +50,6 @@ pub enum Error {
     Warp(#[from] warp::WarpError),
     #[error(transparent)]
     Morph(#[from] morph::MorphError),
+    #[error(transparent)]
+    Mesh(#[from] mesh::MeshError),
 }
