@@ -16,6 +16,7 @@ mod average;
 mod compare;
 mod demo;
 mod failure;
+mod mesh;
 mod morph;
 mod output;
 mod shape_method;
@@ -44,6 +45,7 @@ enum Command {
     Morph(morph::Args),
     Average(average::Args),
     Demo(demo::Args),
+    Mesh(mesh::Args),
 }
 
 fn main() -> ExitCode {
@@ -63,6 +65,7 @@ fn main() -> ExitCode {
         Command::Morph(args) => morph::run(args),
         Command::Average(args) => average::run(args),
         Command::Demo(args) => demo::run(args),
+        Command::Mesh(args) => mesh::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
