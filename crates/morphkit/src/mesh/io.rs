@@ -214,7 +214,9 @@ mod tests {
                 let back = parse_mesh(&e.bytes, format, "x").unwrap();
                 back.validate().unwrap();
                 let corners = |m: &Mesh| -> Vec<[[f64; 3]; 3]> {
-                    m.triangles().map(|t| t.map(|v| m.positions[v as usize])).collect()
+                    m.triangles()
+                        .map(|t| t.map(|v| m.positions[v as usize]))
+                        .collect()
                 };
                 assert_eq!(corners(&back), corners(&m), "{format:?} {ascii:?}");
                 if format == MeshFormat::Stl {

@@ -27,6 +27,28 @@ pub(crate) fn push_f32(out: &mut String, x: f32) {
     }
 }
 
+/// [`push_f64`] into bytes.
+pub(crate) fn push_f64_bytes(out: &mut Vec<u8>, x: f64) {
+    use std::io::Write;
+    let a = x.abs();
+    let _ = if a == 0.0 || (1e-5..1e16).contains(&a) {
+        write!(out, "{x}")
+    } else {
+        write!(out, "{x:e}")
+    };
+}
+
+/// [`push_f32`] into bytes.
+pub(crate) fn push_f32_bytes(out: &mut Vec<u8>, x: f32) {
+    use std::io::Write;
+    let a = x.abs();
+    let _ = if a == 0.0 || (1e-5..1e16).contains(&a) {
+        write!(out, "{x}")
+    } else {
+        write!(out, "{x:e}")
+    };
+}
+
 /// Parses a token as a finite f64.
 pub(crate) fn parse_f64(token: &[u8]) -> Option<f64> {
     let s = std::str::from_utf8(token).ok()?;
@@ -78,6 +100,10 @@ mod tests {
         let mut s = String::new();
         push_f32(&mut s, 0.1f32);
         assert_eq!(s, "0.1");
+        let mut b = Vec::new();
+        push_f64_bytes(&mut b, 1e300);
+        push_f32_bytes(&mut b, 0.25);
+        assert_eq!(b, b"1e3000.25");
         assert_eq!(parse_f64(b"nan"), None);
         assert_eq!(parse_f64(b"inf"), None);
         assert_eq!(parse_f64(b"1e3"), Some(1000.0));

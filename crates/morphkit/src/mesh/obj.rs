@@ -37,7 +37,7 @@
 //! ```
 
 use super::error::{Failure, Parsed};
-use super::number_text::{lines, parse_f64, push_f32, push_f64, show, tokens};
+use super::number_text::{lines, parse_f64, push_f32_bytes, push_f64_bytes, show, tokens};
 use super::{offsets_fingerprint, Encoded, Extras, Mesh, MeshError, NO_INDEX};
 
 /// One run of statements in file order.
@@ -144,6 +144,26 @@ struct ForwardRef {
 }
 
 fn parse(bytes: &[u8]) -> Parsed<Mesh> {
+    // UTF-16 (with a byte-order mark) is decoded; it is written back as UTF-8.
+    let decoded;
+    let bytes = match bytes {
+        [0xfe, 0xff, rest @ ..] | [0xff, 0xfe, rest @ ..] => {
+            let big = bytes[0] == 0xfe;
+            let units: Vec<u16> = rest
+                .chunks_exact(2)
+                .map(|c| {
+                    if big {
+                        u16::from_be_bytes([c[0], c[1]])
+                    } else {
+                        u16::from_le_bytes([c[0], c[1]])
+                    }
+                })
+                .collect();
+            decoded = String::from_utf16_lossy(&units).into_bytes();
+            &decoded[..]
+        }
+        _ => bytes,
+    };
     let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
     let mut mesh = Mesh::default();
     let mut ex = ObjExtras::default();
@@ -445,7 +465,7 @@ fn parse_corner(
 /// Warnings say what could not be kept.
 pub fn write_obj(mesh: &Mesh) -> Result<Encoded, MeshError> {
     mesh.validate()?;
-    let mut out = String::with_capacity(40 * mesh.positions.len() + 20 * mesh.face_indices.len());
+    let mut out = Vec::with_capacity(40 * mesh.positions.len() + 20 * mesh.face_indices.len());
     let mut warnings = Vec::new();
     match &mesh.extras {
         Extras::Obj(ex) if ex.fits(mesh) => write_with_extras(mesh, ex, &mut out),
@@ -463,38 +483,38 @@ pub fn write_obj(mesh: &Mesh) -> Result<Encoded, MeshError> {
         }
     }
     Ok(Encoded {
-        bytes: out.into_bytes(),
+        bytes: out,
         warnings,
     })
 }
 
-fn push_vertex(out: &mut String, p: &[f64; 3], w: Option<f64>, color: Option<&[f32; 3]>) {
-    out.push('v');
+fn push_vertex(out: &mut Vec<u8>, p: &[f64; 3], w: Option<f64>, color: Option<&[f32; 3]>) {
+    out.push(b'v');
     for &c in p.iter().chain(w.as_ref()) {
-        out.push(' ');
-        push_f64(out, c);
+        out.push(b' ');
+        push_f64_bytes(out, c);
     }
     if let Some(c) = color {
         for &k in c {
-            out.push(' ');
-            push_f32(out, k);
+            out.push(b' ');
+            push_f32_bytes(out, k);
         }
     }
-    out.push('\n');
+    out.push(b'\n');
 }
 
-fn push_normal(out: &mut String, n: &[f64; 3]) {
-    out.push_str("vn");
+fn push_normal(out: &mut Vec<u8>, n: &[f64; 3]) {
+    out.extend_from_slice(b"vn");
     for &c in n {
-        out.push(' ');
-        push_f64(out, c);
+        out.push(b' ');
+        push_f64_bytes(out, c);
     }
-    out.push('\n');
+    out.push(b'\n');
 }
 
-fn push_face(out: &mut String, vs: &[u32], vts: Option<&[u32]>, vns: Option<&[u32]>) {
-    use std::fmt::Write;
-    out.push('f');
+fn push_face(out: &mut Vec<u8>, vs: &[u32], vts: Option<&[u32]>, vns: Option<&[u32]>) {
+    use std::io::Write;
+    out.push(b'f');
     for (k, &v) in vs.iter().enumerate() {
         let vt = vts.map_or(NO_INDEX, |t| t[k]);
         let vn = vns.map_or(NO_INDEX, |t| t[k]);
@@ -512,10 +532,10 @@ fn push_face(out: &mut String, vs: &[u32], vts: Option<&[u32]>, vns: Option<&[u3
             }
         }
     }
-    out.push('\n');
+    out.push(b'\n');
 }
 
-fn write_with_extras(mesh: &Mesh, ex: &ObjExtras, out: &mut String) {
+fn write_with_extras(mesh: &Mesh, ex: &ObjExtras, out: &mut Vec<u8>) {
     let (mut v, mut n, mut f) = (0usize, 0usize, 0usize);
     let mut text_lines = lines(&ex.text).map(|(_, l)| l);
     let mut w = ex.w.iter().peekable();
@@ -552,15 +572,15 @@ fn write_with_extras(mesh: &Mesh, ex: &ObjExtras, out: &mut String) {
             Item::Verbatim(count) => {
                 for _ in 0..count {
                     let line = text_lines.next().unwrap_or(b"");
-                    out.push_str(&String::from_utf8_lossy(line));
-                    out.push('\n');
+                    out.extend_from_slice(line); // bytes as they were, any encoding
+                    out.push(b'\n');
                 }
             }
         }
     }
 }
 
-fn write_plain(mesh: &Mesh, out: &mut String) {
+fn write_plain(mesh: &Mesh, out: &mut Vec<u8>) {
     for (i, p) in mesh.positions.iter().enumerate() {
         push_vertex(out, p, None, mesh.colors.get(i));
     }
@@ -644,6 +664,19 @@ f 1//2 3//2 4//2\nl 1 2\nf 1 2 3 4\n# end\n";
         assert!(e("v 0 0 0\nf 1/a 1 1\n").contains("'a' is not an index"));
         assert!(e("vn 0 0\n").contains("normal 0: 2 values"));
         assert!(e("v 0 0 0 \\\n").contains("ends inside a continued line"));
+    }
+
+    #[test]
+    fn non_utf8_statements_and_utf16_files() {
+        let latin1 = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl Terraind\xe6k\nf 1 2 3\n";
+        let m = parse_obj(latin1, "l.obj").unwrap();
+        assert_eq!(write_obj(&m).unwrap().bytes, latin1);
+        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        let mut utf16 = vec![0xfe, 0xff];
+        utf16.extend(text.encode_utf16().flat_map(|u| u.to_be_bytes()));
+        let m = parse_obj(&utf16, "u.obj").unwrap();
+        assert_eq!(m.face(0), &[0, 1, 2]);
+        assert_eq!(write_obj(&m).unwrap().bytes, text.as_bytes());
     }
 
     #[test]

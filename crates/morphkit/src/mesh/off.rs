@@ -69,12 +69,12 @@ fn parse(bytes: &[u8]) -> Parsed<Mesh> {
     let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
     let mut ex = OffExtras::default();
     // Data lines: (line number, content without comment), comments collected.
-    let mut data = lines(bytes).filter_map(|(n, l)| {
+    let mut data = lines(bytes).map(|(n, l)| {
         let (content, comment) = match l.iter().position(|&b| b == b'#') {
             Some(p) => (&l[..p], Some(&l[p..])),
             None => (l, None),
         };
-        Some((n, content, comment))
+        (n, content, comment)
     });
     let mut next_data = |ex: &mut OffExtras| -> Option<(usize, &[u8])> {
         for (n, content, comment) in data.by_ref() {

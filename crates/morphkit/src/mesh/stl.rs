@@ -360,7 +360,11 @@ pub fn write_stl(mesh: &Mesh, ascii: bool) -> Result<Encoded, MeshError> {
         let attributes = source
             .filter(|s| !s.ascii && s.face_count == mesh.num_faces() && polygons == 0)
             .map_or(&[][..], |s| &s.attributes[..]);
-        let rounded = p.iter().flatten().filter(|&&x| x as f32 as f64 != x).count();
+        let rounded = p
+            .iter()
+            .flatten()
+            .filter(|&&x| x as f32 as f64 != x)
+            .count();
         for (t, [a, b, c]) in mesh.triangles().enumerate() {
             let (a, b, c) = (p[a as usize], p[b as usize], p[c as usize]);
             for x in facet_normal(a, b, c) {
