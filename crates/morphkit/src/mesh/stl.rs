@@ -97,17 +97,25 @@ impl Welder {
 }
 
 fn parse(bytes: &[u8]) -> Parsed<Mesh> {
-    if bytes.len() >= 84 {
-        let n = u32::from_le_bytes(bytes[80..84].try_into().unwrap()) as u64;
-        if 84 + 50 * n == bytes.len() as u64 {
-            return parse_binary(bytes, n as usize);
-        }
-    }
     let start = bytes
         .iter()
         .position(|b| !b.is_ascii_whitespace())
         .unwrap_or(bytes.len());
-    if bytes[start..].starts_with(b"solid") {
+    let solid = bytes[start..].starts_with(b"solid");
+    if bytes.len() >= 84 {
+        let n = u32::from_le_bytes(bytes[80..84].try_into().unwrap()) as u64;
+        if 84 + 50 * n == bytes.len() as u64 {
+            // An ASCII file whose size happens to fit the rule still reads as ASCII.
+            return parse_binary(bytes, n as usize).or_else(|e| {
+                if solid {
+                    parse_ascii(bytes).map_err(|_| e)
+                } else {
+                    Err(e)
+                }
+            });
+        }
+    }
+    if solid {
         return parse_ascii(bytes);
     }
     if bytes.len() < 84 {
