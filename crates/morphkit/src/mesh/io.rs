@@ -232,6 +232,8 @@ mod tests {
                 // And the second generation is identical to the first.
                 let again = encode_mesh(&back, format, &WriteOptions { ascii }).unwrap();
                 assert_eq!(again.bytes, e.bytes, "{format:?} {ascii:?}");
+                // Read → write → read gives the same mesh, kept source data included.
+                assert_eq!(parse_mesh(&again.bytes, format, "y").unwrap(), back);
             }
         }
     }

@@ -25,7 +25,7 @@
 //!
 //! Reading is one pass over the data, O(file size), with no allocation per value; binary
 //! data is decoded straight from the file's bytes (1M vertices and 2M triangles in about
-//! 0.08 s, see [`parse_ply`]). Counts are checked against the bytes left before anything is
+//! 0.08–0.12 s, see [`parse_ply`]). Counts are checked against the bytes left before anything is
 //! allocated, so a header claiming 10¹² vertices fails at once. Failures: a missing or bad
 //! header line (its line), truncated data or a bad value (the byte offset, or the line in
 //! ASCII, with the element and property), NaN or ∞ in positions, normals or colours,
@@ -573,7 +573,7 @@ impl Input for Ascii<'_> {
 /// Parses PLY bytes; `file` names the file in errors.
 ///
 /// Speed (release build, one core of the development machine): a binary file of 1M vertices
-/// (float x y z) and 2M triangles (`list uchar int`), 38 MB, parses in 0.08 s —
+/// (float x y z) and 2M triangles (`list uchar int`), 38 MB, parses in 0.08–0.12 s —
 /// measured with `cargo test --release -p morphkit ply_speed -- --ignored --nocapture`.
 pub fn parse_ply(bytes: &[u8], file: &str) -> Result<Mesh, MeshError> {
     parse(bytes).map_err(|f| f.in_file(file))

@@ -86,6 +86,10 @@ proptest! {
             bytes.truncate(cut % (bytes.len() + 1));
         }
         check(format, &bytes);
+        // Every other reader gets the same bytes too.
+        for f in FORMATS.iter().filter(|&&f| f != format) {
+            check(*f, &bytes);
+        }
     }
 }
 

@@ -214,6 +214,27 @@ fn ply_speed() {
         write.as_secs_f64(),
         best
     );
+    // The text formats, for comparison (one run each).
+    for (name, encoded) in [
+        (
+            "ASCII PLY",
+            write_ply(&m, PlyEncoding::Ascii).unwrap().bytes,
+        ),
+        ("OBJ", crate::mesh::obj::write_obj(&m).unwrap().bytes),
+    ] {
+        let t = std::time::Instant::now();
+        let back = if name == "OBJ" {
+            crate::mesh::obj::parse_obj(&encoded, "speed.obj").unwrap()
+        } else {
+            parse_ply(&encoded, "speed.ply").unwrap()
+        };
+        println!(
+            "{name}, {:.1} MB: read {:.3} s",
+            encoded.len() as f64 / 1e6,
+            t.elapsed().as_secs_f64()
+        );
+        assert_eq!(back.positions, m.positions);
+    }
 }
 
 #[test]
