@@ -178,7 +178,7 @@ pub(crate) struct PlyExtras {
     version: String,
     /// `comment` and `obj_info` lines, each with the number of element and property lines
     /// declared before it.
-    comments: Vec<(usize, String)>,
+    comments: Vec<(usize, Vec<u8>)>,
     elements: Vec<Element>,
 }
 
@@ -295,7 +295,7 @@ fn roles(element: &str, props: &[Property]) -> Vec<Role> {
 struct Header {
     encoding: PlyEncoding,
     version: String,
-    comments: Vec<(usize, String)>,
+    comments: Vec<(usize, Vec<u8>)>,
     elements: Vec<Element>,
     /// Where the data starts: byte offset and line.
     data_start: usize,
@@ -342,10 +342,7 @@ fn parse_header(bytes: &[u8]) -> Parsed<Header> {
                 version = String::from_utf8_lossy(toks.next().unwrap_or(b"1.0")).into_owned();
             }
             b"comment" | b"obj_info" => {
-                comments.push((
-                    declarations,
-                    String::from_utf8_lossy(line.trim_ascii()).into_owned(),
-                ));
+                comments.push((declarations, line.trim_ascii().to_vec())); // any encoding
             }
             b"element" => {
                 let (Some(name), Some(count)) = (toks.next(), toks.next()) else {

@@ -153,6 +153,13 @@ fn errors_name_place_and_element() {
 }
 
 #[test]
+fn latin1_comments_are_kept_byte_for_byte() {
+    let t = b"ply\nformat ascii 1.0\ncomment Terraind\xe6k\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
+    let m = parse_ply(t, "l.ply").unwrap();
+    assert_eq!(write_ply(&m, PlyEncoding::Ascii).unwrap().bytes, t);
+}
+
+#[test]
 fn faces_before_vertices_are_checked_at_the_end() {
     let t = b"ply\nformat ascii 1.0\nelement face 1\nproperty list uchar uint vertex_indices\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n3 0 1 5\n0 0 0\n1 0 0\n0 1 0\n";
     let msg = parse_ply(t, "f.ply").unwrap_err().to_string();

@@ -192,57 +192,55 @@ pub fn write_ply(mesh: &Mesh, encoding: PlyEncoding) -> Result<Encoded, MeshErro
     }
 
     // Header.
-    let mut header = String::new();
+    let mut header: Vec<u8> = Vec::new();
     let version = source.map_or("1.0", |s| s.version.as_str());
-    header.push_str(&format!("ply\nformat {} {version}\n", encoding.keyword()));
-    let comments: &[(usize, String)] = source.map_or(&[], |s| &s.comments);
+    header.extend_from_slice(format!("ply\nformat {} {version}\n", encoding.keyword()).as_bytes());
+    let comments: &[(usize, Vec<u8>)] = source.map_or(&[], |s| &s.comments);
     let mut comment_iter = comments.iter().peekable();
     let mut declarations = 0usize;
-    let mut flush = |header: &mut String, declarations: usize| {
+    let mut flush = |header: &mut Vec<u8>, declarations: usize| {
         while let Some((_, c)) = comment_iter.next_if(|(at, _)| *at <= declarations) {
-            header.push_str(c);
-            header.push('\n');
+            header.extend_from_slice(c);
+            header.push(b'\n');
         }
     };
     flush(&mut header, declarations);
     for el in &elements {
-        header.push_str(&format!("element {} {}\n", el.name, el.count));
+        header.extend_from_slice(format!("element {} {}\n", el.name, el.count).as_bytes());
         declarations += 1;
         flush(&mut header, declarations);
         for p in &el.props {
             match &p.list {
-                Some((_, ct)) => {
-                    header.push_str(&format!("property list {ct} {} {}\n", p.ty_name, p.name))
-                }
-                None => header.push_str(&format!("property {} {}\n", p.ty_name, p.name)),
+                Some((_, ct)) => header.extend_from_slice(
+                    format!("property list {ct} {} {}\n", p.ty_name, p.name).as_bytes(),
+                ),
+                None => header
+                    .extend_from_slice(format!("property {} {}\n", p.ty_name, p.name).as_bytes()),
             }
             declarations += 1;
             flush(&mut header, declarations);
         }
     }
     flush(&mut header, usize::MAX);
-    header.push_str("end_header\n");
+    header.extend_from_slice(b"end_header\n");
 
     let bytes = match encoding {
         PlyEncoding::Ascii => {
             let mut out = AsciiOut {
-                text: header,
+                text: String::new(),
                 first: true,
             };
             write_rows(&mut out, &elements, mesh, &normals);
-            out.text.into_bytes()
+            header.extend_from_slice(out.text.as_bytes());
+            header
         }
         PlyEncoding::BinaryLittleEndian => {
-            let mut out = BinaryOut::<false> {
-                bytes: header.into_bytes(),
-            };
+            let mut out = BinaryOut::<false> { bytes: header };
             write_rows(&mut out, &elements, mesh, &normals);
             out.bytes
         }
         PlyEncoding::BinaryBigEndian => {
-            let mut out = BinaryOut::<true> {
-                bytes: header.into_bytes(),
-            };
+            let mut out = BinaryOut::<true> { bytes: header };
             write_rows(&mut out, &elements, mesh, &normals);
             out.bytes
         }
