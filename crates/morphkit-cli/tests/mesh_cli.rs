@@ -240,6 +240,31 @@ fn conversions_warn_about_dropped_data() {
 }
 
 #[test]
+fn convert_can_compute_vertex_normals() {
+    let dir = scratch("mesh-normals");
+    std::fs::write(dir.join("tetra.off"), TETRA_OFF).unwrap();
+    let o = morphkit(
+        &[
+            "mesh",
+            "convert",
+            "tetra.off",
+            "--compute-normals",
+            "-o",
+            "n.ply",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&morphkit(&["mesh", "info", "n.ply"], &dir));
+    assert!(out.contains("normals: yes, 4 (one per vertex)"), "{out}");
+    let o = morphkit(&["mesh", "convert", "n.ply", "-o", "n.off"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(dir.join("n.off"))
+        .unwrap()
+        .starts_with("NOFF\n"));
+}
+
+#[test]
 fn stl_ascii_is_welded() {
     let dir = scratch("mesh-stl");
     std::fs::write(dir.join("tri.stl"), TRI_STL).unwrap();
