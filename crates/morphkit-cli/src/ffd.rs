@@ -1,13 +1,20 @@
 //! `morphkit ffd`: free-form deformation — make a lattice, edit it, apply it.
 
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_not_input, write_atomic, write_atomic_with};
 use anyhow::{Context, Result};
 use clap::{Subcommand, ValueEnum};
+use morphkit::ffd::deform_mesh::{deform_mesh, jacobian_dets, transform_normals};
 use morphkit::ffd::direct_manipulation::drag;
 use morphkit::ffd::image_warp::{fold_count, warp_image};
+use morphkit::ffd::jacobian::det_colour;
 use morphkit::ffd::json::{read_lattice, to_json};
+use morphkit::ffd::volume::preserve_volume;
+use morphkit::ffd::JacobianStats;
 use morphkit::ffd::{Basis, Ffd, Lattice, Sequence};
+use morphkit::mesh::ply::stream::PlyVertexStream;
+use morphkit::mesh::volume::{closedness, signed_volume, triangles_volume};
+use morphkit::mesh::{encode_mesh, read_mesh, MeshFormat, WriteOptions};
 use morphkit::points::{format_points, read_points, PointFormat};
 use morphkit::raster::io::{encode_image, output_format, read_image};
 use morphkit::raster::{AnyImage, Interpolation};
@@ -130,6 +137,15 @@ struct ApplyArgs {
     /// Images: anti-alias where the deformation shrinks the image (supersampling).
     #[arg(long)]
     antialias: bool,
+    /// Meshes: colour the output by det J (the local volume change: white kept, blue
+    /// shrunk, red grown, black folded) and print its range; for closed meshes also the
+    /// enclosed volume before and after.
+    #[arg(long)]
+    jacobian: bool,
+    /// Meshes (closed): change the last lattice as little as possible so that the enclosed
+    /// volume is kept (to 0.01 %).
+    #[arg(long)]
+    preserve_volume: bool,
     /// Output (same kind as the input; the format follows the extension).
     #[arg(short, long, value_name = "OUTPUT")]
     output: PathBuf,
@@ -147,17 +163,21 @@ enum Interp {
 enum InputKind {
     Image,
     Points(PointFormat),
+    Mesh(MeshFormat),
 }
 
 fn kind_of(path: &Path) -> Result<InputKind> {
     if let Some(f) = PointFormat::from_path(path) {
         return Ok(InputKind::Points(f));
     }
+    if let Some(f) = MeshFormat::from_path(path) {
+        return Ok(InputKind::Mesh(f));
+    }
     if output_format(path).is_ok() {
         return Ok(InputKind::Image);
     }
     Err(bad_input(format!(
-        "'{}': unknown extension; expected an image (.png, .jpg, .tif, .webp, …) or a point file (.pts, .txt, .csv, .json)",
+        "'{}': unknown extension; expected an image (.png, .jpg, .tif, .webp, …), a point file (.pts, .txt, .csv, .json) or a mesh (.obj, .ply, .stl, .off)",
         path.display()
     )))
 }
@@ -204,6 +224,13 @@ fn init(a: InitArgs) -> Result<()> {
             let (lo, hi) = morphkit::geom::bounding_box(&pts)
                 .with_context(|| format!("'{}' has no points", a.input.display()))?;
             (2, [lo.x, lo.y, 0.0], [hi.x, hi.y, 0.0])
+        }
+        InputKind::Mesh(_) => {
+            let mesh = read_mesh(&a.input)?;
+            let [lo, hi] = mesh
+                .bounding_box()
+                .with_context(|| format!("'{}' has no vertices", a.input.display()))?;
+            (3, lo, hi)
         }
     };
     let degree = parse_degree(a.degree.as_deref(), dim)?;
@@ -336,14 +363,6 @@ fn drag_points(a: DragArgs) -> Result<()> {
     Ok(())
 }
 
-fn read_sequence(paths: &[PathBuf]) -> Result<Sequence> {
-    let stages = paths
-        .iter()
-        .map(|p| Ffd::new(&read_lattice(p)?).with_context(|| p.display().to_string()))
-        .collect::<Result<Vec<_>>>()?;
-    Ok(Sequence::new(stages))
-}
-
 fn require_dim(seq: &Sequence, paths: &[PathBuf], dim: usize, what: &str) -> Result<()> {
     for (f, p) in seq.stages.iter().zip(paths) {
         if f.dim() != dim {
@@ -362,7 +381,9 @@ fn apply(a: ApplyArgs) -> Result<()> {
     let out_kind = kind_of(&a.output)?;
     let same = matches!(
         (kind, out_kind),
-        (InputKind::Image, InputKind::Image) | (InputKind::Points(_), InputKind::Points(_))
+        (InputKind::Image, InputKind::Image)
+            | (InputKind::Points(_), InputKind::Points(_))
+            | (InputKind::Mesh(_), InputKind::Mesh(_))
     );
     if !same {
         return Err(bad_input(format!(
@@ -374,12 +395,133 @@ fn apply(a: ApplyArgs) -> Result<()> {
     let mut inputs: Vec<&Path> = vec![a.input.as_path()];
     inputs.extend(a.lattices.iter().map(PathBuf::as_path));
     check_not_input(&a.output, &inputs)?;
-    let seq = read_sequence(&a.lattices)?;
+    if (a.jacobian || a.preserve_volume) && !matches!(kind, InputKind::Mesh(_)) {
+        return Err(bad_input(
+            "--jacobian and --preserve-volume apply to meshes (.obj, .ply, .stl, .off)",
+        ));
+    }
+    let lattices = a
+        .lattices
+        .iter()
+        .map(|p| read_lattice(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let seq = sequence(&lattices, &a.lattices)?;
     match (kind, out_kind) {
         (InputKind::Image, _) => apply_image(&a, &seq),
         (InputKind::Points(_), InputKind::Points(format)) => apply_points(&a, &seq, format),
+        (InputKind::Mesh(from), InputKind::Mesh(to)) => apply_mesh(&a, lattices, seq, from, to),
         _ => unreachable!("kinds checked above"),
     }
+}
+
+fn sequence(lattices: &[Lattice], paths: &[PathBuf]) -> Result<Sequence> {
+    let stages = lattices
+        .iter()
+        .zip(paths)
+        .map(|(l, p)| Ffd::new(l).with_context(|| p.display().to_string()))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Sequence::new(stages))
+}
+
+/// A progress bar over `total` vertices, shown for big meshes only.
+fn vertex_bar(total: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(total as u64);
+    if total >= 2_000_000 {
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {human_pos}/{human_len} vertices, {elapsed} (eta {eta})",
+            )
+            .expect("a valid template"),
+        );
+    } else {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    bar
+}
+
+fn apply_mesh(
+    a: &ApplyArgs,
+    mut lattices: Vec<Lattice>,
+    mut seq: Sequence,
+    from: MeshFormat,
+    to: MeshFormat,
+) -> Result<()> {
+    require_dim(&seq, &a.lattices, 3, "a mesh")?;
+    // A binary PLY to PLY deformation streams, in bounded memory.
+    if from == MeshFormat::Ply && to == MeshFormat::Ply && !a.jacobian && !a.preserve_volume {
+        if let Some(stream) = PlyVertexStream::open(&a.input)? {
+            let total = stream.vertices();
+            let bar = vertex_bar(total);
+            write_atomic_with(&a.output, |out| {
+                stream.run(out, 1 << 20, |chunk| {
+                    transform_normals(&seq, &chunk.positions, &mut chunk.normals, &[]);
+                    seq.deform_points(&mut chunk.positions, &|_| {});
+                    bar.set_position((chunk.first + chunk.positions.len()) as u64);
+                })?;
+                Ok(())
+            })?;
+            bar.finish_and_clear();
+            return Ok(());
+        }
+    }
+    let mut mesh = read_mesh(&a.input)?;
+    let closed = closedness(&mesh);
+    let volume_before = signed_volume(&mesh);
+    if a.preserve_volume {
+        if let Err(defect) = &closed {
+            return Err(bad_input(format!(
+                "{}: --preserve-volume needs a closed mesh: {defect}",
+                a.input.display()
+            )));
+        }
+        // Through every lattice but the last, then correct the last.
+        let mut positions = mesh.positions.clone();
+        let last = seq.stages.len() - 1;
+        Sequence::new(seq.stages[..last].to_vec()).deform_points(&mut positions, &|_| {});
+        let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
+        let kept = preserve_volume(&lattices[last], &positions, &triangles, volume_before, 1e-4)
+            .with_context(|| format!("--preserve-volume with {}", a.lattices[last].display()))?;
+        say!(
+            "volume {:.6}: {:.6} with the lattices as given, {:.6} after correcting {} ({} Newton steps)",
+            volume_before,
+            kept.before,
+            kept.after,
+            a.lattices[last].display(),
+            kept.iterations
+        );
+        lattices[last] = kept.lattice;
+        seq = sequence(&lattices, &a.lattices)?;
+    }
+    if a.jacobian {
+        let dets = jacobian_dets(&seq, &mesh.positions);
+        let stats = JacobianStats::of(&dets);
+        mesh.colors = dets.iter().map(|&d| det_colour(d)).collect();
+        say!(
+            "det J from {:.4} to {:.4}; {} of {} vertices fold (det J ≤ 0)",
+            stats.min,
+            stats.max,
+            stats.folds,
+            dets.len()
+        );
+    }
+    let bar = vertex_bar(mesh.positions.len());
+    deform_mesh(&seq, &mut mesh, &|done| bar.set_position(done as u64));
+    bar.finish_and_clear();
+    if a.jacobian {
+        match &closed {
+            Ok(()) => say!(
+                "enclosed volume {:.6} before, {:.6} after",
+                volume_before,
+                triangles_volume(&mesh.positions, mesh.triangles())
+            ),
+            Err(defect) => say!("the mesh is not closed ({defect}), so it encloses no volume"),
+        }
+    }
+    let encoded = encode_mesh(&mesh, to, &WriteOptions::default())?;
+    for w in &encoded.warnings {
+        eprintln!("warning: {}: {w}", a.output.display());
+    }
+    write_atomic(&a.output, &encoded.bytes)
 }
 
 fn apply_image(a: &ApplyArgs, seq: &Sequence) -> Result<()> {

@@ -266,3 +266,190 @@ fn bad_input_is_reported() {
         assert!(!dir.join(leftover).exists(), "{leftover} left behind");
     }
 }
+
+#[test]
+fn meshes_deform_with_jacobian_volume_and_streaming() {
+    use morphkit::mesh::primitives::torus;
+    use morphkit::mesh::read_mesh;
+    use morphkit::mesh::vertex_normals::set_vertex_normals;
+    use morphkit::mesh::volume::signed_volume;
+    let dir = scratch("ffd-mesh");
+    let mut mesh = torus(1.0, 0.4, 32, 16).unwrap();
+    set_vertex_normals(&mut mesh);
+    let ply =
+        morphkit::mesh::ply::write_ply(&mesh, morphkit::mesh::ply::PlyEncoding::BinaryLittleEndian)
+            .unwrap();
+    std::fs::write(dir.join("t.ply"), ply.bytes).unwrap();
+    let obj = morphkit::mesh::obj::write_obj(&mesh).unwrap();
+    std::fs::write(dir.join("t.obj"), obj.bytes).unwrap();
+    ok(&morphkit(
+        &["ffd", "init", "t.obj", "--degree", "3,2,2", "-o", "l.json"],
+        &dir,
+    ));
+    let lat = read_lattice(&dir.join("l.json")).unwrap();
+    assert_eq!((lat.dim, lat.divisions), (3, [3, 2, 2]));
+
+    // At rest: every vertex where it was.
+    ok(&morphkit(
+        &[
+            "ffd",
+            "apply",
+            "t.obj",
+            "--lattice",
+            "l.json",
+            "-o",
+            "same.obj",
+        ],
+        &dir,
+    ));
+    assert_eq!(
+        read_mesh(&dir.join("same.obj")).unwrap().positions,
+        mesh.positions
+    );
+
+    ok(&morphkit(
+        &[
+            "ffd",
+            "move",
+            "l.json",
+            "--point",
+            "1,1,2",
+            "--by",
+            "0,0,0.5",
+            "--point",
+            "2,1,2",
+            "--by",
+            "0.2,0,0.5",
+            "-o",
+            "m.json",
+        ],
+        &dir,
+    ));
+    // In memory (OBJ) and streamed (binary PLY → PLY) agree.
+    let o = morphkit(
+        &[
+            "ffd",
+            "apply",
+            "t.obj",
+            "--lattice",
+            "m.json",
+            "--jacobian",
+            "-o",
+            "j.ply",
+        ],
+        &dir,
+    );
+    ok(&o);
+    assert!(stdout(&o).contains("det J from"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("enclosed volume"), "{}", stdout(&o));
+    ok(&morphkit(
+        &[
+            "ffd",
+            "apply",
+            "t.ply",
+            "--lattice",
+            "m.json",
+            "-o",
+            "s.ply",
+        ],
+        &dir,
+    ));
+    let (j, s) = (
+        read_mesh(&dir.join("j.ply")).unwrap(),
+        read_mesh(&dir.join("s.ply")).unwrap(),
+    );
+    assert_eq!(j.colors.len(), mesh.positions.len());
+    assert!(j.colors.iter().any(|c| c != &[1.0, 1.0, 1.0]));
+    for (a, b) in j.positions.iter().zip(&s.positions) {
+        for c in 0..3 {
+            assert!((a[c] - b[c]).abs() < 1e-5, "{a:?} {b:?}");
+        }
+    }
+    assert_eq!(s.face_indices, mesh.face_indices);
+    // Normals were transformed (not copied) in the streamed file.
+    assert_ne!(s.normals, mesh.normals);
+    let v0 = signed_volume(&mesh);
+    assert!(
+        (signed_volume(&s) - v0).abs() > 0.01 * v0,
+        "the edit changes the volume"
+    );
+
+    // --preserve-volume keeps it to 0.1 %.
+    let o = morphkit(
+        &[
+            "ffd",
+            "apply",
+            "t.obj",
+            "--lattice",
+            "m.json",
+            "--preserve-volume",
+            "-o",
+            "v.obj",
+        ],
+        &dir,
+    );
+    ok(&o);
+    let v = read_mesh(&dir.join("v.obj")).unwrap();
+    assert!((signed_volume(&v) - v0).abs() <= 1e-3 * v0);
+
+    // Bad input.
+    std::fs::write(
+        dir.join("open.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\n",
+    )
+    .unwrap();
+    ok(&morphkit(
+        &["ffd", "init", "open.obj", "-o", "lo.json"],
+        &dir,
+    ));
+    assert_input_error(
+        &morphkit(
+            &[
+                "ffd",
+                "apply",
+                "open.obj",
+                "--lattice",
+                "lo.json",
+                "--preserve-volume",
+                "-o",
+                "x.obj",
+            ],
+            &dir,
+        ),
+        "--preserve-volume needs a closed mesh",
+    );
+    std::fs::write(dir.join("p.txt"), "0 0\n10 0\n10 8\n").unwrap();
+    ok(&morphkit(&["ffd", "init", "p.txt", "-o", "l2.json"], &dir));
+    assert_input_error(
+        &morphkit(
+            &[
+                "ffd",
+                "apply",
+                "t.obj",
+                "--lattice",
+                "l2.json",
+                "-o",
+                "x.obj",
+            ],
+            &dir,
+        ),
+        "a 2D lattice; a mesh needs a 3D lattice",
+    );
+    assert_input_error(
+        &morphkit(
+            &[
+                "ffd",
+                "apply",
+                "p.txt",
+                "--lattice",
+                "l2.json",
+                "--jacobian",
+                "-o",
+                "x.txt",
+            ],
+            &dir,
+        ),
+        "apply to meshes",
+    );
+    assert!(!dir.join("x.obj").exists() && !dir.join("x.txt").exists());
+}

@@ -20,6 +20,7 @@ use std::fmt::Write;
 use std::path::PathBuf;
 
 mod ffd;
+mod wireframe;
 
 /// Write a gallery of results on built-in data (pictures and an index.html).
 #[derive(clap::Args)]
@@ -203,6 +204,16 @@ pub fn run(args: Args) -> Result<()> {
         &dir.join(file),
         &encode_image(&AnyImage::U8(strip), file.as_ref())?,
     )?;
+    say!("wrote {}  ({caption})", dir.join(file).display());
+    gallery.push(Entry {
+        file: file.to_string(),
+        caption,
+    });
+
+    // 8. Free-form deformation of a mesh, coloured by det J.
+    let (svg, caption) = ffd::mesh_ffd()?;
+    let file = "ffd_mesh.svg";
+    write_atomic(&dir.join(file), svg.as_bytes())?;
     say!("wrote {}  ({caption})", dir.join(file).display());
     gallery.push(Entry {
         file: file.to_string(),

@@ -60,7 +60,8 @@ pub fn panels_svg(panels: &[Panel], view: &View, width: f64) -> String {
     let n = panels.len().max(1) as f64;
     let panel_w = width / n;
     let margin = 0.06 * panel_w;
-    let scale = ((panel_w - 2.0 * margin) / (hi[0] - lo[0])).min((panel_w - 2.0 * margin) / (hi[1] - lo[1]));
+    let scale = ((panel_w - 2.0 * margin) / (hi[0] - lo[0]))
+        .min((panel_w - 2.0 * margin) / (hi[1] - lo[1]));
     let panel_h = (hi[1] - lo[1]) * scale + 2.0 * margin + 24.0;
     let mut s = String::new();
     let _ = writeln!(
@@ -101,7 +102,11 @@ pub fn panels_svg(panels: &[Panel], view: &View, width: f64) -> String {
             }
             let shade = 0.35 + 0.65 * dot(nrm, light).max(0.0);
             let col: [f64; 3] = std::array::from_fn(|ch| {
-                t.iter().map(|&v| panel.colors[v as usize][ch] as f64).sum::<f64>() / 3.0 * shade
+                t.iter()
+                    .map(|&v| panel.colors[v as usize][ch] as f64)
+                    .sum::<f64>()
+                    / 3.0
+                    * shade
             });
             let [pa, pb, pc] = [a, b, c].map(to_page);
             let rgb = format!(

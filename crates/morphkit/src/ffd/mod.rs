@@ -9,6 +9,7 @@
 //! | [`bspline`] | uniform cubic B-splines with any number of control points per axis (local control) |
 //! | [`map`] | [`Ffd`]: a lattice prepared for evaluation; local coordinates; deforming one point |
 //! | [`apply`] | deforming millions of points: SIMD over points, separable contraction, in parallel |
+//! | [`deform_mesh`] | a mesh through a sequence of lattices: positions, normals by the Jacobian, det J per vertex |
 //! | [`jacobian`] | J = ∂X̂/∂X, det J (volume change, folds), normals by the cofactor matrix |
 //! | [`direct_manipulation`] | Hsu, Hughes & Kaufman 1992: the smallest lattice change that moves given points to given targets |
 //! | [`compose`] | several lattices applied in sequence, with the chain rule for J |
@@ -25,6 +26,7 @@ pub mod apply;
 pub mod bernstein;
 pub mod bspline;
 pub mod compose;
+pub mod deform_mesh;
 pub mod direct_manipulation;
 pub mod image_warp;
 pub mod jacobian;

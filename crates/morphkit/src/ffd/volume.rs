@@ -17,22 +17,7 @@
 //! (error); a correction so large that the lattice folds is not prevented.
 
 use super::{Ffd, FfdError, Lattice};
-use rayon::prelude::*;
-
-/// The enclosed (signed) volume of triangles over `positions`: ⅙ Σ a · (b × c). Positive for
-/// a closed mesh whose triangles are ordered counter-clockwise seen from outside.
-pub fn signed_volume(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> f64 {
-    triangles
-        .par_iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| positions[i as usize]);
-            a[0] * (b[1] * c[2] - b[2] * c[1])
-                + a[1] * (b[2] * c[0] - b[0] * c[2])
-                + a[2] * (b[0] * c[1] - b[1] * c[0])
-        })
-        .sum::<f64>()
-        / 6.0
-}
+use crate::mesh::volume::triangles_volume;
 
 /// The outcome of [`preserve_volume`].
 #[derive(Clone, Debug)]
@@ -49,7 +34,8 @@ pub struct VolumePreserved {
 
 /// Adjusts `lattice` minimally so that the mesh (`positions` as they enter the lattice, and
 /// `triangles`) encloses `target` volume after the deformation, to within `tolerance`
-/// (relative, e.g. 1e-4). `target` is usually [`signed_volume`] of the undeformed mesh.
+/// (relative, e.g. 1e-4). `target` is usually the volume of the undeformed mesh
+/// ([`signed_volume`](crate::mesh::volume::signed_volume)).
 ///
 /// # Errors
 /// The mesh encloses no volume, no vertex is inside the lattice, or Newton's method does not
@@ -72,7 +58,7 @@ pub fn preserve_volume(
         let ffd = Ffd::new(&out)?;
         let mut deformed = positions.to_vec();
         ffd.deform_points(&mut deformed);
-        let v = signed_volume(&deformed, triangles);
+        let v = triangles_volume(&deformed, triangles.iter().copied());
         if iteration == 0 {
             before = v;
         }
@@ -155,7 +141,8 @@ mod tests {
     fn volume_of_the_octahedron() {
         let (p, t) = octahedron();
         // 4/3 r³ with r = 0.5.
-        assert!((signed_volume(&p, &t) - 4.0 / 3.0 * 0.125).abs() < 1e-15);
+        let v = triangles_volume(&p, t.iter().copied());
+        assert!((v - 4.0 / 3.0 * 0.125).abs() < 1e-15);
     }
 
     #[test]
@@ -176,7 +163,8 @@ mod tests {
                 }
             }
         }
-        let r = preserve_volume(&lat, &p, &t, signed_volume(&p, &t), 1e-6).unwrap();
+        let v0 = triangles_volume(&p, t.iter().copied());
+        let r = preserve_volume(&lat, &p, &t, v0, 1e-6).unwrap();
         assert!(
             (r.before - r.target).abs() > 0.1 * r.target,
             "the edit changes volume"

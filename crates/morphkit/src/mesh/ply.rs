@@ -823,6 +823,7 @@ fn read_rows<I: Input>(
     Ok(())
 }
 
+pub mod stream;
 mod write;
 pub use write::write_ply;
 

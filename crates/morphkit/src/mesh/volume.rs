@@ -126,15 +126,21 @@ pub fn is_closed(mesh: &Mesh) -> bool {
 /// The signed volume enclosed by a closed mesh: positive for outward-oriented faces.
 /// Meaningless for an open mesh (see the module docs).
 pub fn signed_volume(mesh: &Mesh) -> f64 {
-    let Some(&o) = mesh.positions.first() else {
+    triangles_volume(&mesh.positions, mesh.triangles())
+}
+
+/// The signed volume enclosed by `triangles` over `positions`: ⅙ Σ a · (b × c), with the
+/// corners taken relative to the first position (which keeps the sum accurate for meshes far
+/// from the origin).
+pub fn triangles_volume(positions: &[[f64; 3]], triangles: impl Iterator<Item = [u32; 3]>) -> f64 {
+    let Some(&o) = positions.first() else {
         return 0.0;
     };
     let rel = |i: u32| {
-        let p = mesh.positions[i as usize];
+        let p = positions[i as usize];
         [p[0] - o[0], p[1] - o[1], p[2] - o[2]]
     };
-    let six_v: f64 = mesh
-        .triangles()
+    let six_v: f64 = triangles
         .map(|[a, b, c]| {
             let (a, b, c) = (rel(a), rel(b), rel(c));
             a[0] * (b[1] * c[2] - b[2] * c[1])
