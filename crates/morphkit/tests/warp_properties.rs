@@ -357,16 +357,32 @@ fn a_40000_pixel_wide_image_warps() {
     assert_eq!(out.pixel(w - 1, h - 1), img.pixel(w - 1, h - 1));
 }
 
-#[test]
-fn antialiasing_where_the_warp_shrinks() {
-    // A one-pixel checkerboard shrunk four times: point sampling aliases (values far from
-    // the mean), the supersampled warp averages each footprint to mid-grey.
-    let (w, h) = (256, 256);
+/// A one-pixel grey checkerboard, 0 and 255.
+fn checkerboard(w: usize, h: usize) -> Image<u8> {
     let mut img = Image::<u8>::new(w, h, 1);
     img.data
         .iter_mut()
         .enumerate()
         .for_each(|(i, v)| *v = if (i % w + i / w) % 2 == 0 { 0 } else { 255 });
+    img
+}
+
+/// The mean distance from mid-grey inside the shrunk copy (pixels 4–59): about 127 where
+/// point sampling aliases, near 0 where each footprint is averaged.
+fn spread(out: &Image<u8>) -> f64 {
+    let inner: Vec<f64> = (4..60)
+        .flat_map(|y| (4..60).map(move |x| (x, y)))
+        .map(|(x, y)| f64::from(out.pixel(x, y)[0]))
+        .collect();
+    inner.iter().map(|v| (v - 127.5).abs()).sum::<f64>() / inner.len() as f64
+}
+
+#[test]
+fn antialiasing_where_the_warp_shrinks() {
+    // A one-pixel checkerboard shrunk four times: point sampling aliases (values far from
+    // the mean), the supersampled warp averages each footprint to mid-grey.
+    let (w, h) = (256, 256);
+    let img = checkerboard(w, h);
     // Destination square a quarter of the size of the source square.
     let src = vec![
         Point2::new(0.0, 0.0),
@@ -380,13 +396,6 @@ fn antialiasing_where_the_warp_shrinks() {
         .collect();
     let cp = ControlPoints::new(&src, &dst, w, h, Outside::Transparent, 3).unwrap();
     let mut warp = PiecewiseAffine::new(cp).unwrap();
-    let spread = |out: &Image<u8>| {
-        let inner: Vec<f64> = (4..60)
-            .flat_map(|y| (4..60).map(move |x| (x, y)))
-            .map(|(x, y)| f64::from(out.pixel(x, y)[0]))
-            .collect();
-        inner.iter().map(|v| (v - 127.5).abs()).sum::<f64>() / inner.len() as f64
-    };
     let plain = warp.warp(&img, Interpolation::Nearest, false);
     warp.antialias = true;
     let smooth = warp.warp(&img, Interpolation::Nearest, false);
@@ -412,11 +421,7 @@ fn antialiasing_of_the_smooth_warps() {
     // reproduce the affine map exactly): supersampling averages the checkerboard to grey.
     use morphkit::warp::{MlsKind, MovingLeastSquares};
     let (w, h) = (256, 256);
-    let mut img = Image::<u8>::new(w, h, 1);
-    img.data
-        .iter_mut()
-        .enumerate()
-        .for_each(|(i, v)| *v = if (i % w + i / w) % 2 == 0 { 0 } else { 255 });
+    let img = checkerboard(w, h);
     let src: Vec<Point2> = [
         (0.0, 0.0),
         (255.0, 0.0),
@@ -431,13 +436,6 @@ fn antialiasing_of_the_smooth_warps() {
         .map(|p| Point2::new(p.x / 4.0, p.y / 4.0))
         .collect();
     let cp = ControlPoints::new(&src, &dst, w, h, Outside::Transparent, 3).unwrap();
-    let spread = |out: &Image<u8>| {
-        let inner: Vec<f64> = (4..60)
-            .flat_map(|y| (4..60).map(move |x| (x, y)))
-            .map(|(x, y)| f64::from(out.pixel(x, y)[0]))
-            .collect();
-        inner.iter().map(|v| (v - 127.5).abs()).sum::<f64>() / inner.len() as f64
-    };
     let mut tps = morphkit::warp::ThinPlateSpline::new(&cp, 0.0).unwrap();
     let plain = tps.warp(&img, Interpolation::Nearest, 0.05).0;
     tps.antialias = true;

@@ -41,23 +41,36 @@ struct Entry {
     caption: String,
 }
 
-pub fn run(args: Args) -> Result<()> {
-    let dir = &args.output;
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create '{}'", dir.display()))?;
-    let mut gallery: Vec<Entry> = Vec::new();
-    let mut save = |file: &str, caption: String, svg: String| -> Result<()> {
-        let path = dir.join(file);
-        write_atomic(&path, svg.as_bytes())?;
+/// The pictures written so far.
+struct Gallery {
+    dir: PathBuf,
+    entries: Vec<Entry>,
+}
+
+impl Gallery {
+    /// Writes `bytes` to `file` in the gallery folder and lists it with its caption.
+    fn add(&mut self, file: &str, caption: String, bytes: &[u8]) -> Result<()> {
+        let path = self.dir.join(file);
+        write_atomic(&path, bytes)?;
         say!(
             "wrote {}  ({})",
             path.display(),
             caption.replace('\n', ": ")
         );
-        gallery.push(Entry {
+        self.entries.push(Entry {
             file: file.to_string(),
             caption,
         });
         Ok(())
+    }
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let dir = &args.output;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create '{}'", dir.display()))?;
+    let mut gallery = Gallery {
+        dir: dir.clone(),
+        entries: Vec::new(),
     };
 
     // 1. Delaunay against the naive O(n³) algorithm on the same random points.
@@ -79,7 +92,11 @@ pub fn run(args: Args) -> Result<()> {
         ),
     ] {
         let caption = format!("{name}\n{}", summary(&random, t));
-        save(file, caption.clone(), picture(&random, t, &caption))?;
+        gallery.add(
+            file,
+            caption.clone(),
+            picture(&random, t, &caption).as_bytes(),
+        )?;
     }
     // 2. Lawson flips turn the naive triangulation into the Delaunay one.
     let mut flipped = naive_input.clone();
@@ -89,10 +106,10 @@ pub fn run(args: Args) -> Result<()> {
         stats.flips,
         summary(&random, &flipped)
     );
-    save(
+    gallery.add(
         "naive_flipped_to_delaunay.svg",
         caption.clone(),
-        picture(&random, &flipped, &caption),
+        picture(&random, &flipped, &caption).as_bytes(),
     )?;
 
     // 3. Face landmarks: the triangulation every face warp starts from.
@@ -102,10 +119,10 @@ pub fn run(args: Args) -> Result<()> {
         "Delaunay of 468 face landmarks\n{}",
         summary(&face, &face_t)
     );
-    save(
+    gallery.add(
         "face_delaunay.svg",
         caption.clone(),
-        picture(&face, &face_t, &caption),
+        picture(&face, &face_t, &caption).as_bytes(),
     )?;
 
     // 4. A co-circular worst case: an exact grid, handled by exact predicates.
@@ -115,10 +132,10 @@ pub fn run(args: Args) -> Result<()> {
         "exact 20 × 20 grid (every quad co-circular)\n{}",
         summary(&grid, &grid_t)
     );
-    save(
+    gallery.add(
         "grid_delaunay.svg",
         caption.clone(),
-        picture(&grid, &grid_t, &caption),
+        picture(&grid, &grid_t, &caption).as_bytes(),
     )?;
 
     // 5. Warps of a grid image: piecewise affine kinks lines at triangle edges, the thin-plate
@@ -156,15 +173,11 @@ pub fn run(args: Args) -> Result<()> {
         "a grid warped by {} control points: input | piecewise affine with its triangulation | piecewise affine (kinks at triangle edges) | thin-plate spline (smooth; within {deviation:.3} px of the exact spline) | moving least squares, rigid",
         src.len()
     );
-    write_atomic(
-        &dir.join(file),
+    gallery.add(
+        file,
+        caption,
         &encode_image(&AnyImage::U8(strip), file.as_ref())?,
     )?;
-    say!("wrote {}  ({caption})", dir.join(file).display());
-    gallery.push(Entry {
-        file: file.to_string(),
-        caption,
-    });
 
     // 6. A morph between the grid and its warped, recoloured copy.
     let mut target = tps_out.clone();
@@ -188,40 +201,26 @@ pub fn run(args: Args) -> Result<()> {
         })
         .collect::<Result<_, _>>()?;
     let file = "morph.gif";
-    write_atomic(&dir.join(file), &encode_gif(&frames, 90, file)?)?;
     let caption = "a morph from the grid to its warped, recoloured copy: points interpolated, both images warped (thin-plate spline) and cross-dissolved, 16 frames".to_string();
-    say!("wrote {}  ({caption})", dir.join(file).display());
-    gallery.push(Entry {
-        file: file.to_string(),
-        caption,
-    });
+    gallery.add(file, caption, &encode_gif(&frames, 90, file)?)?;
 
     // 7. Free-form deformation of the grid image by a 2D lattice.
     let (pictures, caption) = ffd::image_ffd(&grid_image)?;
     let strip = side_by_side(&pictures.iter().collect::<Vec<_>>());
     let file = "ffd_image.png";
-    write_atomic(
-        &dir.join(file),
+    gallery.add(
+        file,
+        caption,
         &encode_image(&AnyImage::U8(strip), file.as_ref())?,
     )?;
-    say!("wrote {}  ({caption})", dir.join(file).display());
-    gallery.push(Entry {
-        file: file.to_string(),
-        caption,
-    });
 
     // 8. Free-form deformation of a mesh, coloured by det J.
     let (svg, caption) = ffd::mesh_ffd()?;
     let file = "ffd_mesh.svg";
-    write_atomic(&dir.join(file), svg.as_bytes())?;
-    say!("wrote {}  ({caption})", dir.join(file).display());
-    gallery.push(Entry {
-        file: file.to_string(),
-        caption,
-    });
+    gallery.add(file, caption, svg.as_bytes())?;
 
     let index = dir.join("index.html");
-    write_atomic(&index, index_html(&gallery).as_bytes())?;
+    write_atomic(&index, index_html(&gallery.entries).as_bytes())?;
     say!(
         "wrote {}  (the gallery: open it in a browser)",
         index.display()

@@ -311,6 +311,18 @@ impl Mesh {
     /// the first normal belonging to vertex i, or (0, 0, 0) when none does. Also returns
     /// the number of vertices without a normal and the number of normals that could not be
     /// kept (a vertex's second, third … normal, unreferenced normals).
+    /// [`per_vertex_normals`](Self::per_vertex_normals) for a format holding one normal per
+    /// vertex, and the warning to give when that loses or invents normals.
+    pub(crate) fn normals_for_format(&self, format: &str) -> (Vec<[f64; 3]>, Option<String>) {
+        let (normals, missing, dropped) = self.per_vertex_normals();
+        let warning = (!self.normals.is_empty() && (missing > 0 || dropped > 0)).then(|| {
+            format!(
+                "normals: {format} holds one per vertex; {dropped} normals dropped (a vertex's second or later, or unreferenced), {missing} vertices without one written as 0 0 0"
+            )
+        });
+        (normals, warning)
+    }
+
     pub(crate) fn per_vertex_normals(&self) -> (Vec<[f64; 3]>, usize, usize) {
         if self.normals.is_empty() || self.has_per_vertex_normals() {
             return (self.normals.clone(), 0, 0);
@@ -339,6 +351,20 @@ pub(crate) fn offsets_fingerprint(offsets: &[u32]) -> u64 {
         h = (h ^ o as u64).wrapping_mul(0x0000_0100_0000_01b3);
     }
     h
+}
+
+/// A closed, outward-oriented tetrahedron, for tests.
+#[cfg(test)]
+pub(crate) fn tetra() -> Mesh {
+    Mesh::from_triangles(
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ],
+        &[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+    )
 }
 
 #[cfg(test)]

@@ -314,13 +314,9 @@ fn parse(bytes: &[u8]) -> Parsed<Mesh> {
 pub fn write_off(mesh: &Mesh) -> Result<Encoded, MeshError> {
     mesh.validate()?;
     let mut warnings = Vec::new();
-    let (normals, missing, dropped) = mesh.per_vertex_normals();
+    let (normals, warning) = mesh.normals_for_format("OFF");
     let has_normals = !mesh.normals.is_empty();
-    if has_normals && (missing > 0 || dropped > 0) {
-        warnings.push(format!(
-            "normals: OFF holds one per vertex; {dropped} normals dropped (a vertex's second or later, or unreferenced), {missing} vertices without one written as 0 0 0"
-        ));
-    }
+    warnings.extend(warning);
     let source = match &mesh.extras {
         Extras::Off(e) => Some(e.as_ref()),
         _ => None,

@@ -398,18 +398,7 @@ pub fn write_stl(mesh: &Mesh, ascii: bool) -> Result<Encoded, MeshError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn tetra() -> Mesh {
-        Mesh::from_triangles(
-            vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [0.0, 1.0, 0.0],
-                [0.0, 0.0, 1.0],
-            ],
-            &[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
-        )
-    }
+    use crate::mesh::tetra;
 
     /// The triangles as coordinates (welding renumbers the vertices).
     fn corners(m: &Mesh) -> Vec<[[f64; 3]; 3]> {

@@ -154,18 +154,7 @@ pub fn triangles_volume(positions: &[[f64; 3]], triangles: impl Iterator<Item = 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn tetra() -> Mesh {
-        Mesh::from_triangles(
-            vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [0.0, 1.0, 0.0],
-                [0.0, 0.0, 1.0],
-            ],
-            &[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
-        )
-    }
+    use crate::mesh::tetra;
 
     #[test]
     fn tetrahedron_volume_and_orientation() {

@@ -47,13 +47,9 @@ fn float_type(exact_in_f32: bool) -> (Scalar, &'static str) {
 pub fn write_ply(mesh: &Mesh, encoding: PlyEncoding) -> Result<Encoded, MeshError> {
     mesh.validate()?;
     let mut warnings = Vec::new();
-    let (normals, missing, dropped) = mesh.per_vertex_normals();
+    let (normals, warning) = mesh.normals_for_format("PLY");
     let has_normals = !mesh.normals.is_empty();
-    if has_normals && (missing > 0 || dropped > 0) {
-        warnings.push(format!(
-            "normals: PLY holds one per vertex; {dropped} normals dropped (a vertex's second or later, or unreferenced), {missing} vertices without one written as 0 0 0"
-        ));
-    }
+    warnings.extend(warning);
     let source = match &mesh.extras {
         Extras::Ply(e) => Some(e.as_ref()),
         _ => None,
