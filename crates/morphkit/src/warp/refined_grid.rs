@@ -9,24 +9,24 @@
 //! bilinear interpolation's O(h²), so far fewer cells need refining). Each cell is checked at
 //! the sixteen other points of its grid of quarter steps (¼, ¾ of the way along and across
 //! — close to where the cubic error term of quadratic interpolation peaks — on its edges and
-//! inside), and a cell that deviates by more than half the tolerance is split in four (the
+//! inside), and a cell that deviates by more than 0.4 of the tolerance is split in four (the
 //! check points become the sub-cells' nodes, so a split costs no extra evaluations), down to
 //! 4 × 4 pixels, which are evaluated exactly at every pixel.
 //!
 //! An accepted cell is drawn row by row: along a row the biquadratic is a quadratic q(x), and
 //! it is followed by affine spans (the fast inner loop of the piecewise affine warp) of a
-//! length L chosen per row so that the chord error L²·|q″|/8 stays within the other half of
-//! the tolerance.
+//! length L chosen per row so that the chord error L²·|q″|/8 stays within 0.15 of the
+//! tolerance (chords cost no evaluations, so this margin is cheap).
 //!
 //! The returned deviation is the largest measured at the check points plus the largest
 //! chord bound. It is a measurement, not a proof: between check points the deviation can be
-//! larger, which the factor-two margin covers for smooth maps (the tests compare every pixel
-//! with the exact map).
+//! larger, which the remaining 45 % of the tolerance covers for smooth maps (the tests
+//! compare every pixel with the exact map; the benchmark measures the worst pixel).
 //!
 //! # Complexity
 //! 16 exact evaluations per checked cell plus the shared node grid (4 per 64 × 64 cell),
 //! O(1) per pixel; rows of cells run in parallel. For the 100-point thin-plate spline of the
-//! benchmark at 4096² and 0.1 px: 157k evaluations, against 795k for the bilinear scheme
+//! benchmark at 4096² and 0.1 px: 176k evaluations, against 795k for the bilinear scheme
 //! with 32-pixel cells it replaces.
 
 use crate::raster::span::{affine_span, supersampled_span, Span};
@@ -36,9 +36,11 @@ use rayon::prelude::*;
 
 /// Side of the coarse evaluation cells, pixels.
 const CELL: usize = 64;
-/// A cell is accepted when its measured deviation is below this fraction of the tolerance;
-/// the rest of the tolerance is left to the chords along each row.
-const ACCEPT: f64 = 0.5;
+/// A cell is accepted when its measured deviation is below this fraction of the tolerance.
+const ACCEPT: f64 = 0.4;
+/// The chords along each row stay within this fraction of the tolerance. With [`ACCEPT`]
+/// that leaves 45 % of the tolerance for deviations between the check points.
+const CHORD: f64 = 0.15;
 /// A failing cell this small (pixels a side) is evaluated exactly at every pixel.
 const EXACT_AT: usize = 4;
 
@@ -231,14 +233,14 @@ impl<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync> Context<'_, T, F> {
     }
 
     /// Draws an accepted cell: per row, affine spans along the row's quadratic, short enough
-    /// that the chords stay within half the tolerance. Returns the largest chord bound.
+    /// that the chords stay within [`CHORD`] of the tolerance. Returns the largest chord bound.
     fn draw(&self, band: &mut [T], band_y: usize, cell: &Cell) -> f64 {
         let (w, oc) = (self.w, self.oc);
         let band_rows = band.len() / (w * oc);
         let Cell { x0, y0, size, .. } = *cell;
         let s = size as f64;
         let x_end = (x0 + size).min(w);
-        let budget = self.tolerance * (1.0 - ACCEPT);
+        let budget = self.tolerance * CHORD;
         let mut worst = 0.0f64;
         for y in y0..(y0 + size).min(band_y + band_rows) {
             let g = cell.row((y - y0) as f64 / s);
