@@ -17,6 +17,7 @@ mod compare;
 mod demo;
 mod failure;
 mod ffd;
+mod mesh;
 mod morph;
 mod output;
 mod shape_method;
@@ -46,6 +47,7 @@ enum Command {
     Average(average::Args),
     Ffd(ffd::Args),
     Demo(demo::Args),
+    Mesh(mesh::Args),
 }
 
 fn main() -> ExitCode {
@@ -66,6 +68,7 @@ fn main() -> ExitCode {
         Command::Average(args) => average::run(args),
         Command::Ffd(args) => ffd::run(args),
         Command::Demo(args) => demo::run(args),
+        Command::Mesh(args) => mesh::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

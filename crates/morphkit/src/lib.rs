@@ -7,7 +7,8 @@
 //!   [`points`] — reading point-set files; [`sample`] — reproducible point sets.
 //! - [`triangulation`] — Delaunay, the naive O(n³) triangulation, Lawson flips, quality
 //!   measures, point location; [`raster`] — image buffers, sampling, triangle scan
-//!   conversion.
+//!   conversion; [`mesh`] — the polygon mesh and its files (OBJ, PLY, STL, OFF), volume,
+//!   closedness, vertex normals, generated primitives.
 //! - [`warp`] — control-point image warps (piecewise affine, thin-plate spline);
 //!   [`morph`] — morph frames between two images; [`ffd`] — free-form deformation of
 //!   space by a lattice of control points (Bernstein or B-spline), its Jacobian;
@@ -28,6 +29,7 @@
 
 pub mod ffd;
 pub mod geom;
+pub mod mesh;
 pub mod morph;
 pub mod points;
 pub mod raster;
@@ -55,6 +57,8 @@ pub enum Error {
     Morph(#[from] morph::MorphError),
     #[error(transparent)]
     Ffd(#[from] ffd::FfdError),
+    #[error(transparent)]
+    Mesh(#[from] mesh::MeshError),
     #[error(transparent)]
     Render(#[from] render::RenderError),
 }

@@ -357,16 +357,32 @@ fn a_40000_pixel_wide_image_warps() {
     assert_eq!(out.pixel(w - 1, h - 1), img.pixel(w - 1, h - 1));
 }
 
-#[test]
-fn antialiasing_where_the_warp_shrinks() {
-    // A one-pixel checkerboard shrunk four times: point sampling aliases (values far from
-    // the mean), the supersampled warp averages each footprint to mid-grey.
-    let (w, h) = (256, 256);
+/// A one-pixel grey checkerboard, 0 and 255.
+fn checkerboard(w: usize, h: usize) -> Image<u8> {
     let mut img = Image::<u8>::new(w, h, 1);
     img.data
         .iter_mut()
         .enumerate()
         .for_each(|(i, v)| *v = if (i % w + i / w) % 2 == 0 { 0 } else { 255 });
+    img
+}
+
+/// The mean distance from mid-grey inside the shrunk copy (pixels 4–59): about 127 where
+/// point sampling aliases, near 0 where each footprint is averaged.
+fn spread(out: &Image<u8>) -> f64 {
+    let inner: Vec<f64> = (4..60)
+        .flat_map(|y| (4..60).map(move |x| (x, y)))
+        .map(|(x, y)| f64::from(out.pixel(x, y)[0]))
+        .collect();
+    inner.iter().map(|v| (v - 127.5).abs()).sum::<f64>() / inner.len() as f64
+}
+
+#[test]
+fn antialiasing_where_the_warp_shrinks() {
+    // A one-pixel checkerboard shrunk four times: point sampling aliases (values far from
+    // the mean), the supersampled warp averages each footprint to mid-grey.
+    let (w, h) = (256, 256);
+    let img = checkerboard(w, h);
     // Destination square a quarter of the size of the source square.
     let src = vec![
         Point2::new(0.0, 0.0),
@@ -380,13 +396,6 @@ fn antialiasing_where_the_warp_shrinks() {
         .collect();
     let cp = ControlPoints::new(&src, &dst, w, h, Outside::Transparent, 3).unwrap();
     let mut warp = PiecewiseAffine::new(cp).unwrap();
-    let spread = |out: &Image<u8>| {
-        let inner: Vec<f64> = (4..60)
-            .flat_map(|y| (4..60).map(move |x| (x, y)))
-            .map(|(x, y)| f64::from(out.pixel(x, y)[0]))
-            .collect();
-        inner.iter().map(|v| (v - 127.5).abs()).sum::<f64>() / inner.len() as f64
-    };
     let plain = warp.warp(&img, Interpolation::Nearest, false);
     warp.antialias = true;
     let smooth = warp.warp(&img, Interpolation::Nearest, false);
@@ -403,5 +412,50 @@ fn antialiasing_where_the_warp_shrinks() {
     assert_eq!(
         morphkit::warp::piecewise_affine::supersampling(&[0.5, 0.0, 0.0, 0.0, 1.0, 0.0]),
         1
+    );
+}
+
+#[test]
+fn antialiasing_of_the_smooth_warps() {
+    // The same shrink by four with the thin-plate spline and moving least squares (both
+    // reproduce the affine map exactly): supersampling averages the checkerboard to grey.
+    use morphkit::warp::{MlsKind, MovingLeastSquares};
+    let (w, h) = (256, 256);
+    let img = checkerboard(w, h);
+    let src: Vec<Point2> = [
+        (0.0, 0.0),
+        (255.0, 0.0),
+        (0.0, 255.0),
+        (255.0, 255.0),
+        (100.0, 60.0),
+    ]
+    .map(|(x, y)| Point2::new(x, y))
+    .to_vec();
+    let dst: Vec<Point2> = src
+        .iter()
+        .map(|p| Point2::new(p.x / 4.0, p.y / 4.0))
+        .collect();
+    let cp = ControlPoints::new(&src, &dst, w, h, Outside::Transparent, 3).unwrap();
+    let mut tps = morphkit::warp::ThinPlateSpline::new(&cp, 0.0).unwrap();
+    let plain = tps.warp(&img, Interpolation::Nearest, 0.05).0;
+    tps.antialias = true;
+    let smooth = tps.warp(&img, Interpolation::Nearest, 0.05).0;
+    assert!(
+        spread(&plain) > 100.0,
+        "TPS point sampling aliases: {}",
+        spread(&plain)
+    );
+    assert!(
+        spread(&smooth) < 5.0,
+        "TPS supersampled: {}",
+        spread(&smooth)
+    );
+    let mut mls = MovingLeastSquares::new(&cp, MlsKind::Affine).unwrap();
+    mls.antialias = true;
+    let smooth = mls.warp(&img, Interpolation::Nearest, 0.05).0;
+    assert!(
+        spread(&smooth) < 5.0,
+        "MLS supersampled: {}",
+        spread(&smooth)
     );
 }
