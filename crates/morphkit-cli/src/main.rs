@@ -20,6 +20,7 @@ mod ffd;
 mod mesh;
 mod morph;
 mod output;
+mod render;
 mod shape_method;
 mod triangulate;
 mod warp;
@@ -48,6 +49,7 @@ enum Command {
     Ffd(ffd::Args),
     Demo(demo::Args),
     Mesh(mesh::Args),
+    Render(render::Args),
 }
 
 fn main() -> ExitCode {
@@ -69,6 +71,7 @@ fn main() -> ExitCode {
         Command::Ffd(args) => ffd::run(args),
         Command::Demo(args) => demo::run(args),
         Command::Mesh(args) => mesh::run(args),
+        Command::Render(args) => render::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,299 @@
+//! `morphkit render`: a mesh file to an image, through the library's software renderer.
+
+use crate::failure::bad_input;
+use crate::output::{check_not_input, write_atomic};
+use anyhow::Result;
+use morphkit::mesh::read_mesh;
+use morphkit::raster::io::{encode_image, output_format};
+use morphkit::raster::{AnyImage, Image};
+use morphkit::render::{
+    render, Background, Camera, Culling, DirectedLight, Illumination, MeshData, Pose, Projection,
+    RenderOptions,
+};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Render a mesh (.obj, .ply, .stl, .off) to an image, with per-vertex colours, Phong
+/// lighting and optional cast shadows.
+#[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit render bunny.ply -o bunny.png
+  morphkit render face.ply --size 800x600 --yaw 30 --pitch -10 --light 1,1,1 --shadows -o face.png
+  morphkit render part.stl --ortho --light -1,0,1:1,0.8,0.6 --light 1,0,1:0.3,0.3,0.5 \\
+      --ambient 0.1,0.1,0.1 --supersample 3 --background transparent -o part.png
+
+The mesh is turned by yaw (about its vertical axis), then pitch, then roll, and framed to fill
+90% of the smaller image side. Light directions point from the model towards the light in
+camera coordinates: x right, y up, z towards the viewer (0,0,1 lights from the camera).
+Colours and intensities are linear, 0 to 1. Without colours in the file the model is grey
+(0.8).")]
+pub struct Args {
+    /// Mesh file (.obj, .ply, .stl or .off); polygons are fan-triangulated.
+    mesh: PathBuf,
+    /// Output image; its extension chooses the format (.png keeps transparency).
+    #[arg(short, long = "output", value_name = "OUT")]
+    output: PathBuf,
+    /// Image size in pixels.
+    #[arg(long, default_value = "512x512", value_name = "WxH")]
+    size: String,
+    /// Turn about the vertical axis, degrees (positive turns the front to the right).
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        allow_hyphen_values = true,
+        value_name = "DEG"
+    )]
+    yaw: f64,
+    /// Nod about the horizontal axis, degrees (positive turns the front up).
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        allow_hyphen_values = true,
+        value_name = "DEG"
+    )]
+    pitch: f64,
+    /// Turn about the viewing axis, degrees (positive is counter-clockwise).
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        allow_hyphen_values = true,
+        value_name = "DEG"
+    )]
+    roll: f64,
+    /// Perspective camera with this vertical field of view, degrees.
+    #[arg(
+        long,
+        default_value_t = 30.0,
+        value_name = "DEG",
+        conflicts_with = "ortho"
+    )]
+    fov: f64,
+    /// Scaled orthographic camera instead of perspective.
+    #[arg(long)]
+    ortho: bool,
+    /// A directed light: direction towards the light, optionally its RGB intensity (default
+    /// 0.7,0.7,0.7). Repeat for more lights. Default: one light 0.7 from the camera.
+    #[arg(
+        long = "light",
+        value_name = "DX,DY,DZ[:R,G,B]",
+        allow_hyphen_values = true
+    )]
+    lights: Vec<String>,
+    /// Ambient RGB intensity.
+    #[arg(long, default_value = "0.3,0.3,0.3", value_name = "R,G,B")]
+    ambient: String,
+    /// Phong specular strength k_s (≥ 0).
+    #[arg(long, default_value_t = 0.0, value_name = "K")]
+    specular: f32,
+    /// Phong shininess ν (≥ 0).
+    #[arg(long, default_value_t = 20.0, value_name = "NU")]
+    shininess: f32,
+    /// Cast shadows (a shadow map per light).
+    #[arg(long)]
+    shadows: bool,
+    /// Anti-aliasing: N × N samples per pixel (1 to 16).
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    supersample: usize,
+    /// Background: an RGB colour (0 to 1 each) or `transparent`.
+    #[arg(long, default_value = "0,0,0", value_name = "R,G,B|transparent")]
+    background: String,
+    /// Draw back faces too (two-sided lighting), e.g. for open or inconsistently oriented
+    /// meshes.
+    #[arg(long)]
+    no_cull: bool,
+}
+
+/// Three comma-separated finite numbers, named `flag` in errors; each within `range` if given.
+fn parse_triple(text: &str, flag: &str, range: Option<(f64, f64)>) -> Result<[f64; 3]> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(bad_input(format!(
+            "{flag} {text}: expected 3 comma-separated numbers"
+        )));
+    }
+    let mut out = [0.0; 3];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        let v = p
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| bad_input(format!("{flag} {text}: '{p}' is not a finite number")))?;
+        if let Some((lo, hi)) = range {
+            if !(lo..=hi).contains(&v) {
+                return Err(bad_input(format!(
+                    "{flag} {text}: {p} is outside {lo} to {hi}"
+                )));
+            }
+        }
+        *o = v;
+    }
+    Ok(out)
+}
+
+fn parse_size(text: &str) -> Result<(usize, usize)> {
+    let bad = || {
+        bad_input(format!(
+            "--size {text}: expected WxH with whole numbers ≥ 1, e.g. 512x512"
+        ))
+    };
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let parse = |s: &str| s.trim().parse::<usize>().ok().filter(|&v| v >= 1);
+    Ok((parse(w).ok_or_else(bad)?, parse(h).ok_or_else(bad)?))
+}
+
+fn parse_light(text: &str) -> Result<DirectedLight> {
+    let (dir, intensity) = match text.split_once(':') {
+        Some((d, i)) => (d, Some(i)),
+        None => (text, None),
+    };
+    let direction = parse_triple(dir, "--light", None)?;
+    if direction.iter().all(|&c| c == 0.0) {
+        return Err(bad_input(format!(
+            "--light {text}: the direction must not be zero"
+        )));
+    }
+    let intensity = match intensity {
+        Some(i) => parse_triple(i, "--light", Some((0.0, f64::MAX)))?.map(|c| c as f32),
+        None => [0.7; 3],
+    };
+    Ok(DirectedLight {
+        direction,
+        intensity,
+    })
+}
+
+pub fn run(a: Args) -> Result<()> {
+    // Everything about the arguments is checked before the mesh is read.
+    let (width, height) = parse_size(&a.size)?;
+    output_format(&a.output)?;
+    check_not_input(&a.output, &[&a.mesh])?;
+    if !(a.fov > 0.0 && a.fov < 180.0) {
+        return Err(bad_input(format!(
+            "--fov {}: expected degrees between 0 and 180",
+            a.fov
+        )));
+    }
+    for (flag, v) in [("--yaw", a.yaw), ("--pitch", a.pitch), ("--roll", a.roll)] {
+        if !v.is_finite() {
+            return Err(bad_input(format!("{flag} {v}: not a finite angle")));
+        }
+    }
+    for (flag, v) in [("--specular", a.specular), ("--shininess", a.shininess)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(bad_input(format!("{flag} {v}: expected a number ≥ 0")));
+        }
+    }
+    if !(1..=morphkit::render::MAX_SUPERSAMPLE).contains(&a.supersample) {
+        return Err(bad_input(format!(
+            "--supersample {}: expected 1 to {}",
+            a.supersample,
+            morphkit::render::MAX_SUPERSAMPLE
+        )));
+    }
+    let background = if a.background.trim().eq_ignore_ascii_case("transparent") {
+        Background::Transparent
+    } else {
+        Background::Color(
+            parse_triple(&a.background, "--background", Some((0.0, 1.0)))?.map(|c| c as f32),
+        )
+    };
+    let ambient = parse_triple(&a.ambient, "--ambient", Some((0.0, f64::MAX)))?.map(|c| c as f32);
+    let lights = if a.lights.is_empty() {
+        Illumination::default().lights
+    } else {
+        a.lights
+            .iter()
+            .map(|l| parse_light(l))
+            .collect::<Result<_>>()?
+    };
+    let illumination = Illumination {
+        ambient,
+        lights,
+        specular: a.specular,
+        shininess: a.shininess,
+        ..Illumination::default()
+    };
+    let options = RenderOptions {
+        width,
+        height,
+        supersample: a.supersample,
+        background,
+        culling: if a.no_cull {
+            Culling::None
+        } else {
+            Culling::BackFaces
+        },
+        shadows: a.shadows,
+        ..RenderOptions::default()
+    };
+    options.validate().map_err(morphkit::Error::from)?;
+
+    let mesh = read_mesh(&a.mesh)?;
+    let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
+    if triangles.is_empty() {
+        return Err(bad_input(format!(
+            "{}: the mesh has no faces to render",
+            a.mesh.display()
+        )));
+    }
+    let mut data = MeshData::new(&mesh.positions, &triangles);
+    if mesh.colors.len() == mesh.positions.len() {
+        data = data.with_colors(&mesh.colors);
+    }
+    if mesh.has_per_vertex_normals() {
+        data = data.with_normals(&mesh.normals);
+    }
+    let projection = if a.ortho {
+        Projection::Orthographic {
+            pixels_per_unit: 1.0,
+        }
+    } else {
+        Projection::PerspectiveFov { fov_y_deg: a.fov }
+    };
+    let camera = Camera::framing(
+        &mesh.positions,
+        Pose::from_euler_deg(a.yaw, a.pitch, a.roll),
+        projection,
+        width,
+        height,
+        0.9,
+    );
+    let start = Instant::now();
+    let out = render(&data, &camera, &illumination, &options).map_err(|e| {
+        anyhow::Error::from(morphkit::Error::from(e)).context(a.mesh.display().to_string())
+    })?;
+    let elapsed = start.elapsed();
+    // An opaque image is written without its alpha channel.
+    let image = if background == Background::Transparent {
+        out.image
+    } else {
+        Image {
+            width,
+            height,
+            channels: 3,
+            data: out
+                .image
+                .data
+                .chunks_exact(4)
+                .flat_map(|p| [p[0], p[1], p[2]])
+                .collect(),
+        }
+    };
+    write_atomic(&a.output, &encode_image(&AnyImage::U8(image), &a.output)?)?;
+    let covered = out
+        .buffers
+        .triangle
+        .iter()
+        .filter(|&&t| t != morphkit::render::NO_TRIANGLE)
+        .count();
+    say!(
+        "rendered {} triangles at {width}×{height} ({} sample{} per pixel{}) in {:.1} ms: {covered} pixels covered → {}",
+        triangles.len(),
+        a.supersample * a.supersample,
+        if a.supersample == 1 { "" } else { "s" },
+        if a.shadows { ", shadows" } else { "" },
+        elapsed.as_secs_f64() * 1e3,
+        a.output.display()
+    );
+    Ok(())
+}
