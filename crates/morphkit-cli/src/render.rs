@@ -80,13 +80,28 @@ pub struct Args {
     )]
     lights: Vec<String>,
     /// Ambient RGB intensity.
-    #[arg(long, default_value = "0.3,0.3,0.3", value_name = "R,G,B")]
+    #[arg(
+        long,
+        default_value = "0.3,0.3,0.3",
+        value_name = "R,G,B",
+        allow_hyphen_values = true
+    )]
     ambient: String,
     /// Phong specular strength k_s (≥ 0).
-    #[arg(long, default_value_t = 0.0, value_name = "K")]
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "K",
+        allow_hyphen_values = true
+    )]
     specular: f32,
     /// Phong shininess ν (≥ 0).
-    #[arg(long, default_value_t = 20.0, value_name = "NU")]
+    #[arg(
+        long,
+        default_value_t = 20.0,
+        value_name = "NU",
+        allow_hyphen_values = true
+    )]
     shininess: f32,
     /// Cast shadows (a shadow map per light).
     #[arg(long)]
@@ -95,7 +110,12 @@ pub struct Args {
     #[arg(long, default_value_t = 1, value_name = "N")]
     supersample: usize,
     /// Background: an RGB colour (0 to 1 each) or `transparent`.
-    #[arg(long, default_value = "0,0,0", value_name = "R,G,B|transparent")]
+    #[arg(
+        long,
+        default_value = "0,0,0",
+        value_name = "R,G,B|transparent",
+        allow_hyphen_values = true
+    )]
     background: String,
     /// Draw back faces too (two-sided lighting), e.g. for open or inconsistently oriented
     /// meshes.
