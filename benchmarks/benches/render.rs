@@ -127,6 +127,15 @@ fn main() {
                 },
             ),
             (
+                "shadows (map 512²)",
+                with_normals,
+                RenderOptions {
+                    shadows: true,
+                    shadow_map_size: 512,
+                    ..base.clone()
+                },
+            ),
+            (
                 "supersample 2",
                 with_normals,
                 RenderOptions {
