@@ -313,9 +313,10 @@ fn setup(
 }
 
 impl Setup {
-    /// Depth-tests the covered pixels of row `y` (`keys`, `ids`: that row of the image).
+    /// Depth-tests the covered pixels of row `y` (`keys`, `ids`: that row of the image; `ids`
+    /// is not touched unless `IDS`).
     #[inline]
-    fn fill_row(&self, y: usize, keys: &mut [f32], ids: &mut [u32]) {
+    fn fill_row<const IDS: bool>(&self, y: usize, keys: &mut [f32], ids: &mut [u32]) {
         let key_at =
             |x: usize| self.k0 + self.ka * (x as f64 - self.x0) + self.kb * (y as f64 - self.y0);
         match &self.coverage {
@@ -329,7 +330,9 @@ impl Setup {
                         let kf = k as f32;
                         if kf < keys[x] {
                             keys[x] = kf;
-                            ids[x] = self.id;
+                            if IDS {
+                                ids[x] = self.id;
+                            }
                         }
                     }
                     for j in 0..3 {
@@ -346,11 +349,13 @@ impl Setup {
                 }
                 let (x0, x1) = (x0 as usize, x1 as usize);
                 let mut k = key_at(x0);
-                for (kd, id) in keys[x0..x1].iter_mut().zip(ids[x0..x1].iter_mut()) {
+                for x in x0..x1 {
                     let kf = k as f32;
-                    if kf < *kd {
-                        *kd = kf;
-                        *id = self.id;
+                    if kf < keys[x] {
+                        keys[x] = kf;
+                        if IDS {
+                            ids[x] = self.id;
+                        }
                     }
                     k += self.ka;
                 }
@@ -381,6 +386,39 @@ pub fn rasterize(
     mode: DepthInterpolation,
     culling: Culling,
 ) -> Visibility {
+    let (key, triangle) = z_buffer::<true>(vertices, triangles, width, height, mode, culling);
+    Visibility {
+        width,
+        height,
+        triangle,
+        key,
+    }
+}
+
+/// Only the depth keys of [`rasterize`] (no triangle ids): for shadow maps.
+///
+/// # Panics
+/// As [`rasterize`].
+pub fn depth_keys(
+    vertices: &[ScreenVertex],
+    triangles: &[[u32; 3]],
+    width: usize,
+    height: usize,
+    mode: DepthInterpolation,
+    culling: Culling,
+) -> Vec<f32> {
+    z_buffer::<false>(vertices, triangles, width, height, mode, culling).0
+}
+
+/// The z-buffer's keys and, with `IDS`, triangle ids (else an empty vector).
+fn z_buffer<const IDS: bool>(
+    vertices: &[ScreenVertex],
+    triangles: &[[u32; 3]],
+    width: usize,
+    height: usize,
+    mode: DepthInterpolation,
+    culling: Culling,
+) -> (Vec<f32>, Vec<u32>) {
     assert!(triangles.len() < NO_TRIANGLE as usize, "too many triangles");
     // Set up in chunks (kept as they are: no concatenation), in triangle order.
     const CHUNK: usize = 4096;
@@ -424,28 +462,39 @@ pub fn rasterize(
     }
 
     let mut key = vec![f32::INFINITY; width * height];
-    let mut triangle = vec![NO_TRIANGLE; width * height];
+    let mut triangle = if IDS {
+        vec![NO_TRIANGLE; width * height]
+    } else {
+        Vec::new()
+    };
+    let fill_band = |b: usize, keys: &mut [f32], ids: &mut [u32]| {
+        let y_start = b * BAND_ROWS;
+        let y_end = (y_start + BAND_ROWS).min(height);
+        for s in &order[start[b]..start[b + 1]] {
+            for y in s.r0.max(y_start)..s.r1.min(y_end) {
+                let row = (y - y_start) * width;
+                let ids = if IDS {
+                    &mut ids[row..row + width]
+                } else {
+                    &mut []
+                };
+                s.fill_row::<IDS>(y, &mut keys[row..row + width], ids);
+            }
+        }
+    };
     if width > 0 {
-        key.par_chunks_mut(BAND_ROWS * width)
-            .zip(triangle.par_chunks_mut(BAND_ROWS * width))
-            .enumerate()
-            .for_each(|(b, (keys, ids))| {
-                let y_start = b * BAND_ROWS;
-                let y_end = (y_start + BAND_ROWS).min(height);
-                for s in &order[start[b]..start[b + 1]] {
-                    for y in s.r0.max(y_start)..s.r1.min(y_end) {
-                        let row = (y - y_start) * width;
-                        s.fill_row(y, &mut keys[row..row + width], &mut ids[row..row + width]);
-                    }
-                }
-            });
+        if IDS {
+            key.par_chunks_mut(BAND_ROWS * width)
+                .zip(triangle.par_chunks_mut(BAND_ROWS * width))
+                .enumerate()
+                .for_each(|(b, (keys, ids))| fill_band(b, keys, ids));
+        } else {
+            key.par_chunks_mut(BAND_ROWS * width)
+                .enumerate()
+                .for_each(|(b, keys)| fill_band(b, keys, &mut []));
+        }
     }
-    Visibility {
-        width,
-        height,
-        triangle,
-        key,
-    }
+    (key, triangle)
 }
 
 /// What the fitting of a model needs besides the image, per pixel centre of the output image
@@ -461,7 +510,8 @@ pub struct Buffers {
     pub triangle: Vec<u32>,
     /// Perspective-correct barycentric coordinates λ of the pixel centre in that triangle
     /// (weights of its three vertices, in the order the triangle lists them; Σλ = 1);
-    /// zero where no triangle is.
+    /// zero where no triangle is. Coverage is decided on vertices snapped to 1/256 px, λ on
+    /// the exact ones, so at a triangle's edges a weight may be very slightly negative.
     pub bary: Vec<[f32; 3]>,
 }
 
@@ -565,6 +615,24 @@ mod tests {
             }
         }
         assert!(small > 1000, "{small}");
+    }
+
+    #[test]
+    fn depth_keys_equal_the_z_buffer_keys() {
+        let verts = [
+            v(0.0, 0.0, 2.0),
+            v(30.0, 3.0, 1.0),
+            v(4.0, 40.0, 3.0),
+            v(20.0, 30.0, 0.5),
+        ];
+        let tris = [[0, 1, 2], [1, 3, 2], [0, 2, 1]];
+        for mode in [DepthInterpolation::Linear, DepthInterpolation::Perspective] {
+            let vis = rasterize(&verts, &tris, 33, 41, mode, Culling::None);
+            assert_eq!(
+                depth_keys(&verts, &tris, 33, 41, mode, Culling::None),
+                vis.key
+            );
+        }
     }
 
     #[test]

@@ -24,7 +24,7 @@
 //! occluders thinner than a texel may be missed. Cost: one more visibility pass per light at
 //! `size`², with both faces of every triangle.
 
-use super::rasterize::{rasterize, Culling, DepthInterpolation, ScreenVertex};
+use super::rasterize::{depth_keys, Culling, DepthInterpolation, ScreenVertex};
 use rayon::prelude::*;
 
 /// The depth map of a mesh as seen from one directed light.
@@ -123,7 +123,7 @@ impl ShadowMap {
             .with_min_len(4096)
             .map(|&p| map.to_map(p))
             .collect();
-        let vis = rasterize(
+        map.depth = depth_keys(
             &screen,
             triangles,
             size,
@@ -131,7 +131,6 @@ impl ShadowMap {
             DepthInterpolation::Linear,
             Culling::None,
         );
-        map.depth = vis.key;
         map
     }
 
