@@ -208,7 +208,9 @@ pub(crate) fn downsample(
 /// Smooth vertex normals: the sum of the normals of the triangles around each vertex, each
 /// weighted by the triangle's area, i.e. Σ (v₁ − v₀) × (v₂ − v₀) (unnormalised; zero for a
 /// vertex in no triangle or only degenerate ones). They point to the side from which the
-/// triangles are counter-clockwise.
+/// triangles are counter-clockwise. The plain-buffer counterpart of
+/// [`mesh::vertex_normals`](crate::mesh::vertex_normals::vertex_normals), which takes a
+/// polygon [`Mesh`](crate::mesh::Mesh) and normalises.
 ///
 /// # Panics
 /// When an index is out of range.
