@@ -22,9 +22,21 @@ use super::Mesh;
 
 /// Area-weighted unit normals, one per vertex.
 pub fn vertex_normals(mesh: &Mesh) -> Vec<[f64; 3]> {
-    let p = &mesh.positions;
+    vertex_normals_of(&mesh.positions, mesh.faces())
+}
+
+/// [`vertex_normals`] over plain buffers: the polygons `faces` (vertex indices) over
+/// `positions`; triangles as `triangles.iter().map(|t| &t[..])`.
+///
+/// # Panics
+/// When an index is out of range.
+pub fn vertex_normals_of<'a>(
+    positions: &[[f64; 3]],
+    faces: impl Iterator<Item = &'a [u32]>,
+) -> Vec<[f64; 3]> {
+    let p = positions;
     let mut sums = vec![[0.0f64; 3]; p.len()];
-    for face in mesh.faces() {
+    for face in faces {
         let mut area = [0.0; 3];
         let o = p[face[0] as usize];
         for w in face[1..].windows(2) {

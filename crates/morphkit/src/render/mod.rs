@@ -80,9 +80,9 @@ pub mod shadow;
 pub use camera::{Camera, Pose, Projection};
 pub use lights::{DirectedLight, Illumination};
 pub use rasterize::{Buffers, Culling, NO_TRIANGLE};
-pub use shade::vertex_normals;
 pub use shadow::ShadowMap;
 
+use crate::mesh::vertex_normals::vertex_normals_of;
 use crate::raster::Image;
 use rasterize::{rasterize, DepthInterpolation, ScreenVertex};
 use rayon::prelude::*;
@@ -378,7 +378,7 @@ pub fn render(
             .with_min_len(4096)
             .map(|&v| unit_f32(pose.rotate(v)))
             .collect(),
-        None => vertex_normals(&positions, mesh.triangles)
+        None => vertex_normals_of(&positions, mesh.triangles.iter().map(|t| &t[..]))
             .into_iter()
             .map(unit_f32)
             .collect(),

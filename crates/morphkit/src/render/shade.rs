@@ -205,44 +205,6 @@ pub(crate) fn downsample(
     out
 }
 
-/// Smooth vertex normals: the sum of the normals of the triangles around each vertex, each
-/// weighted by the triangle's area, i.e. Σ (v₁ − v₀) × (v₂ − v₀) (unnormalised; zero for a
-/// vertex in no triangle or only degenerate ones). They point to the side from which the
-/// triangles are counter-clockwise. The plain-buffer counterpart of
-/// [`mesh::vertex_normals`](crate::mesh::vertex_normals::vertex_normals), which takes a
-/// polygon [`Mesh`](crate::mesh::Mesh) and normalises.
-///
-/// # Panics
-/// When an index is out of range.
-///
-/// ```
-/// use morphkit::render::vertex_normals;
-/// let n = vertex_normals(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[[0, 1, 2]]);
-/// assert_eq!(n[0], [0.0, 0.0, 1.0]);
-/// ```
-pub fn vertex_normals(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<[f64; 3]> {
-    let mut normals = vec![[0.0f64; 3]; positions.len()];
-    for t in triangles {
-        let [a, b, c] = t.map(|i| positions[i as usize]);
-        let (e1, e2) = (
-            [0, 1, 2].map(|k| b[k] - a[k]),
-            [0, 1, 2].map(|k| c[k] - a[k]),
-        );
-        let n = [
-            e1[1] * e2[2] - e1[2] * e2[1],
-            e1[2] * e2[0] - e1[0] * e2[2],
-            e1[0] * e2[1] - e1[1] * e2[0],
-        ];
-        for &i in t {
-            let v = &mut normals[i as usize];
-            for k in 0..3 {
-                v[k] += n[k];
-            }
-        }
-    }
-    normals
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
