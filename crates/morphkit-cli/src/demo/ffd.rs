@@ -1,14 +1,19 @@
 //! The free-form deformation pictures of the demo.
 
-use super::wireframe::{panels_svg, Panel, View};
 use anyhow::{Context, Result};
+use morphkit::ffd::deform_mesh::{deform_mesh, jacobian_dets};
 use morphkit::ffd::image_warp::warp_image;
 use morphkit::ffd::jacobian::det_colour;
 use morphkit::ffd::{Basis, Ffd, JacobianStats, Lattice, Sequence};
 use morphkit::geom::Point2;
 use morphkit::mesh::primitives::torus;
+use morphkit::mesh::volume::signed_volume;
 use morphkit::raster::draw::draw_line;
 use morphkit::raster::{Image, Interpolation};
+use morphkit::render::{
+    render, Background, Camera, DirectedLight, Illumination, MeshData, Pose, Projection,
+    RenderOptions,
+};
 
 /// The grid image bent by a 2D Bernstein lattice: the input with the lattice at rest, and
 /// the output with the moved lattice. Returns the two pictures and a caption.
@@ -75,10 +80,11 @@ pub fn draw_lattice(img: &mut Image<u8>, lattice: &Lattice) {
     }
 }
 
-/// A torus bent and pinched by a 3D Bernstein lattice, drawn before and after, the deformed
-/// one coloured by det J. Returns the SVG and a caption.
-pub fn mesh_ffd() -> Result<(String, String)> {
-    let mesh = torus(1.0, 0.38, 72, 28)?;
+/// A torus bent and pinched by a 3D Bernstein lattice, rendered before and after (with the
+/// lattice's control net drawn over it), the deformed one coloured by det J. Returns the two
+/// pictures and a caption.
+pub fn mesh_ffd() -> Result<(Vec<Image<u8>>, String)> {
+    let mesh = torus(1.0, 0.38, 144, 56)?;
     let [min, max] = mesh.bounding_box().context("the torus has vertices")?;
     let rest = Lattice::around_box(Basis::Bernstein, 3, min, max, [3, 2, 2], 0.08)?;
     let mut lat = rest.clone();
@@ -90,64 +96,134 @@ pub fn mesh_ffd() -> Result<(String, String)> {
                 let p = lat.index(i, j, k);
                 // Bend: lift the ends, and pinch the middle in y (det J < 1 there) while the
                 // ends spread (det J > 1).
-                lat.control_points[p][2] += 0.9 * (2.0 * s - 1.0).powi(2);
+                lat.control_points[p][2] += 0.8 * (2.0 * s - 1.0).powi(2);
                 let y = lat.control_points[p][1];
-                lat.control_points[p][1] = y * (0.55 + 0.9 * (2.0 * s - 1.0).powi(2));
+                lat.control_points[p][1] = y * (0.35 + 1.3 * (2.0 * s - 1.0).powi(2));
             }
         }
     }
-    let ffd = Ffd::new(&lat)?;
-    let mut deformed = mesh.positions.clone();
-    ffd.deform_points(&mut deformed);
-    let dets: Vec<f64> = mesh
-        .positions
-        .iter()
-        .map(|&x| ffd.jacobian_det(x))
-        .collect();
+    let seq = Sequence::new(vec![Ffd::new(&lat)?]);
+    let dets = jacobian_dets(&seq, &mesh.positions);
     let stats = JacobianStats::of(&dets);
+    let mut deformed = mesh.clone();
+    deform_mesh(&seq, &mut deformed, &|_| {});
     let colors: Vec<[f32; 3]> = dets.iter().map(|&d| det_colour(d)).collect();
-    let grey = vec![[0.8f32, 0.8, 0.8]; mesh.positions.len()];
-    let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
-    let (rest_net, rest_pts) = net(&rest);
-    let (moved_net, moved_pts) = net(&lat);
-    let v0 = morphkit::mesh::volume::signed_volume(&mesh);
-    let mut after = mesh.clone();
-    after.positions = deformed.clone();
-    let v1 = morphkit::mesh::volume::signed_volume(&after);
-    let title_after = format!(
-        "after: det J from {:.2} to {:.2} (blue shrinks, red grows); volume {:.3} → {:.3}",
-        stats.min, stats.max, v0, v1
+    let grey = vec![[0.75f32, 0.75, 0.75]; mesh.positions.len()];
+    // A floor under the lattice to catch the shadow: two triangles after the torus's.
+    let mut triangles: Vec<[u32; 3]> = mesh.triangles().collect();
+    let v = mesh.positions.len() as u32;
+    triangles.extend([[v, v + 1, v + 2], [v, v + 2, v + 3]]);
+    let (cx, cy, r, z) = (
+        0.5 * (min[0] + max[0]),
+        0.5 * (min[1] + max[1]),
+        2.2,
+        min[2] - 0.35,
     );
-    let svg = panels_svg(
-        &[
-            Panel {
-                positions: &mesh.positions,
-                triangles: &triangles,
-                colors: &grey,
-                lines: &rest_net,
-                markers: &rest_pts,
-                title: "a torus in a degree (3, 2, 2) Bernstein lattice",
-            },
-            Panel {
-                positions: &deformed,
-                triangles: &triangles,
-                colors: &colors,
-                lines: &moved_net,
-                markers: &moved_pts,
-                title: &title_after,
-            },
-        ],
-        &View {
-            yaw: -25.0,
-            pitch: 55.0,
-        },
-        1200.0,
+    let floor = [
+        [cx - r, cy - r, z],
+        [cx + r, cy - r, z],
+        [cx + r, cy + r, z],
+        [cx - r, cy + r, z],
+    ];
+    let with_floor =
+        |p: &[[f64; 3]]| -> Vec<[f64; 3]> { p.iter().chain(&floor).copied().collect() };
+    let floor_colour = [0.93f32, 0.92, 0.88];
+    let colors: Vec<[f32; 3]> = colors.into_iter().chain([floor_colour; 4]).collect();
+    let grey: Vec<[f32; 3]> = grey.into_iter().chain([floor_colour; 4]).collect();
+    let (w, h) = (520, 400);
+    // Both pictures framed alike: around everything either shows.
+    let mut all = with_floor(&deformed.positions);
+    all.extend(&rest.control_points);
+    all.extend(&lat.control_points);
+    let camera = Camera::framing(
+        &all,
+        z_up_view(35.0, 30.0),
+        Projection::PerspectiveFov { fov_y_deg: 30.0 },
+        w,
+        h,
+        1.0,
     );
+    let illumination = Illumination {
+        ambient: [0.35; 3],
+        lights: vec![DirectedLight {
+            // From above and to the left of the model, in camera coordinates.
+            direction: z_up_view(35.0, 30.0).rotate([-0.4, -0.3, 1.0]),
+            intensity: [0.75; 3],
+        }],
+        specular: 0.15,
+        shininess: 30.0,
+        ..Illumination::default()
+    };
+    let options = RenderOptions {
+        width: w,
+        height: h,
+        supersample: 2,
+        background: Background::Color([1.0; 3]),
+        shadows: true,
+        ..RenderOptions::default()
+    };
+    let picture =
+        |positions: &[[f64; 3]], colors: &[[f32; 3]], lattice: &Lattice| -> Result<Image<u8>> {
+            let data = MeshData::new(positions, &triangles).with_colors(colors);
+            let mut img = rgb(&render(&data, &camera, &illumination, &options)?.image);
+            let (lines, points) = net(lattice);
+            let at = |p: [f64; 3]| camera.project(p, w, h).map(|q| Point2::new(q[0], q[1]));
+            let colour = [200.0, 30.0, 160.0];
+            for (a, b) in lines {
+                if let (Some(a), Some(b)) = (at(a), at(b)) {
+                    draw_line(&mut img, a, b, &colour);
+                }
+            }
+            for c in points.into_iter().filter_map(at) {
+                for d in -2..=2 {
+                    let d = d as f64;
+                    draw_line(
+                        &mut img,
+                        Point2::new(c.x - 2.0, c.y + d),
+                        Point2::new(c.x + 2.0, c.y + d),
+                        &colour,
+                    );
+                }
+            }
+            Ok(img)
+        };
+    let before = picture(&with_floor(&mesh.positions), &grey, &rest)?;
+    let after = picture(&with_floor(&deformed.positions), &colors, &lat)?;
     let caption = format!(
-        "free-form deformation of a mesh ({} vertices): the lattice's ends lifted and its middle pinched; the deformed torus coloured by det J, the local volume change",
-        mesh.positions.len()
+        "free-form deformation of a mesh ({} vertices, rendered by morphkit with a cast shadow): a torus in a degree (3, 2, 2) Bernstein lattice | the lattice's ends lifted and its middle pinched, the torus coloured by det J, from {:.2} to {:.2} (white: volume kept, blue: shrunk, red: grown); volume {:.3} → {:.3}",
+        mesh.positions.len(),
+        stats.min,
+        stats.max,
+        signed_volume(&mesh),
+        signed_volume(&deformed)
     );
-    Ok((svg, caption))
+    Ok((vec![before, after], caption))
+}
+
+/// The view of a z-up model from `elevation` degrees above its horizon, turned `spin` degrees
+/// about its vertical axis first (the camera looks down −z with y up).
+fn z_up_view(elevation: f64, spin: f64) -> Pose {
+    let (ss, cs) = spin.to_radians().sin_cos();
+    // Model z to camera y (up), then tilted towards the viewer by the elevation.
+    let (se, ce) = elevation.to_radians().sin_cos();
+    let spin = [[cs, -ss, 0.0], [ss, cs, 0.0], [0.0, 0.0, 1.0]];
+    let tilt = [[1.0, 0.0, 0.0], [0.0, se, ce], [0.0, -ce, se]];
+    let rotation = std::array::from_fn(|r| {
+        std::array::from_fn(|c| (0..3).map(|k| tilt[r][k] * spin[k][c]).sum())
+    });
+    Pose {
+        rotation,
+        ..Pose::default()
+    }
+}
+
+/// The RGB part of an RGBA image.
+fn rgb(img: &Image<u8>) -> Image<u8> {
+    let mut out = Image::<u8>::new(img.width, img.height, 3);
+    for (o, i) in out.data.chunks_exact_mut(3).zip(img.data.chunks_exact(4)) {
+        o.copy_from_slice(&i[..3]);
+    }
+    out
 }
 
 /// A line segment in space.

@@ -20,7 +20,6 @@ use std::fmt::Write;
 use std::path::PathBuf;
 
 mod ffd;
-mod wireframe;
 
 /// Write a gallery of results on built-in data (pictures and an index.html).
 #[derive(clap::Args)]
@@ -215,9 +214,14 @@ pub fn run(args: Args) -> Result<()> {
     )?;
 
     // 8. Free-form deformation of a mesh, coloured by det J.
-    let (svg, caption) = ffd::mesh_ffd()?;
-    let file = "ffd_mesh.svg";
-    gallery.add(file, caption, svg.as_bytes())?;
+    let (pictures, caption) = ffd::mesh_ffd()?;
+    let strip = side_by_side(&pictures.iter().collect::<Vec<_>>());
+    let file = "ffd_mesh.png";
+    gallery.add(
+        file,
+        caption,
+        &encode_image(&AnyImage::U8(strip), file.as_ref())?,
+    )?;
 
     let index = dir.join("index.html");
     write_atomic(&index, index_html(&gallery.entries).as_bytes())?;

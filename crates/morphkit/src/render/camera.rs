@@ -305,6 +305,17 @@ impl Camera {
         }
     }
 
+    /// Where model point `x` lands in a `width` × `height` image: pixel coordinates and the
+    /// depth in front of the camera; `None` behind the near plane (or for an invalid
+    /// camera). For drawing overlays (points, lines) over a rendered image.
+    pub fn project(&self, x: [f64; 3], width: usize, height: usize) -> Option<[f64; 3]> {
+        let p = self
+            .projector(width, height, 1)
+            .ok()?
+            .project(self.pose.transform_point(x));
+        p[0].is_finite().then_some(p)
+    }
+
     /// The projection for a `width` × `height` image rendered with `supersample`² samples per
     /// pixel: image coordinates of the supersampled grid, u_ss = (u + ½)·n − ½.
     pub(crate) fn projector(
