@@ -221,7 +221,15 @@ fn main() {
         // point goes through the same arithmetic, inside or out).
         let mut work = pts.to_vec();
         let (t32, _) = best_of(5, || ffd.deform_points_f32(&mut work));
+        let outside = |p: &[f32; 3]| p.iter().any(|&v| !(0.0..=1.0).contains(&v));
+        let drifted = work.iter().filter(|p| outside(p)).count();
+        let skipped = work.chunks(8).filter(|b| b.iter().all(outside)).count();
         drop(work);
+        println!(
+            "after the 6 in-place passes: {:.2} % of points outside the lattice, {skipped} \
+             blocks of 8 wholly outside (skipped by the kernel)",
+            100.0 * drifted as f64 / n as f64
+        );
         // morphkit f32 into a new Vec, like the peers' APIs: copy + deform.
         let (t32_new, out32) = best_of(5, || {
             let mut out = pts.to_vec();
