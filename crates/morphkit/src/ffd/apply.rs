@@ -423,7 +423,10 @@ mod avx2 {
         let [l, m, n] = k.degree;
         let zero = V::splat(S::<V>::ZERO);
         let one = V::splat(S::<V>::ONE);
-        let mut basis = vec![zero; l + m + n + 3];
+        // Two registers of points at a time, so that each step of the contraction has six
+        // independent FMA chains (one per coordinate and register) to hide FMA latency.
+        const G: usize = 2;
+        let mut basis = vec![[zero; G]; l + m + n + 3];
         let origin = k.origin.map(|v| V::splat(v));
         let rows = k.rows.map(|r| r.map(|v| V::splat(v)));
         let all = V::splat(S::<V>::ZERO).within(zero, one); // all lanes set
@@ -433,78 +436,90 @@ mod avx2 {
             .iter()
             .map(|d| d.map(|v| V::splat(v)))
             .collect();
-        let mut xs = [[S::<V>::ZERO; 8]; 3];
-        for block in points.chunks_mut(V::N) {
-            for c in 0..3 {
-                xs[c] = [k.origin[c]; 8];
-            }
-            for (lane, q) in block.iter().enumerate() {
+        let mut xs = [[[S::<V>::ZERO; 8]; 3]; G];
+        for block in points.chunks_mut(V::N * G) {
+            let mut p = [[zero; 3]; G];
+            let mut mask = [all; G];
+            let mut stu = [[zero; 3]; G];
+            let mut any = false;
+            for g in 0..G {
+                let part = block.chunks(V::N).nth(g).unwrap_or(&[]);
                 for c in 0..3 {
-                    xs[c][lane] = q[c];
+                    xs[g][c] = [k.origin[c]; 8];
                 }
+                for (lane, q) in part.iter().enumerate() {
+                    for c in 0..3 {
+                        xs[g][c][lane] = q[c];
+                    }
+                }
+                p[g] = [V::load(&xs[g][0]), V::load(&xs[g][1]), V::load(&xs[g][2])];
+                let d: [V; 3] = std::array::from_fn(|c| p[g][c].sub(origin[c]));
+                for a in 0..3 {
+                    let r = rows[a];
+                    let t = r[0].fmadd(d[0], r[1].fmadd(d[1], r[2].mul(d[2])));
+                    mask[g] = mask[g].and(t.within(zero, one));
+                    stu[g][a] = t.max(zero).min(one);
+                }
+                any |= mask[g].bits() & ((1i32 << part.len()) - 1) != 0;
             }
-            let p = [V::load(&xs[0]), V::load(&xs[1]), V::load(&xs[2])];
-            let d = [
-                p[0].sub(origin[0]),
-                p[1].sub(origin[1]),
-                p[2].sub(origin[2]),
-            ];
-            let mut mask = all;
-            let mut stu = [zero; 3];
-            for a in 0..3 {
-                let r = rows[a];
-                let t = r[0].fmadd(d[0], r[1].fmadd(d[1], r[2].mul(d[2])));
-                mask = mask.and(t.within(zero, one));
-                stu[a] = t.max(zero).min(one);
-            }
-            let valid = (1i32 << block.len()) - 1;
-            if mask.bits() & valid == 0 {
+            if !any {
                 continue;
             }
             // Bernstein values bᵢ = C(d, i) tⁱ (1 − t)^(d − i), axis by axis.
             let mut offset = 0;
-            for (axis, &t) in stu.iter().enumerate() {
+            for axis in 0..3 {
                 let b = &mut basis[offset..offset + k.degree[axis] + 1];
                 offset += b.len();
-                let mut power = one;
-                for (bi, &binom) in b.iter_mut().zip(&k.binomial[axis]) {
-                    *bi = V::splat(binom).mul(power);
-                    power = power.mul(t);
-                }
-                let (mut q, s) = (one, one.sub(t));
-                for bi in b.iter_mut().rev() {
-                    *bi = bi.mul(q);
-                    q = q.mul(s);
+                for g in 0..G {
+                    let t = stu[g][axis];
+                    let mut power = one;
+                    for (bi, &binom) in b.iter_mut().zip(&k.binomial[axis]) {
+                        bi[g] = V::splat(binom).mul(power);
+                        power = power.mul(t);
+                    }
+                    let (mut q, s) = (one, one.sub(t));
+                    for bi in b.iter_mut().rev() {
+                        bi[g] = bi[g].mul(q);
+                        q = q.mul(s);
+                    }
                 }
             }
             let (bs, rest) = basis.split_at(l + 1);
             let (bt, bu) = rest.split_at(m + 1);
             let bu = &bu[..n + 1];
-            let mut acc = [zero; 3];
-            for (i, &bsi) in bs.iter().enumerate() {
-                let mut ai = [zero; 3];
-                for (j, &btj) in bt.iter().enumerate() {
+            let mut acc = [[zero; 3]; G];
+            for (i, bsi) in bs.iter().enumerate() {
+                let mut ai = [[zero; 3]; G];
+                for (j, btj) in bt.iter().enumerate() {
                     let base = (i * (m + 1) + j) * (n + 1);
-                    let mut aj = [zero; 3];
-                    for (dk, &buk) in displacement[base..base + n + 1].iter().zip(bu) {
-                        for c in 0..3 {
-                            aj[c] = buk.fmadd(dk[c], aj[c]);
+                    let mut aj = [[zero; 3]; G];
+                    for (dk, buk) in displacement[base..base + n + 1].iter().zip(bu) {
+                        for g in 0..G {
+                            for c in 0..3 {
+                                aj[g][c] = buk[g].fmadd(dk[c], aj[g][c]);
+                            }
                         }
                     }
-                    for c in 0..3 {
-                        ai[c] = btj.fmadd(aj[c], ai[c]);
+                    for g in 0..G {
+                        for c in 0..3 {
+                            ai[g][c] = btj[g].fmadd(aj[g][c], ai[g][c]);
+                        }
                     }
                 }
-                for c in 0..3 {
-                    acc[c] = bsi.fmadd(ai[c], acc[c]);
+                for g in 0..G {
+                    for c in 0..3 {
+                        acc[g][c] = bsi[g].fmadd(ai[g][c], acc[g][c]);
+                    }
                 }
             }
-            for c in 0..3 {
-                p[c].add(acc[c].and(mask)).store(&mut xs[c]);
-            }
-            for (lane, q) in block.iter_mut().enumerate() {
+            for (g, part) in block.chunks_mut(V::N).enumerate() {
                 for c in 0..3 {
-                    q[c] = xs[c][lane];
+                    p[g][c].add(acc[g][c].and(mask[g])).store(&mut xs[g][c]);
+                }
+                for (lane, q) in part.iter_mut().enumerate() {
+                    for c in 0..3 {
+                        q[c] = xs[g][c][lane];
+                    }
                 }
             }
         }
