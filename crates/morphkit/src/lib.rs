@@ -12,6 +12,8 @@
 //! - [`warp`] — control-point image warps (piecewise affine, thin-plate spline);
 //!   [`morph`] — morph frames between two images; [`ffd`] — free-form deformation of
 //!   space by a lattice of control points (Bernstein or B-spline), its Jacobian.
+//! - [`face`] — the 3D morphable face model: a synthetic face population, PCA of shape and
+//!   colour, sampling, projection, attribute directions, the model file (safetensors).
 //!
 //! Coordinates are image pixels: x to the right, y down, the centre of the top-left pixel at
 //! (0, 0). The library does no printing; every fallible function returns a typed error.
@@ -25,6 +27,7 @@
 //! assert!(q.min_angle_deg > 0.0);
 //! ```
 
+pub mod face;
 pub mod ffd;
 pub mod geom;
 pub mod mesh;
@@ -56,4 +59,6 @@ pub enum Error {
     Ffd(#[from] ffd::FfdError),
     #[error(transparent)]
     Mesh(#[from] mesh::MeshError),
+    #[error(transparent)]
+    Face(#[from] face::FaceError),
 }

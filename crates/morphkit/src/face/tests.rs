@@ -1,0 +1,235 @@
+//! Tests of the face model on the synthetic population: reconstruction, basis properties,
+//! attribute recovery, the model file and bad input.
+
+use super::attributes::attribute_direction;
+use super::model_file::{encode_model, parse_model};
+use super::synth::Generator;
+use super::*;
+use crate::mesh::Mesh;
+use std::sync::OnceLock;
+
+/// 3 levels (28k vertices), 40 faces, seed 1: shared by the tests below.
+fn population() -> &'static (Generator, Vec<synth::SynthFace>) {
+    static P: OnceLock<(Generator, Vec<synth::SynthFace>)> = OnceLock::new();
+    P.get_or_init(|| {
+        let g = Generator::new(3);
+        let faces = g.population(1, 40);
+        (g, faces)
+    })
+}
+
+fn meshes() -> Vec<Mesh> {
+    population().1.iter().map(|f| f.mesh.clone()).collect()
+}
+
+fn model(align: bool) -> &'static FaceModel {
+    static A: OnceLock<FaceModel> = OnceLock::new();
+    static U: OnceLock<FaceModel> = OnceLock::new();
+    let cell = if align { &A } else { &U };
+    cell.get_or_init(|| {
+        build_model(
+            &meshes(),
+            &BuildOptions {
+                align,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    })
+}
+
+fn rel_err(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    let e: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(p, q)| (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>())
+        .sum();
+    let n: f64 = b.iter().map(|q| q.iter().map(|v| v * v).sum::<f64>()).sum();
+    (e / n).sqrt()
+}
+
+#[test]
+fn every_training_face_is_reconstructed_with_all_components() {
+    for align in [false, true] {
+        let m = model(align);
+        assert!(m.shape.num_components() <= 39);
+        eprintln!(
+            "align {align}: {} shape, {} colour components, sigma {:?}",
+            m.shape.num_components(),
+            m.color.num_components(),
+            m.shape.sigma
+        );
+        for f in meshes() {
+            let p = m.project(&f, 0.0).unwrap();
+            let e = rel_err(&p.reconstruction.positions, &f.positions);
+            assert!(e < 1e-5, "align {align}: relative error {e}");
+            let c = |v: &[[f32; 3]]| v.iter().map(|c| c.map(|x| x as f64)).collect::<Vec<_>>();
+            let ce = rel_err(&c(&p.reconstruction.colors), &c(&f.colors));
+            assert!(ce < 1e-5, "align {align}: colour relative error {ce}");
+        }
+    }
+}
+
+#[test]
+fn basis_is_orthonormal_and_variances_descend() {
+    let m = model(true);
+    for p in [&m.shape, &m.color] {
+        assert!(p.sigma.windows(2).all(|w| w[0] >= w[1]));
+        let k = p.num_components();
+        for i in 0..k {
+            for j in i..k {
+                let dot: f64 = p
+                    .component(i)
+                    .iter()
+                    .zip(p.component(j))
+                    .map(|(&a, &b)| a as f64 * b as f64)
+                    .sum();
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((dot - want).abs() < 1e-4, "{i}·{j} = {dot}");
+            }
+        }
+    }
+}
+
+#[test]
+fn attribute_directions_are_recovered() {
+    // The population of the issue (200 faces), at 2 levels (7k vertices) to stay fast.
+    let g = Generator::new(2);
+    let faces = g.population(1, 200);
+    let meshes: Vec<Mesh> = faces.iter().map(|f| f.mesh.clone()).collect();
+    let model = build_model(
+        &meshes,
+        &BuildOptions {
+            align: false,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let m = &model;
+    for (a, name) in synth::ATTRIBUTES.iter().enumerate() {
+        let labels: Vec<f64> = faces.iter().map(|f| f.labels[a]).collect();
+        let dir = attribute_direction(m, &meshes, &labels, name).unwrap();
+        let truth: Vec<f64> = g.shape_direction(a).iter().flatten().copied().collect();
+        let dot: f64 = dir.shape.iter().zip(&truth).map(|(a, b)| a * b).sum();
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let cos = dot / (norm(&dir.shape) * norm(&truth));
+        eprintln!("{name}: cosine {cos}");
+        assert!(cos > 0.9, "{name}: cosine {cos}");
+        // +ΔS raises the label: a face moved along it projects further along the truth.
+        let base = m.mean_coefficients();
+        let (moved, _) = dir.apply(m, &base, 1.0).unwrap();
+        let mean = m.instance(&base).unwrap();
+        let along: f64 = moved
+            .positions
+            .iter()
+            .zip(&mean.positions)
+            .zip(g.shape_direction(a))
+            .map(|((p, q), t)| (0..3).map(|k| (p[k] - q[k]) * t[k]).sum::<f64>())
+            .sum();
+        assert!(along > 0.0);
+    }
+}
+
+#[test]
+fn model_file_round_trip_and_corruption() {
+    let m = model(true);
+    let bytes = encode_model(m);
+    let back = parse_model(&bytes, "m.safetensors").unwrap();
+    assert_eq!(&back, m);
+    // Truncated.
+    let e = parse_model(&bytes[..bytes.len() - 10], "m.safetensors")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("m.safetensors") && e.contains("truncated"),
+        "{e}"
+    );
+    let e = parse_model(&bytes[..5], "m.safetensors")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("too short"), "{e}");
+    // A wrong dtype in the header.
+    let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+    let header = std::str::from_utf8(&bytes[8..8 + n]).unwrap();
+    let bad = header.replacen("\"dtype\":\"F64\"", "\"dtype\":\"I8\"", 1);
+    assert_eq!(bad.len(), header.len() - 1);
+    let mut b2 = ((n - 1) as u64).to_le_bytes().to_vec();
+    b2.extend_from_slice(bad.as_bytes());
+    b2.extend_from_slice(&bytes[8 + n..]);
+    let e = parse_model(&b2, "m.safetensors").unwrap_err().to_string();
+    assert!(e.contains("dtype I8"), "{e}");
+    // A header length beyond the file.
+    let mut b3 = bytes.clone();
+    b3[..8].copy_from_slice(&(bytes.len() as u64).to_le_bytes());
+    assert!(parse_model(&b3, "m.safetensors")
+        .unwrap_err()
+        .to_string()
+        .contains("header length"));
+    // Garbage.
+    assert!(parse_model(&[0u8; 64], "m.safetensors").is_err());
+}
+
+#[test]
+fn mismatched_meshes_are_named() {
+    let mut ms = meshes()[..3].to_vec();
+    ms[2].positions.push([0.0; 3]);
+    ms[2].colors.push([0.0; 3]);
+    let opts = BuildOptions {
+        names: vec!["a.ply".into(), "b.ply".into(), "c.ply".into()],
+        ..Default::default()
+    };
+    let e = build_model(&ms, &opts).unwrap_err().to_string();
+    assert!(
+        e.starts_with("c.ply:") && e.contains("vertices") && e.contains("a.ply"),
+        "{e}"
+    );
+    let mut ms = meshes()[..3].to_vec();
+    ms[1].face_indices.swap(0, 1);
+    let e = build_model(&ms, &opts).unwrap_err().to_string();
+    assert!(e.starts_with("b.ply:") && e.contains("face 0"), "{e}");
+    let mut ms = meshes()[..3].to_vec();
+    ms[1].colors.clear();
+    let e = build_model(&ms, &opts).unwrap_err().to_string();
+    assert!(e.starts_with("b.ply:") && e.contains("colours"), "{e}");
+    assert!(build_model(&meshes()[..1], &opts).is_err());
+}
+
+#[test]
+fn labels_and_coefficients_files() {
+    let l = Labels::parse("file,weight,smile\na.ply,1,0.5\nb.ply,-1,0.25\n", "l.csv").unwrap();
+    assert_eq!(l.column("smile").unwrap(), vec![0.5, 0.25]);
+    let e = l.column("age").unwrap_err().to_string();
+    assert!(
+        e.contains("l.csv") && e.contains("\"age\"") && e.contains("weight, smile"),
+        "{e}"
+    );
+    assert!(Labels::parse("file,w\na.ply,x\n", "l.csv")
+        .unwrap_err()
+        .to_string()
+        .contains("line 2"));
+    let c = Coefficients {
+        shape: vec![1.0, -0.5],
+        color: vec![0.25],
+    };
+    assert_eq!(Coefficients::from_json(&c.to_json(), "c.json").unwrap(), c);
+    assert!(Coefficients::from_json("{\"shape\": [1, \"x\"]}", "c.json")
+        .unwrap_err()
+        .to_string()
+        .contains("\"shape\"[1]"));
+    let m = model(true);
+    let too_many = Coefficients {
+        shape: vec![0.0; 100],
+        color: vec![],
+    };
+    assert!(m.instance(&too_many).is_err());
+}
+
+#[test]
+fn the_prior_shrinks_projections() {
+    let m = model(true);
+    let f = &meshes()[0];
+    let free = m.project(f, 0.0).unwrap().coefficients;
+    let tight = m.project(f, 1e3).unwrap().coefficients;
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>();
+    assert!(norm(&tight.shape) < 0.1 * norm(&free.shape));
+}
