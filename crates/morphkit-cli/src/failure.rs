@@ -32,6 +32,7 @@ fn is_library_input_error(c: &(dyn std::error::Error + 'static)) -> bool {
         || c.is::<morphkit::raster::io::ImageIoError>()
         || c.is::<morphkit::ffd::FfdError>()
         || c.is::<morphkit::mesh::MeshError>()
+        || c.is::<morphkit::face::FaceError>()
 }
 
 /// Prints `error: …` (with its causes) and returns the exit code.

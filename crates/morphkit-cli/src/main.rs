@@ -15,6 +15,7 @@ macro_rules! say {
 mod average;
 mod compare;
 mod demo;
+mod face;
 mod failure;
 mod ffd;
 mod mesh;
@@ -48,6 +49,7 @@ enum Command {
     Ffd(ffd::Args),
     Demo(demo::Args),
     Mesh(mesh::Args),
+    Face(face::Args),
 }
 
 fn main() -> ExitCode {
@@ -69,6 +71,7 @@ fn main() -> ExitCode {
         Command::Ffd(args) => ffd::run(args),
         Command::Demo(args) => demo::run(args),
         Command::Mesh(args) => mesh::run(args),
+        Command::Face(args) => face::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,7 +5,7 @@
 //!
 //! The base is MediaPipe's canonical face mesh (468 vertices, 898 triangles, cm, Apache-2.0,
 //! Copyright Google LLC; embedded from `data/canonical_face.obj` with its notice), refined by
-//! [`subdivide`](super::subdivide::subdivide) (`levels` times; 3 levels give 28 880 vertices
+//! [`subdivide`](super::subdivide::subdivide) (`levels` times; 3 levels give 28 881 vertices
 //! and 57 472 triangles). The 468 canonical vertices stay vertices 0–467, so MediaPipe's
 //! landmark ids are vertex ids of every synthetic face.
 //!
