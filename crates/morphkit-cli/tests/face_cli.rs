@@ -1,0 +1,387 @@
+//! `morphkit face` on real files: a small synthetic population through synth, build, info,
+//! sample, project, attribute and edit, and bad input.
+
+mod common;
+
+use common::{assert_input_error, morphkit, scratch, stderr, stdout};
+use morphkit::face::model_file::read_model;
+use morphkit::face::Coefficients;
+use morphkit::mesh::read_mesh;
+use std::path::Path;
+
+fn ok(o: &std::process::Output) -> String {
+    assert!(o.status.success(), "stderr: {}", stderr(o));
+    stdout(o)
+}
+
+/// 20 faces at 2 subdivision levels (7k vertices) and a model of them.
+fn population(dir: &Path) {
+    ok(&morphkit(
+        &[
+            "face",
+            "synth",
+            "--count",
+            "20",
+            "--seed",
+            "1",
+            "--subdivisions",
+            "2",
+            "-o",
+            "faces",
+        ],
+        dir,
+    ));
+    ok(&morphkit(
+        &["face", "build", "faces", "-o", "model.safetensors"],
+        dir,
+    ));
+}
+
+#[test]
+fn synth_build_info_sample_project() {
+    let dir = scratch("face-flow");
+    population(&dir);
+    let labels = std::fs::read_to_string(dir.join("faces/labels.csv")).unwrap();
+    assert!(labels.starts_with("file,weight,masculinity,smile\nface_0000.ply,"));
+    assert_eq!(labels.lines().count(), 21);
+    let f0 = read_mesh(&dir.join("faces/face_0000.ply")).unwrap();
+    assert_eq!(f0.colors.len(), f0.positions.len());
+    // Deterministic: the same seed writes the same bytes.
+    ok(&morphkit(
+        &[
+            "face",
+            "synth",
+            "--count",
+            "2",
+            "--seed",
+            "1",
+            "--subdivisions",
+            "2",
+            "-o",
+            "again",
+        ],
+        &dir,
+    ));
+    assert_eq!(
+        std::fs::read(dir.join("again/face_0001.ply")).unwrap(),
+        std::fs::read(dir.join("faces/face_0001.ply")).unwrap()
+    );
+
+    let model = read_model(&dir.join("model.safetensors")).unwrap();
+    assert_eq!(model.shape.num_components(), 19);
+    assert_eq!(model.landmarks.len(), 468);
+    let info = ok(&morphkit(
+        &["face", "info", "model.safetensors", "--plot", "v.svg"],
+        &dir,
+    ));
+    assert!(
+        info.contains("vertices") && info.contains("19 components"),
+        "{info}"
+    );
+    assert!(std::fs::read_to_string(dir.join("v.svg"))
+        .unwrap()
+        .contains("<polyline"));
+
+    ok(&morphkit(
+        &[
+            "face",
+            "sample",
+            "model.safetensors",
+            "--seed",
+            "4",
+            "--save-coeffs",
+            "c.json",
+            "-o",
+            "s.ply",
+        ],
+        &dir,
+    ));
+    let c = Coefficients::from_json(
+        &std::fs::read_to_string(dir.join("c.json")).unwrap(),
+        "c.json",
+    )
+    .unwrap();
+    assert_eq!(c.shape.len(), 19);
+    // The saved coefficients give the same face again.
+    ok(&morphkit(
+        &[
+            "face",
+            "sample",
+            "model.safetensors",
+            "--coeffs",
+            "c.json",
+            "-o",
+            "s2.ply",
+        ],
+        &dir,
+    ));
+    assert_eq!(
+        std::fs::read(dir.join("s.ply")).unwrap(),
+        std::fs::read(dir.join("s2.ply")).unwrap()
+    );
+
+    let out = ok(&morphkit(
+        &[
+            "face",
+            "project",
+            "model.safetensors",
+            "faces/face_0003.ply",
+            "--save-coeffs",
+            "c3.json",
+            "-o",
+            "r3.ply",
+        ],
+        &dir,
+    ));
+    assert!(out.contains("rms vertex distance"), "{out}");
+    let orig = read_mesh(&dir.join("faces/face_0003.ply")).unwrap();
+    let rec = read_mesh(&dir.join("r3.ply")).unwrap();
+    let err = orig
+        .positions
+        .iter()
+        .zip(&rec.positions)
+        .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max);
+    assert!(err < 1e-3, "{err}");
+    // Projecting a sampled face finds its coefficients (nearly: the model is aligned, so the
+    // face is first fitted to the alignment reference by a similarity, which absorbs a little
+    // of it).
+    ok(&morphkit(
+        &[
+            "face",
+            "project",
+            "model.safetensors",
+            "s.ply",
+            "--save-coeffs",
+            "cs.json",
+        ],
+        &dir,
+    ));
+    let back = Coefficients::from_json(
+        &std::fs::read_to_string(dir.join("cs.json")).unwrap(),
+        "cs.json",
+    )
+    .unwrap();
+    for (a, b) in back.shape.iter().zip(&c.shape) {
+        assert!((a - b).abs() < 0.02, "{a} {b}");
+    }
+}
+
+#[test]
+fn attribute_and_edit() {
+    let dir = scratch("face-attr");
+    population(&dir);
+    ok(&morphkit(
+        &[
+            "face",
+            "attribute",
+            "model.safetensors",
+            "--faces",
+            "faces",
+            "--labels",
+            "faces/labels.csv",
+            "--column",
+            "smile",
+            "-o",
+            "smile.json",
+        ],
+        &dir,
+    ));
+    ok(&morphkit(
+        &[
+            "face",
+            "edit",
+            "model.safetensors",
+            "--attribute",
+            "smile.json",
+            "--amount",
+            "1.5",
+            "--save-coeffs",
+            "e.json",
+            "-o",
+            "smile.ply",
+        ],
+        &dir,
+    ));
+    ok(&morphkit(
+        &[
+            "face",
+            "edit",
+            "model.safetensors",
+            "--attribute",
+            "smile.json",
+            "--amount",
+            "-1.5",
+            "-o",
+            "frown.ply",
+        ],
+        &dir,
+    ));
+    let up = read_mesh(&dir.join("smile.ply")).unwrap();
+    let down = read_mesh(&dir.join("frown.ply")).unwrap();
+    // Landmark 61 is a mouth corner: a smile lifts it (y up).
+    assert!(
+        up.positions[61][1] > down.positions[61][1],
+        "{:?} {:?}",
+        up.positions[61],
+        down.positions[61]
+    );
+    let e = morphkit(
+        &[
+            "face",
+            "attribute",
+            "model.safetensors",
+            "--faces",
+            "faces",
+            "--labels",
+            "faces/labels.csv",
+            "--column",
+            "age",
+            "-o",
+            "a.json",
+        ],
+        &dir,
+    );
+    assert_input_error(&e, "no column \"age\"");
+    assert_input_error(&e, "weight, masculinity, smile");
+}
+
+#[test]
+fn bad_input() {
+    let dir = scratch("face-bad");
+    ok(&morphkit(
+        &[
+            "face",
+            "synth",
+            "--count",
+            "3",
+            "--subdivisions",
+            "1",
+            "-o",
+            "a",
+        ],
+        &dir,
+    ));
+    ok(&morphkit(
+        &[
+            "face",
+            "synth",
+            "--count",
+            "1",
+            "--subdivisions",
+            "2",
+            "-o",
+            "b",
+        ],
+        &dir,
+    ));
+    // A mesh of another resolution among the inputs.
+    let o = morphkit(
+        &[
+            "face",
+            "build",
+            "a/face_0000.ply",
+            "a/face_0001.ply",
+            "b/face_0000.ply",
+            "-o",
+            "m.safetensors",
+        ],
+        &dir,
+    );
+    assert_input_error(&o, "b/face_0000.ply: 7");
+    assert_input_error(&o, "vertices, but a/face_0000.ply has");
+    ok(&morphkit(
+        &[
+            "face",
+            "build",
+            "a",
+            "--no-align",
+            "--components",
+            "1",
+            "-o",
+            "m.safetensors",
+        ],
+        &dir,
+    ));
+    assert_input_error(
+        &morphkit(
+            &[
+                "face",
+                "build",
+                "a",
+                "--components",
+                "5",
+                "-o",
+                "m2.safetensors",
+            ],
+            &dir,
+        ),
+        "5 components requested",
+    );
+    // Truncated and corrupt model files.
+    let bytes = std::fs::read(dir.join("m.safetensors")).unwrap();
+    std::fs::write(dir.join("cut.safetensors"), &bytes[..bytes.len() / 2]).unwrap();
+    assert_input_error(
+        &morphkit(&["face", "info", "cut.safetensors"], &dir),
+        "cut.safetensors: tensor",
+    );
+    std::fs::write(dir.join("junk.safetensors"), b"not a model at all").unwrap();
+    assert_input_error(
+        &morphkit(&["face", "info", "junk.safetensors"], &dir),
+        "junk.safetensors: header length",
+    );
+    // A face of the wrong resolution, bad coefficients, an output over an input.
+    assert_input_error(
+        &morphkit(
+            &[
+                "face",
+                "project",
+                "m.safetensors",
+                "b/face_0000.ply",
+                "--save-coeffs",
+                "c.json",
+            ],
+            &dir,
+        ),
+        "b/face_0000.ply: 7",
+    );
+    std::fs::write(dir.join("c.json"), "{\"shape\": [1, 2, 3]}").unwrap();
+    assert_input_error(
+        &morphkit(
+            &[
+                "face",
+                "sample",
+                "m.safetensors",
+                "--coeffs",
+                "c.json",
+                "-o",
+                "s.ply",
+            ],
+            &dir,
+        ),
+        "3 shape coefficients, but the model has 1",
+    );
+    std::fs::write(dir.join("c.json"), "{\"shape\": [1, \"x\"]}").unwrap();
+    assert_input_error(
+        &morphkit(
+            &[
+                "face",
+                "sample",
+                "m.safetensors",
+                "--coeffs",
+                "c.json",
+                "-o",
+                "s.ply",
+            ],
+            &dir,
+        ),
+        "c.json: \"shape\"[1]",
+    );
+    assert_input_error(
+        &morphkit(
+            &["face", "sample", "m.safetensors", "-o", "m.safetensors"],
+            &dir,
+        ),
+        "is the input file",
+    );
+}
