@@ -143,28 +143,64 @@ fn synth_build_info_sample_project() {
         .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max))
         .fold(0.0, f64::max);
     assert!(err < 1e-3, "{err}");
-    // Projecting a sampled face finds its coefficients (nearly: the model is aligned, so the
-    // face is first fitted to the alignment reference by a similarity, which absorbs a little
-    // of it).
+    // Without alignment, projecting a sampled face finds its shape coefficients exactly. (With it,
+    // the face is first fitted to the alignment reference by a similarity, which absorbs a
+    // little of it.)
+    ok(&morphkit(
+        &[
+            "face",
+            "build",
+            "faces",
+            "--no-align",
+            "-o",
+            "plain.safetensors",
+        ],
+        &dir,
+    ));
+    ok(&morphkit(
+        &[
+            "face",
+            "sample",
+            "plain.safetensors",
+            "--seed",
+            "4",
+            "--sigma",
+            "0.2",
+            "--save-coeffs",
+            "cp.json",
+            "-o",
+            "sp.ply",
+        ],
+        &dir,
+    ));
     ok(&morphkit(
         &[
             "face",
             "project",
-            "model.safetensors",
-            "s.ply",
+            "plain.safetensors",
+            "sp.ply",
             "--save-coeffs",
             "cs.json",
         ],
         &dir,
     ));
-    let back = Coefficients::from_json(
-        &std::fs::read_to_string(dir.join("cs.json")).unwrap(),
-        "cs.json",
-    )
-    .unwrap();
+    let read = |f: &str| {
+        Coefficients::from_json(&std::fs::read_to_string(dir.join(f)).unwrap(), f).unwrap()
+    };
+    let (c, back) = (read("cp.json"), read("cs.json"));
     for (a, b) in back.shape.iter().zip(&c.shape) {
-        assert!((a - b).abs() < 0.02, "{a} {b}");
+        assert!((a - b).abs() < 1e-4, "{a} {b}");
     }
+    // Colours are clamped to [0, 1] in the face (the eyes' whites and pupils are near the
+    // limits), so theirs come back only roughly.
+    let miss: f64 = back
+        .color
+        .iter()
+        .zip(&c.color)
+        .map(|(a, b)| (a - b).abs())
+        .sum::<f64>()
+        / c.color.len() as f64;
+    assert!(miss < 0.05, "{miss}");
 }
 
 #[test]
