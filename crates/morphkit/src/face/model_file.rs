@@ -367,7 +367,7 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
             )))
         }
     };
-    if aligned != !alignment_reference.is_empty() || (aligned && alignment_reference.len() != d) {
+    if aligned == alignment_reference.is_empty() || (aligned && alignment_reference.len() != d) {
         return Err(err(format!(
             "tensor alignment_reference: {} values with aligned = {aligned}; expected {}",
             alignment_reference.len(),
