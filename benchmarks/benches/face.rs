@@ -3,7 +3,7 @@
 //!
 //! Targets (issue 5): build < 10 s on 2 cores; sample + write a face < 100 ms.
 //! The 50k-vertex faces are a 224 × 224 grid (50 176 vertices) deformed by 40 smooth random
-//! fields with random colours — the synthetic face generator's refinement levels give 28 881
+//! fields and per-vertex noise (so all m − 1 components exist), with random colours — the synthetic face generator's refinement levels give 28 881
 //! or 115 521 vertices, not 50k, so those sizes are timed too (at 28 881).
 
 use morphkit::face::synth::Generator;
@@ -53,6 +53,10 @@ fn grid_population(m: usize, side: usize) -> Vec<Mesh> {
                             p[k] += 0.3 * w * d[k];
                             c[k] += 0.02 * w * d[k];
                         }
+                    }
+                    // Per-vertex noise: every face its own direction, so k = m − 1 as for real scans.
+                    for q in p.iter_mut() {
+                        *q += 0.005 * rng.normal();
                     }
                     positions.push(p);
                     colors.push(c.map(|v| v.clamp(0.0, 1.0) as f32));

@@ -13,7 +13,10 @@
 //! - identity: [`IDENTITY_MODES`] displacement fields dⱼ (global width/height/depth and
 //!   Gaussian radial-basis bumps exp(−‖p − c‖²/2r²) anchored at named landmarks — jaw, chin,
 //!   nose, cheeks, cheekbones, brows, lips, eye sockets, forehead, temples — mirrored for
-//!   symmetry, plus two small one-sided bumps for asymmetry), aⱼ ~ N(0, σⱼ²) in cm;
+//!   symmetry, plus two small one-sided bumps for asymmetry), aⱼ ~ N(0, σⱼ²) in cm, and
+//!   [`DETAIL_BUMPS`] small bumps per face at random vertices along the normal (radius
+//!   0.8–1.5 cm, amplitude N(0, 0.08²) cm), so that m faces span m − 1 dimensions as real
+//!   scans would;
 //! - attributes: the labels ℓ = (weight, masculinity, smile) of [`ATTRIBUTES`] times known
 //!   shape directions Dₐ ([`Generator::shape_direction`], cm per unit label) and colour
 //!   directions Eₐ ([`Generator::color_direction`]); weight and masculinity ~ N(0, 1),
@@ -48,6 +51,9 @@ pub const ATTRIBUTES: [&str; 3] = ["weight", "masculinity", "smile"];
 
 /// The number of identity displacement fields.
 pub const IDENTITY_MODES: usize = 24;
+
+/// The number of small random bumps of individual detail per face.
+pub const DETAIL_BUMPS: usize = 8;
 
 /// The canonical face: 468 vertices, 898 triangles, cm; y up, x to the face's left, z out of
 /// the face.
@@ -109,6 +115,7 @@ pub struct Generator {
     attribute_shape: [Vec<[f64; 3]>; 3],
     attribute_color: [Vec<[f32; 3]>; 3],
     masks: Masks,
+    normals: Vec<[f64; 3]>,
 }
 
 #[derive(Clone, Debug)]
@@ -219,9 +226,9 @@ impl Generator {
             (-0.15, bump(17, 1.0, Along::Axis([0.0, 0.0, 1.0]), false)),
         ]);
         let smile = sum(&[
-            (0.6, bump(61, 0.9, Along::Axis([-0.55, 0.6, -0.4]), true)),
-            (0.35, bump(50, 1.6, Along::Axis([0.0, 0.9, 0.4]), true)),
-            (0.1, bump(17, 1.0, Along::Axis([0.0, -1.0, 0.0]), false)),
+            (0.9, bump(61, 0.9, Along::Axis([-0.55, 0.6, -0.4]), true)),
+            (0.5, bump(50, 1.6, Along::Axis([0.0, 0.9, 0.4]), true)),
+            (0.15, bump(17, 1.0, Along::Axis([0.0, -1.0, 0.0]), false)),
         ]);
         let masks = Masks::new(&base);
         let n = base.len();
@@ -253,6 +260,7 @@ impl Generator {
             attribute_shape: [weight, masculinity, smile],
             attribute_color: [weight_c, masc_c, smile_c],
             masks,
+            normals,
         }
     }
 
@@ -311,6 +319,24 @@ impl Generator {
             for (p, d) in positions.iter_mut().zip(f) {
                 for k in 0..3 {
                     p[k] += l * d[k];
+                }
+            }
+        }
+        // Individual detail: a few small bumps at random places, along the normal.
+        for _ in 0..DETAIL_BUMPS {
+            let c = self.base[(rng.next_u64() % self.base.len() as u64) as usize];
+            let r = 0.8 + 0.7 * rng.uniform();
+            let a = 0.08 * rng.normal();
+            for (p, (b, n)) in positions
+                .iter_mut()
+                .zip(self.base.iter().zip(&self.normals))
+            {
+                let d2: f64 = (0..3).map(|k| (b[k] - c[k]).powi(2)).sum();
+                if d2 < 9.0 * r * r {
+                    let w = a * (-d2 / (2.0 * r * r)).exp();
+                    for k in 0..3 {
+                        p[k] += w * n[k];
+                    }
                 }
             }
         }
