@@ -20,12 +20,14 @@
 //! use morphkit::face::synth::Generator;
 //! let g = Generator::new(0);
 //! let faces: Vec<_> = g.population(1, 6).into_iter().map(|f| f.mesh).collect();
-//! let model = build_model(&faces, &BuildOptions::default()).unwrap();
+//! // Not aligned, so that projection gives back exactly the sampled coefficients.
+//! let options = BuildOptions { align: false, ..Default::default() };
+//! let model = build_model(&faces, &options).unwrap();
 //! let c = model.sample(3, 1.0);
 //! let face = model.instance(&c).unwrap();
 //! assert_eq!(face.positions.len(), g.num_vertices());
 //! let back = model.project(&face, 0.0).unwrap();
-//! assert!((back.coefficients.shape[0] - c.shape[0]).abs() < 1e-3);
+//! assert!((back.coefficients.shape[0] - c.shape[0]).abs() < 1e-4);
 //! ```
 
 use super::pca::Pca;

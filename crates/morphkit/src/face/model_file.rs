@@ -294,6 +294,35 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
             }
             Ok((v, t.shape.clone()))
         };
+    // Means and bases straight to f32 (the in-memory type), without an f64 copy.
+    let floats32 =
+        |name: &str, shape: &[Option<usize>]| -> Result<(Vec<f32>, Vec<usize>), FaceError> {
+            let t = get(name)?;
+            check_shape(t, name, shape).map_err(err)?;
+            let v: Vec<f32> = match t.dtype.as_str() {
+                "F32" => t
+                    .bytes
+                    .chunks_exact(4)
+                    .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+                    .collect(),
+                "F64" => t
+                    .bytes
+                    .chunks_exact(8)
+                    .map(|c| f64::from_le_bytes(c.try_into().unwrap()) as f32)
+                    .collect(),
+                d => {
+                    return Err(err(format!(
+                        "tensor {name}: dtype {d}, expected F32 or F64"
+                    )))
+                }
+            };
+            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                return Err(err(format!(
+                    "tensor {name}: value {i} is not finite (as f32)"
+                )));
+            }
+            Ok((v, t.shape.clone()))
+        };
     let ints = |name: &str, shape: &[Option<usize>], below: usize| -> Result<Vec<u32>, FaceError> {
         let t = get(name)?;
         check_shape(t, name, shape).map_err(err)?;
@@ -322,15 +351,15 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
         }
         Ok(v.into_iter().map(|x| x as u32).collect())
     };
-    let (shape_mean, s) = floats("shape_mean", &[None])?;
+    let (shape_mean, s) = floats32("shape_mean", &[None])?;
     let d = s[0];
     if d % 3 != 0 || d == 0 {
         return Err(err(format!(
             "tensor shape_mean: {d} values, expected 3 per vertex"
         )));
     }
-    let pca_of = |prefix: &str, mean: Vec<f64>| -> Result<Pca, FaceError> {
-        let (basis, bs) = floats(&format!("{prefix}_basis"), &[None, Some(d)])?;
+    let pca_of = |prefix: &str, mean: Vec<f32>| -> Result<Pca, FaceError> {
+        let (basis, bs) = floats32(&format!("{prefix}_basis"), &[None, Some(d)])?;
         let (sigma, _) = floats(&format!("{prefix}_sigma"), &[Some(bs[0])])?;
         if let Some(i) =
             (0..sigma.len()).find(|&i| sigma[i] < 0.0 || (i > 0 && sigma[i] > sigma[i - 1]))
@@ -346,18 +375,18 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
             .filter(|t| t.is_finite())
             .ok_or_else(|| err(format!("__metadata__.{key} is missing or not a number")))?;
         Ok(Pca {
-            mean: mean.iter().map(|&v| v as f32).collect(),
-            basis: basis.iter().map(|&v| v as f32).collect(),
+            mean,
+            basis,
             sigma,
             total_variance: total,
         })
     };
     let shape = pca_of("shape", shape_mean)?;
-    let (color_mean, _) = floats("color_mean", &[Some(d)])?;
+    let (color_mean, _) = floats32("color_mean", &[Some(d)])?;
     let color = pca_of("color", color_mean)?;
     let tri = ints("triangles", &[None, Some(3)], d / 3)?;
     let landmarks = ints("landmarks", &[None], d / 3)?;
-    let (alignment_reference, _) = floats("alignment_reference", &[None])?;
+    let (alignment_reference, _) = floats32("alignment_reference", &[None])?;
     let aligned = match meta("aligned") {
         Some("true") => true,
         Some("false") => false,
@@ -382,7 +411,7 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
         color,
         triangles: tri.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
         landmarks,
-        alignment_reference: alignment_reference.iter().map(|&v| v as f32).collect(),
+        alignment_reference,
         units: meta("units").unwrap_or("").to_string(),
         training_files,
     };
