@@ -408,6 +408,11 @@ fn variance_svg(m: &FaceModel) -> String {
     s += &format!(
         "<text x=\"{left}\" y=\"18\">variance explained by the first k components</text>\n"
     );
+    let step = ((k / 5.0).ceil() as usize).max(1);
+    for i in (0..=k as usize).step_by(step) {
+        let (tx, ty) = (x(i as f64), y(0.0) + 16.0);
+        s += &format!("<text x=\"{tx:.1}\" y=\"{ty:.1}\" text-anchor=\"middle\">{i}</text>\n");
+    }
     for (p, colour, label, row) in [
         (&m.shape, "#1f77b4", "shape", 0.0),
         (&m.color, "#d62728", "colour", 1.0),
