@@ -15,6 +15,7 @@ macro_rules! say {
 mod average;
 mod compare;
 mod demo;
+mod face;
 mod failure;
 mod ffd;
 mod mesh;
@@ -50,6 +51,7 @@ enum Command {
     Demo(demo::Args),
     Mesh(mesh::Args),
     Render(render::Args),
+    Face(face::Args),
 }
 
 fn main() -> ExitCode {
@@ -72,6 +74,7 @@ fn main() -> ExitCode {
         Command::Demo(args) => demo::run(args),
         Command::Mesh(args) => mesh::run(args),
         Command::Render(args) => render::run(args),
+        Command::Face(args) => face::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

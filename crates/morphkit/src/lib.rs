@@ -14,6 +14,8 @@
 //!   space by a lattice of control points (Bernstein or B-spline), its Jacobian;
 //!   [`render`] — a software renderer of meshes (Blanz & Vetter's image formation: pose,
 //!   projection, Phong lighting, cast shadows) with per-pixel depth, triangle and barycentrics.
+//! - [`face`] — the 3D morphable face model: a synthetic face population, PCA of shape and
+//!   colour, sampling, projection, attribute directions, the model file (safetensors).
 //!
 //! Coordinates are image pixels: x to the right, y down, the centre of the top-left pixel at
 //! (0, 0). The library does no printing; every fallible function returns a typed error.
@@ -27,6 +29,7 @@
 //! assert!(q.min_angle_deg > 0.0);
 //! ```
 
+pub mod face;
 pub mod ffd;
 pub mod geom;
 pub mod mesh;
@@ -61,4 +64,6 @@ pub enum Error {
     Mesh(#[from] mesh::MeshError),
     #[error(transparent)]
     Render(#[from] render::RenderError),
+    #[error(transparent)]
+    Face(#[from] face::FaceError),
 }
