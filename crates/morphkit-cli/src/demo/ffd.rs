@@ -165,7 +165,7 @@ pub fn mesh_ffd() -> Result<(Vec<Image<u8>>, String)> {
     let picture =
         |positions: &[[f64; 3]], colors: &[[f32; 3]], lattice: &Lattice| -> Result<Image<u8>> {
             let data = MeshData::new(positions, &triangles).with_colors(colors);
-            let mut img = rgb(&render(&data, &camera, &illumination, &options)?.image);
+            let mut img = super::rgb(&render(&data, &camera, &illumination, &options)?.image);
             let (lines, points) = net(lattice);
             let at = |p: [f64; 3]| camera.project(p, w, h).map(|q| Point2::new(q[0], q[1]));
             let colour = [200.0, 30.0, 160.0];
@@ -215,15 +215,6 @@ fn z_up_view(elevation: f64, spin: f64) -> Pose {
         rotation,
         ..Pose::default()
     }
-}
-
-/// The RGB part of an RGBA image.
-fn rgb(img: &Image<u8>) -> Image<u8> {
-    let mut out = Image::<u8>::new(img.width, img.height, 3);
-    for (o, i) in out.data.chunks_exact_mut(3).zip(img.data.chunks_exact(4)) {
-        o.copy_from_slice(&i[..3]);
-    }
-    out
 }
 
 /// A line segment in space.

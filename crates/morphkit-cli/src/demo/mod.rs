@@ -19,6 +19,7 @@ use morphkit::warp::{
 use std::fmt::Write;
 use std::path::PathBuf;
 
+mod faces;
 mod ffd;
 
 /// Write a gallery of results on built-in data (pictures and an index.html).
@@ -223,6 +224,17 @@ pub fn run(args: Args) -> Result<()> {
         &encode_image(&AnyImage::U8(strip), file.as_ref())?,
     )?;
 
+    // 9. The morphable face model: sampled faces and an attribute strip.
+    for (k, (pictures, caption)) in faces::faces()?.into_iter().enumerate() {
+        let strip = side_by_side(&pictures.iter().collect::<Vec<_>>());
+        let file = ["faces_sampled.png", "faces_weight.png"][k];
+        gallery.add(
+            file,
+            caption,
+            &encode_image(&AnyImage::U8(strip), file.as_ref())?,
+        )?;
+    }
+
     let index = dir.join("index.html");
     write_atomic(&index, index_html(&gallery.entries).as_bytes())?;
     say!(
@@ -299,6 +311,15 @@ fn warp_scene() -> (Image<u8>, Vec<Point2>, Vec<Point2>) {
         .map(|(p, (dx, dy))| Point2::new(p.x + dx, p.y + dy))
         .collect();
     (img, src, dst)
+}
+
+/// The RGB part of an RGBA image.
+fn rgb(img: &Image<u8>) -> Image<u8> {
+    let mut out = Image::<u8>::new(img.width, img.height, 3);
+    for (o, i) in out.data.chunks_exact_mut(3).zip(img.data.chunks_exact(4)) {
+        o.copy_from_slice(&i[..3]);
+    }
+    out
 }
 
 /// Images of equal height next to each other with a white gap.
