@@ -6,10 +6,7 @@ use morphkit::face::synth::Generator;
 use morphkit::face::{attributes::attribute_direction, build_model, BuildOptions};
 use morphkit::mesh::Mesh;
 use morphkit::raster::Image;
-use morphkit::render::{
-    render, Background, Camera, DirectedLight, Illumination, MeshData, Pose, Projection,
-    RenderOptions,
-};
+use morphkit::render::{render, Camera, MeshData, Pose, Projection};
 
 /// Faces in a picture this size each.
 const SIZE: (usize, usize) = (200, 240);
@@ -66,24 +63,8 @@ fn portrait(mesh: &Mesh, yaw: f64) -> Result<Image<u8>> {
         h,
         0.95,
     );
-    let illumination = Illumination {
-        ambient: [0.45; 3],
-        lights: vec![DirectedLight {
-            direction: [-0.4, 0.4, 1.0],
-            intensity: [0.65; 3],
-        }],
-        specular: 0.08,
-        shininess: 25.0,
-        ..Illumination::default()
-    };
-    let options = RenderOptions {
-        width: w,
-        height: h,
-        supersample: 2,
-        background: Background::Color([1.0; 3]),
-        shadows: true,
-        ..RenderOptions::default()
-    };
+    let illumination = super::key_light(0.45, [-0.4, 0.4, 1.0], 0.65, 0.08, 25.0);
+    let options = super::picture_options(w, h);
     let rendered = render(&data, &camera, &illumination, &options).context("rendering a face")?;
     Ok(super::rgb(&rendered.image))
 }

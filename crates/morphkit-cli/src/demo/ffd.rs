@@ -10,10 +10,7 @@ use morphkit::mesh::primitives::torus;
 use morphkit::mesh::volume::signed_volume;
 use morphkit::raster::draw::draw_line;
 use morphkit::raster::{Image, Interpolation};
-use morphkit::render::{
-    render, Background, Camera, DirectedLight, Illumination, MeshData, Pose, Projection,
-    RenderOptions,
-};
+use morphkit::render::{render, Camera, MeshData, Pose, Projection};
 
 /// The grid image bent by a 2D Bernstein lattice: the input with the lattice at rest, and
 /// the output with the moved lattice. Returns the two pictures and a caption.
@@ -143,25 +140,14 @@ pub fn mesh_ffd() -> Result<(Vec<Image<u8>>, String)> {
         h,
         1.0,
     );
-    let illumination = Illumination {
-        ambient: [0.35; 3],
-        lights: vec![DirectedLight {
-            // From above and to the left of the model, in camera coordinates.
-            direction: z_up_view(35.0, 30.0).rotate([-0.4, -0.3, 1.0]),
-            intensity: [0.75; 3],
-        }],
-        specular: 0.15,
-        shininess: 30.0,
-        ..Illumination::default()
-    };
-    let options = RenderOptions {
-        width: w,
-        height: h,
-        supersample: 2,
-        background: Background::Color([1.0; 3]),
-        shadows: true,
-        ..RenderOptions::default()
-    };
+    let illumination = super::key_light(
+        0.35,
+        z_up_view(35.0, 30.0).rotate([-0.4, -0.3, 1.0]),
+        0.75,
+        0.15,
+        30.0,
+    );
+    let options = super::picture_options(w, h);
     let picture =
         |positions: &[[f64; 3]], colors: &[[f32; 3]], lattice: &Lattice| -> Result<Image<u8>> {
             let data = MeshData::new(positions, &triangles).with_colors(colors);

@@ -8,6 +8,7 @@ use morphkit::points::{parse_points, PointFormat};
 use morphkit::raster::draw::draw_line;
 use morphkit::raster::io::{encode_gif, encode_image};
 use morphkit::raster::{AnyImage, Image, Interpolation};
+use morphkit::render::{Background, DirectedLight, Illumination, RenderOptions};
 use morphkit::sample;
 use morphkit::triangulation::svg::{to_svg, SvgOptions};
 use morphkit::triangulation::{
@@ -311,6 +312,39 @@ fn warp_scene() -> (Image<u8>, Vec<Point2>, Vec<Point2>) {
         .map(|(p, (dx, dy))| Point2::new(p.x + dx, p.y + dy))
         .collect();
     (img, src, dst)
+}
+
+/// The demo's rendering: 2 × 2 supersampled, white background, cast shadows.
+fn picture_options(width: usize, height: usize) -> RenderOptions {
+    RenderOptions {
+        width,
+        height,
+        supersample: 2,
+        background: Background::Color([1.0; 3]),
+        shadows: true,
+        ..RenderOptions::default()
+    }
+}
+
+/// Ambient light and one key light (direction towards the light, camera coordinates) with a
+/// little Phong specular.
+fn key_light(
+    ambient: f32,
+    direction: [f64; 3],
+    intensity: f32,
+    specular: f32,
+    shininess: f32,
+) -> Illumination {
+    Illumination {
+        ambient: [ambient; 3],
+        lights: vec![DirectedLight {
+            direction,
+            intensity: [intensity; 3],
+        }],
+        specular,
+        shininess,
+        ..Illumination::default()
+    }
 }
 
 /// The RGB part of an RGBA image.
