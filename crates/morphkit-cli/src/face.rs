@@ -40,6 +40,32 @@ enum Command {
     Project(ProjectArgs),
     Attribute(AttributeArgs),
     Edit(EditArgs),
+    Render(RenderArgs),
+}
+
+/// Render a face of the model — the mean face, a random one, or given coefficients — with
+/// the camera and light options of `morphkit render`.
+#[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit face render model.safetensors -o mean.png
+  morphkit face render model.safetensors --sigma 1 --seed 7 --yaw 25 --light 1,1,1 --shadows -o face.png
+  morphkit face render model.safetensors --coeffs c.json --supersample 3 -o fit.png")]
+struct RenderArgs {
+    model: PathBuf,
+    /// Random seed for the coefficients.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Standard deviation of the random coefficients (0, the default: the mean face).
+    #[arg(long, default_value_t = 0.0)]
+    sigma: f64,
+    /// Render the face with these coefficients.
+    #[arg(long, value_name = "C.json", conflicts_with_all = ["seed", "sigma"])]
+    coeffs: Option<PathBuf>,
+    /// Output image; its extension chooses the format.
+    #[arg(short, long = "output", value_name = "FACE.png")]
+    output: PathBuf,
+    #[command(flatten)]
+    view: crate::render::View,
 }
 
 /// Write a synthetic population of registered faces (binary PLY with vertex colours) and
@@ -186,6 +212,7 @@ pub fn run(args: Args) -> Result<()> {
         Command::Project(a) => project(a),
         Command::Attribute(a) => attribute(a),
         Command::Edit(a) => edit(a),
+        Command::Render(a) => render_face(a),
     }
 }
 
@@ -432,6 +459,35 @@ fn variance_svg(m: &FaceModel) -> String {
         );
     }
     s + "</svg>\n"
+}
+
+fn render_face(a: RenderArgs) -> Result<()> {
+    let prepared = a.view.prepare()?;
+    morphkit::raster::io::output_format(&a.output)?;
+    let mut inputs: Vec<&Path> = vec![&a.model];
+    if let Some(c) = &a.coeffs {
+        inputs.push(c);
+    }
+    check_not_input(&a.output, &inputs)?;
+    if !a.sigma.is_finite() || a.sigma < 0.0 {
+        return Err(bad_input(format!(
+            "--sigma {} must be finite and ≥ 0",
+            a.sigma
+        )));
+    }
+    let m = load_model(&a.model)?;
+    let c = match &a.coeffs {
+        Some(p) => load_coeffs(p)?,
+        None => m.sample(a.seed, a.sigma),
+    };
+    let face = m.instance(&c).map_err(morphkit::Error::from)?;
+    crate::render::render_to_file(
+        &face,
+        &a.model.display().to_string(),
+        &a.view,
+        &prepared,
+        &a.output,
+    )
 }
 
 fn sample(a: SampleArgs) -> Result<()> {

@@ -3,14 +3,14 @@
 use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic};
 use anyhow::Result;
-use morphkit::mesh::read_mesh;
+use morphkit::mesh::{read_mesh, Mesh};
 use morphkit::raster::io::{encode_image, output_format};
 use morphkit::raster::{AnyImage, Image};
 use morphkit::render::{
     render, Background, Camera, Culling, DirectedLight, Illumination, MeshData, Pose, Projection,
     RenderOptions,
 };
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Render a mesh (.obj, .ply, .stl, .off) to an image, with per-vertex colours, Phong
@@ -33,6 +33,14 @@ pub struct Args {
     /// Output image; its extension chooses the format (.png keeps transparency).
     #[arg(short, long = "output", value_name = "OUT")]
     output: PathBuf,
+    #[command(flatten)]
+    view: View,
+}
+
+/// The camera, lights and image options shared by `morphkit render` and `morphkit face
+/// render`.
+#[derive(clap::Args)]
+pub struct View {
     /// Image size in pixels.
     #[arg(long, default_value = "512x512", value_name = "WxH")]
     size: String,
@@ -184,76 +192,117 @@ fn parse_light(text: &str) -> Result<DirectedLight> {
 
 pub fn run(a: Args) -> Result<()> {
     // Everything about the arguments is checked before the mesh is read.
-    let (width, height) = parse_size(&a.size)?;
+    let prepared = a.view.prepare()?;
     output_format(&a.output)?;
     check_not_input(&a.output, &[&a.mesh])?;
-    if !(a.fov > 0.0 && a.fov < 180.0) {
-        return Err(bad_input(format!(
-            "--fov {}: expected degrees between 0 and 180",
-            a.fov
-        )));
-    }
-    for (flag, v) in [("--yaw", a.yaw), ("--pitch", a.pitch), ("--roll", a.roll)] {
-        if !v.is_finite() {
-            return Err(bad_input(format!("{flag} {v}: not a finite angle")));
-        }
-    }
-    for (flag, v) in [("--specular", a.specular), ("--shininess", a.shininess)] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(bad_input(format!("{flag} {v}: expected a number ≥ 0")));
-        }
-    }
-    if !(1..=morphkit::render::MAX_SUPERSAMPLE).contains(&a.supersample) {
-        return Err(bad_input(format!(
-            "--supersample {}: expected 1 to {}",
-            a.supersample,
-            morphkit::render::MAX_SUPERSAMPLE
-        )));
-    }
-    let background = if a.background.trim().eq_ignore_ascii_case("transparent") {
-        Background::Transparent
-    } else {
-        Background::Color(
-            parse_triple(&a.background, "--background", Some((0.0, 1.0)))?.map(|c| c as f32),
-        )
-    };
-    let ambient = parse_triple(&a.ambient, "--ambient", Some((0.0, f64::MAX)))?.map(|c| c as f32);
-    let lights = if a.lights.is_empty() {
-        Illumination::default().lights
-    } else {
-        a.lights
-            .iter()
-            .map(|l| parse_light(l))
-            .collect::<Result<_>>()?
-    };
-    let illumination = Illumination {
-        ambient,
-        lights,
-        specular: a.specular,
-        shininess: a.shininess,
-        ..Illumination::default()
-    };
-    let options = RenderOptions {
-        width,
-        height,
-        supersample: a.supersample,
-        background,
-        culling: if a.no_cull {
-            Culling::None
-        } else {
-            Culling::BackFaces
-        },
-        shadows: a.shadows,
-        ..RenderOptions::default()
-    };
-    options.validate().map_err(morphkit::Error::from)?;
-
     let mesh = read_mesh(&a.mesh)?;
+    render_to_file(
+        &mesh,
+        &a.mesh.display().to_string(),
+        &a.view,
+        &prepared,
+        &a.output,
+    )
+}
+
+/// The checked options of a [`View`].
+pub struct Prepared {
+    illumination: Illumination,
+    options: RenderOptions,
+}
+
+impl View {
+    /// Checks every option and turns them into the renderer's.
+    pub fn prepare(&self) -> Result<Prepared> {
+        let a = self;
+        let (width, height) = parse_size(&a.size)?;
+        if !(a.fov > 0.0 && a.fov < 180.0) {
+            return Err(bad_input(format!(
+                "--fov {}: expected degrees between 0 and 180",
+                a.fov
+            )));
+        }
+        for (flag, v) in [("--yaw", a.yaw), ("--pitch", a.pitch), ("--roll", a.roll)] {
+            if !v.is_finite() {
+                return Err(bad_input(format!("{flag} {v}: not a finite angle")));
+            }
+        }
+        for (flag, v) in [("--specular", a.specular), ("--shininess", a.shininess)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(bad_input(format!("{flag} {v}: expected a number ≥ 0")));
+            }
+        }
+        if !(1..=morphkit::render::MAX_SUPERSAMPLE).contains(&a.supersample) {
+            return Err(bad_input(format!(
+                "--supersample {}: expected 1 to {}",
+                a.supersample,
+                morphkit::render::MAX_SUPERSAMPLE
+            )));
+        }
+        let background = if a.background.trim().eq_ignore_ascii_case("transparent") {
+            Background::Transparent
+        } else {
+            Background::Color(
+                parse_triple(&a.background, "--background", Some((0.0, 1.0)))?.map(|c| c as f32),
+            )
+        };
+        let ambient =
+            parse_triple(&a.ambient, "--ambient", Some((0.0, f64::MAX)))?.map(|c| c as f32);
+        let lights = if a.lights.is_empty() {
+            Illumination::default().lights
+        } else {
+            a.lights
+                .iter()
+                .map(|l| parse_light(l))
+                .collect::<Result<_>>()?
+        };
+        let illumination = Illumination {
+            ambient,
+            lights,
+            specular: a.specular,
+            shininess: a.shininess,
+            ..Illumination::default()
+        };
+        let options = RenderOptions {
+            width,
+            height,
+            supersample: a.supersample,
+            background,
+            culling: if a.no_cull {
+                Culling::None
+            } else {
+                Culling::BackFaces
+            },
+            shadows: a.shadows,
+            ..RenderOptions::default()
+        };
+        options.validate().map_err(morphkit::Error::from)?;
+        Ok(Prepared {
+            illumination,
+            options,
+        })
+    }
+}
+
+/// Renders `mesh` (named `name` in messages) as `view` says and writes the image to `output`.
+pub fn render_to_file(
+    mesh: &Mesh,
+    name: &str,
+    view: &View,
+    prepared: &Prepared,
+    output: &Path,
+) -> Result<()> {
+    let a = view;
+    let Prepared {
+        illumination,
+        options,
+    } = prepared;
+    let (width, height, background) = (options.width, options.height, options.background);
     let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
     if triangles.is_empty() {
         return Err(bad_input(format!(
             "{}: the mesh has no faces to render",
-            a.mesh.display()
+            name
         )));
     }
     let mut data = MeshData::new(&mesh.positions, &triangles);
@@ -279,9 +328,8 @@ pub fn run(a: Args) -> Result<()> {
         0.9,
     );
     let start = Instant::now();
-    let out = render(&data, &camera, &illumination, &options).map_err(|e| {
-        anyhow::Error::from(morphkit::Error::from(e)).context(a.mesh.display().to_string())
-    })?;
+    let out = render(&data, &camera, illumination, options)
+        .map_err(|e| anyhow::Error::from(morphkit::Error::from(e)).context(name.to_string()))?;
     let elapsed = start.elapsed();
     // An opaque image is written without its alpha channel.
     let image = if background == Background::Transparent {
@@ -299,7 +347,7 @@ pub fn run(a: Args) -> Result<()> {
                 .collect(),
         }
     };
-    write_atomic(&a.output, &encode_image(&AnyImage::U8(image), &a.output)?)?;
+    write_atomic(output, &encode_image(&AnyImage::U8(image), output)?)?;
     let covered = out
         .buffers
         .triangle
@@ -313,7 +361,7 @@ pub fn run(a: Args) -> Result<()> {
         if a.supersample == 1 { "" } else { "s" },
         if a.shadows { ", shadows" } else { "" },
         elapsed.as_secs_f64() * 1e3,
-        a.output.display()
+        output.display()
     );
     Ok(())
 }

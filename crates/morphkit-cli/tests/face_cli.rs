@@ -7,6 +7,8 @@ use common::{assert_input_error, morphkit, scratch, stderr, stdout};
 use morphkit::face::model_file::read_model;
 use morphkit::face::Coefficients;
 use morphkit::mesh::read_mesh;
+use morphkit::raster::io::read_image;
+use morphkit::raster::AnyImage;
 use std::path::Path;
 
 fn ok(o: &std::process::Output) -> String {
@@ -201,6 +203,58 @@ fn synth_build_info_sample_project() {
         .sum::<f64>()
         / c.color.len() as f64;
     assert!(miss < 0.05, "{miss}");
+}
+
+#[test]
+fn render_a_face_of_the_model() {
+    let dir = scratch("face-render");
+    population(&dir);
+    let out = ok(&morphkit(
+        &[
+            "face",
+            "render",
+            "model.safetensors",
+            "--size",
+            "96x128",
+            "--yaw",
+            "20",
+            "--shadows",
+            "--background",
+            "transparent",
+            "-o",
+            "mean.png",
+        ],
+        &dir,
+    ));
+    assert!(out.contains("rendered"), "{out}");
+    let AnyImage::U8(img) = read_image(&dir.join("mean.png")).unwrap() else {
+        panic!("8-bit")
+    };
+    assert_eq!((img.width, img.height, img.channels), (96, 128, 4));
+    // The face covers the middle and not the corner; its skin is not grey.
+    let centre = img.pixel(48, 64);
+    assert_eq!(centre[3], 255);
+    assert!(
+        centre[0] > centre[2],
+        "skin is warmer than blue: {centre:?}"
+    );
+    assert_eq!(img.pixel(0, 0)[3], 0);
+    assert_input_error(
+        &morphkit(
+            &[
+                "face",
+                "render",
+                "model.safetensors",
+                "--size",
+                "0x5",
+                "-o",
+                "x.png",
+            ],
+            &dir,
+        ),
+        "--size 0x5",
+    );
+    assert!(!dir.join("x.png").exists());
 }
 
 #[test]
