@@ -461,25 +461,42 @@ fn variance_svg(m: &FaceModel) -> String {
     s + "</svg>\n"
 }
 
+/// The checks `face sample` and `face render` share: the output overwrites neither the model
+/// nor the coefficients file, and `--sigma` is a finite number ≥ 0. Returns the input files.
+fn check_face_inputs<'a>(
+    output: &Path,
+    model: &'a Path,
+    coeffs: Option<&'a Path>,
+    sigma: f64,
+) -> Result<Vec<&'a Path>> {
+    let mut inputs: Vec<&Path> = vec![model];
+    inputs.extend(coeffs);
+    check_not_input(output, &inputs)?;
+    if !sigma.is_finite() || sigma < 0.0 {
+        return Err(bad_input(format!("--sigma {sigma} must be finite and ≥ 0")));
+    }
+    Ok(inputs)
+}
+
+/// The coefficients of `--coeffs`, or random ones from the prior scaled by `sigma`.
+fn coefficients(
+    m: &FaceModel,
+    coeffs: Option<&Path>,
+    seed: u64,
+    sigma: f64,
+) -> Result<Coefficients> {
+    Ok(match coeffs {
+        Some(p) => load_coeffs(p)?,
+        None => m.sample(seed, sigma),
+    })
+}
+
 fn render_face(a: RenderArgs) -> Result<()> {
     let prepared = a.view.prepare()?;
     morphkit::raster::io::output_format(&a.output)?;
-    let mut inputs: Vec<&Path> = vec![&a.model];
-    if let Some(c) = &a.coeffs {
-        inputs.push(c);
-    }
-    check_not_input(&a.output, &inputs)?;
-    if !a.sigma.is_finite() || a.sigma < 0.0 {
-        return Err(bad_input(format!(
-            "--sigma {} must be finite and ≥ 0",
-            a.sigma
-        )));
-    }
+    check_face_inputs(&a.output, &a.model, a.coeffs.as_deref(), a.sigma)?;
     let m = load_model(&a.model)?;
-    let c = match &a.coeffs {
-        Some(p) => load_coeffs(p)?,
-        None => m.sample(a.seed, a.sigma),
-    };
+    let c = coefficients(&m, a.coeffs.as_deref(), a.seed, a.sigma)?;
     let face = m.instance(&c).map_err(morphkit::Error::from)?;
     crate::render::render_to_file(
         &face,
@@ -494,21 +511,8 @@ fn sample(a: SampleArgs) -> Result<()> {
     let t = Instant::now();
     let m = load_model(&a.model)?;
     let loaded = t.elapsed().as_secs_f64();
-    let mut inputs: Vec<&Path> = vec![&a.model];
-    if let Some(c) = &a.coeffs {
-        inputs.push(c);
-    }
-    check_not_input(&a.output, &inputs)?;
-    if !a.sigma.is_finite() || a.sigma < 0.0 {
-        return Err(bad_input(format!(
-            "--sigma {} must be finite and ≥ 0",
-            a.sigma
-        )));
-    }
-    let c = match &a.coeffs {
-        Some(p) => load_coeffs(p)?,
-        None => m.sample(a.seed, a.sigma),
-    };
+    let inputs = check_face_inputs(&a.output, &a.model, a.coeffs.as_deref(), a.sigma)?;
+    let c = coefficients(&m, a.coeffs.as_deref(), a.seed, a.sigma)?;
     let t1 = Instant::now();
     let face = m.instance(&c).map_err(morphkit::Error::from)?;
     write_mesh_file(&face, &a.output)?;
