@@ -12,6 +12,7 @@
 //! - [`warp`] — control-point image warps (piecewise affine, thin-plate spline);
 //!   [`morph`] — morph frames between two images; [`ffd`] — free-form deformation of
 //!   space by a lattice of control points (Bernstein or B-spline), its Jacobian;
+//!   [`cage`] — deformation handles: mean value and Green coordinates of a cage, binding;
 //!   [`render`] — a software renderer of meshes (Blanz & Vetter's image formation: pose,
 //!   projection, Phong lighting, cast shadows) with per-pixel depth, triangle and barycentrics.
 //! - [`face`] — the 3D morphable face model: a synthetic face population, PCA of shape and
@@ -29,6 +30,7 @@
 //! assert!(q.min_angle_deg > 0.0);
 //! ```
 
+pub mod cage;
 pub mod face;
 pub mod ffd;
 pub mod geom;
@@ -66,4 +68,6 @@ pub enum Error {
     Render(#[from] render::RenderError),
     #[error(transparent)]
     Face(#[from] face::FaceError),
+    #[error(transparent)]
+    Cage(#[from] cage::CageError),
 }
