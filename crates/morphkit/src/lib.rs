@@ -4,7 +4,7 @@
 //!
 //! The library is layered; each module only uses the ones below it:
 //! - [`geom`] — points, exact predicates (Shewchuk's, via `robust`), barycentric coordinates;
-//!   [`points`] — reading point-set files; [`sample`] — reproducible point sets.
+//!   [`points`] — reading point-set files; [`safetensors`] — the container of our data files; [`sample`] — reproducible point sets.
 //! - [`triangulation`] — Delaunay, the naive O(n³) triangulation, Lawson flips, quality
 //!   measures, point location; [`raster`] — image buffers, sampling, triangle scan
 //!   conversion; [`mesh`] — the polygon mesh and its files (OBJ, PLY, STL, OFF), volume,
@@ -39,6 +39,7 @@ pub mod morph;
 pub mod points;
 pub mod raster;
 pub mod render;
+pub mod safetensors;
 pub mod sample;
 pub mod triangulation;
 pub mod warp;

@@ -5,12 +5,15 @@
 //!
 //! | file | what it computes |
 //! |---|---|
+//! | [`binding`] | bind once (the weights matrix of the model points), deform many times (a matrix product); sparsification; the binding file |
 //!
 //! A 2D cage is a simple polygon ([`Cage2`]); a 3D cage is a closed, consistently oriented
 //! triangle mesh ([`Cage3`]). Both are plain data; every coordinate system takes the rest
 //! cage once (precomputing what it can) and then evaluates weights point by point, through
 //! [`Coordinates3`] in 3D, so that binding and deformation do not depend on which
 //! coordinates they carry.
+
+pub mod binding;
 
 use crate::geom::Point2;
 
@@ -55,4 +58,6 @@ pub enum CageError {
     VertexCountMismatch { expected: usize, got: usize },
     #[error("{0}")]
     Invalid(String),
+    #[error("{file}: {message}")]
+    File { file: String, message: String },
 }

@@ -1,0 +1,679 @@
+//! Bind once, deform many times: the weights of every model point with respect to the rest
+//! cage, stored as an N × K matrix W (K = cage vertices for mean value coordinates,
+//! vertices + faces for Green coordinates); a deformation is then the product
+//! X' = W · B(deformed cage), with B the K basis vectors of [`Coordinates3::basis`].
+//!
+//! - **Bind**: one [`Coordinates3::weights`] evaluation per point, in parallel over chunks of
+//!   points; O(N·F) for a cage of F faces.
+//! - **Deform**: N·K·3 multiply-adds over f32 weights (dense, row-major; 8 lanes at a time,
+//!   AVX2 when the CPU has it), accumulated in f32 relative to the deformed cage's centre so
+//!   the result's error is about 1e-7 of the cage's size, then stored as f64. The product
+//!   reads the weights once: it is bound by memory bandwidth (4·N·K bytes per deformation).
+//! - **Sparsify** ([`Binding::sparsify`]): per point, the smallest weights are dropped while
+//!   their absolute sum stays ≤ `tol`; the dropped vertex weights are added to the point's
+//!   largest vertex weight, so Σᵢwᵢ = 1 still holds. The moved point then differs from the
+//!   dense result by at most d_w·D + d_ψ·S, where d_w and d_ψ are the largest dropped sums
+//!   of vertex and face weights over all points (both ≤ `tol`), D is the deformed cage's
+//!   diameter and S the largest face-normal scale sⱼ; [`Deformed::error_bound`] reports
+//!   that bound for each deformation.
+//!
+//! The binding file ([`Binding::encode`], [`Binding::parse`]) is a [safetensors](crate::safetensors)
+//! file; see the README's "Cage binding file" section for its tensors.
+//!
+//! ```
+//! use morphkit::cage::{binding::Binding, Cage3, Coordinates3};
+//! // Barycentric coordinates of a tetrahedron: the smallest "cage coordinates".
+//! struct Tet(Cage3);
+//! impl Coordinates3 for Tet {
+//!     fn len(&self) -> usize { 4 }
+//!     fn weights(&self, x: [f64; 3], w: &mut [f64]) {
+//!         w[1] = x[0]; w[2] = x[1]; w[3] = x[2]; w[0] = 1.0 - x[0] - x[1] - x[2];
+//!     }
+//!     fn basis(&self, deformed: &[[f64; 3]]) -> Vec<[f64; 3]> { deformed.to_vec() }
+//! }
+//! let cage = Cage3 {
+//!     vertices: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+//!     triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+//! };
+//! let coords = Tet(cage.clone());
+//! let b = Binding::bind(&coords, "test", &cage, &[[0.25, 0.25, 0.25]], &|_| {});
+//! let moved: Vec<[f64; 3]> = cage.vertices.iter().map(|v| [2.0 * v[0], v[1], v[2]]).collect();
+//! let out = b.deform(&coords.basis(&moved), cage.vertices.len());
+//! assert!((out.positions[0][0] - 0.5).abs() < 1e-6);
+//! ```
+
+use super::{Cage3, CageError, Coordinates3};
+use crate::safetensors::{self, Data};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Points per parallel task when binding and deforming.
+const CHUNK: usize = 1024;
+
+/// The weights of a set of model points with respect to a rest cage.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Binding {
+    /// Which coordinates the weights are (`"mvc"`, `"green"`, …), as the file names them.
+    pub coordinates: String,
+    /// The rest cage the weights refer to.
+    pub cage: Cage3,
+    /// Model points bound.
+    pub points: usize,
+    /// Weights per point (K).
+    pub columns: usize,
+    weights: Weights,
+    /// The largest dropped sums of vertex and of face weights over all points (0 if dense).
+    dropped: [f64; 2],
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Weights {
+    /// Row-major N × K.
+    Dense(Vec<f32>),
+    /// Compressed rows: the weights of point p are `values[offsets[p]..offsets[p + 1]]` at
+    /// columns `columns[…]`.
+    Sparse {
+        offsets: Vec<u64>,
+        columns: Vec<u32>,
+        values: Vec<f32>,
+    },
+}
+
+/// A deformed point set and how far it may be from the dense product.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Deformed {
+    pub positions: Vec<[f64; 3]>,
+    /// An upper bound on the distance of each position from the dense product (0 for a
+    /// dense binding; the sparsification bound otherwise).
+    pub error_bound: f64,
+}
+
+impl Binding {
+    /// Binds `points` to the rest `cage` through `coords` (built from that cage), calling
+    /// `progress(points done)` as chunks finish. `name` is stored as [`Binding::coordinates`].
+    pub fn bind(
+        coords: &dyn Coordinates3,
+        name: &str,
+        cage: &Cage3,
+        points: &[[f64; 3]],
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Binding {
+        let k = coords.len();
+        let mut weights = vec![0f32; points.len() * k];
+        let done = AtomicUsize::new(0);
+        weights
+            .par_chunks_mut(CHUNK * k.max(1))
+            .zip(points.par_chunks(CHUNK))
+            .for_each(|(rows, pts)| {
+                let mut w = vec![0f64; k];
+                for (row, &x) in rows.chunks_exact_mut(k).zip(pts) {
+                    coords.weights(x, &mut w);
+                    for (r, &v) in row.iter_mut().zip(&w) {
+                        *r = v as f32;
+                    }
+                }
+                progress(done.fetch_add(pts.len(), Ordering::Relaxed) + pts.len());
+            });
+        Binding {
+            coordinates: name.to_string(),
+            cage: cage.clone(),
+            points: points.len(),
+            columns: k,
+            weights: Weights::Dense(weights),
+            dropped: [0.0; 2],
+        }
+    }
+
+    /// Whether the weights are stored sparsely.
+    pub fn is_sparse(&self) -> bool {
+        matches!(self.weights, Weights::Sparse { .. })
+    }
+
+    /// Stored weights (N·K when dense).
+    pub fn stored_weights(&self) -> usize {
+        match &self.weights {
+            Weights::Dense(w) => w.len(),
+            Weights::Sparse { values, .. } => values.len(),
+        }
+    }
+
+    /// The weights of point `p`, as (column, weight) pairs.
+    pub fn row(&self, p: usize) -> Vec<(usize, f32)> {
+        match &self.weights {
+            Weights::Dense(w) => w[p * self.columns..(p + 1) * self.columns]
+                .iter()
+                .copied()
+                .enumerate()
+                .collect(),
+            Weights::Sparse {
+                offsets,
+                columns,
+                values,
+            } => {
+                let r = offsets[p] as usize..offsets[p + 1] as usize;
+                columns[r.clone()]
+                    .iter()
+                    .map(|&c| c as usize)
+                    .zip(values[r].iter().copied())
+                    .collect()
+            }
+        }
+    }
+
+    /// Drops, per point, the smallest weights whose absolute sum stays ≤ `tol`, keeping
+    /// Σ vertex weights (see the module doc for the error bound). Columns from
+    /// `vertex_columns` on are face terms (Green coordinates); pass `self.columns` when every
+    /// column is a vertex weight.
+    pub fn sparsify(&mut self, tol: f64, vertex_columns: usize) {
+        let rows: Vec<(Vec<(u32, f32)>, [f64; 2])> = (0..self.points)
+            .into_par_iter()
+            .map(|p| sparse_row(&self.row(p), tol, vertex_columns))
+            .collect();
+        let mut offsets = Vec::with_capacity(self.points + 1);
+        let mut columns = Vec::new();
+        let mut values = Vec::new();
+        let mut dropped = self.dropped;
+        offsets.push(0u64);
+        for (row, d) in rows {
+            for (c, v) in row {
+                columns.push(c);
+                values.push(v);
+            }
+            offsets.push(columns.len() as u64);
+            dropped[0] = dropped[0].max(d[0]);
+            dropped[1] = dropped[1].max(d[1]);
+        }
+        self.weights = Weights::Sparse {
+            offsets,
+            columns,
+            values,
+        };
+        self.dropped = dropped;
+    }
+
+    /// The model points moved by a deformed cage, given its basis vectors
+    /// ([`Coordinates3::basis`] of the deformed cage: `self.columns` of them, the first
+    /// `vertex_columns` being vertex positions).
+    pub fn deform(&self, basis: &[[f64; 3]], vertex_columns: usize) -> Deformed {
+        assert_eq!(basis.len(), self.columns, "one basis vector per column");
+        let mut positions = vec![[0.0; 3]; self.points];
+        self.deform_into(basis, vertex_columns, &mut positions);
+        let verts = &basis[..vertex_columns.min(basis.len())];
+        let diameter = diameter(verts);
+        let scale = basis[vertex_columns.min(basis.len())..]
+            .iter()
+            .map(|n| norm(*n))
+            .fold(0.0, f64::max);
+        Deformed {
+            positions,
+            error_bound: self.dropped[0] * diameter + self.dropped[1] * scale,
+        }
+    }
+
+    /// [`Binding::deform`] into a given buffer of `self.points` positions.
+    pub fn deform_into(&self, basis: &[[f64; 3]], vertex_columns: usize, out: &mut [[f64; 3]]) {
+        assert_eq!(out.len(), self.points);
+        let k = self.columns;
+        // Vertex columns relative to their centroid; the weights of a point's vertex columns
+        // sum to 1, so the centre is added back once.
+        let verts = vertex_columns.min(k);
+        let mut centre = [0.0; 3];
+        for b in &basis[..verts] {
+            for c in 0..3 {
+                centre[c] += b[c] / verts.max(1) as f64;
+            }
+        }
+        // Basis as three f32 rows (x, y, z), padded to a multiple of the lane count.
+        let padded = k.div_ceil(LANES) * LANES;
+        let mut rows = vec![0f32; 3 * padded];
+        for (j, b) in basis.iter().enumerate() {
+            let shift = if j < verts { centre } else { [0.0; 3] };
+            for c in 0..3 {
+                rows[c * padded + j] = (b[c] - shift[c]) as f32;
+            }
+        }
+        let apply = |x: [f32; 3]| {
+            [
+                centre[0] + x[0] as f64,
+                centre[1] + x[1] as f64,
+                centre[2] + x[2] as f64,
+            ]
+        };
+        match &self.weights {
+            Weights::Dense(w) => {
+                out.par_chunks_mut(CHUNK)
+                    .zip(w.par_chunks(CHUNK * k.max(1)))
+                    .for_each(|(pts, ws)| {
+                        for (p, row) in pts.iter_mut().zip(ws.chunks_exact(k)) {
+                            *p = apply(dense_row(row, &rows, padded));
+                        }
+                    });
+            }
+            Weights::Sparse {
+                offsets,
+                columns,
+                values,
+            } => {
+                out.par_chunks_mut(CHUNK)
+                    .enumerate()
+                    .for_each(|(chunk, pts)| {
+                        for (i, p) in pts.iter_mut().enumerate() {
+                            let r = chunk * CHUNK + i;
+                            let range = offsets[r] as usize..offsets[r + 1] as usize;
+                            let mut acc = [0f32; 3];
+                            for (&c, &v) in columns[range.clone()].iter().zip(&values[range]) {
+                                for d in 0..3 {
+                                    acc[d] += v * rows[d * padded + c as usize];
+                                }
+                            }
+                            *p = apply(acc);
+                        }
+                    });
+            }
+        }
+    }
+
+    /// The binding as a safetensors file (see the README's "Cage binding file").
+    pub fn encode(&self) -> Vec<u8> {
+        let verts: Vec<f64> = self.cage.vertices.iter().flatten().copied().collect();
+        let tris: Vec<u32> = self.cage.triangles.iter().flatten().copied().collect();
+        let nv = self.cage.vertices.len();
+        let nt = self.cage.triangles.len();
+        let mut tensors = vec![
+            ("cage_vertices", vec![nv, 3], Data::F64(&verts)),
+            ("cage_triangles", vec![nt, 3], Data::U32(&tris)),
+        ];
+        let dropped = [self.dropped[0].to_string(), self.dropped[1].to_string()];
+        let counts: Vec<u32>;
+        match &self.weights {
+            Weights::Dense(w) => {
+                tensors.push(("weights", vec![self.points, self.columns], Data::F32(w)))
+            }
+            Weights::Sparse {
+                offsets,
+                columns,
+                values,
+            } => {
+                // Per-point counts (each ≤ K) rather than offsets, so U32 always suffices.
+                counts = offsets.windows(2).map(|w| (w[1] - w[0]) as u32).collect();
+                tensors.push(("weights_counts", vec![counts.len()], Data::U32(&counts)));
+                tensors.push(("weights_columns", vec![columns.len()], Data::U32(columns)));
+                tensors.push(("weights_values", vec![values.len()], Data::F32(values)));
+            }
+        }
+        let points = self.points.to_string();
+        let columns = self.columns.to_string();
+        safetensors::encode(
+            &tensors,
+            &[
+                ("format", FORMAT),
+                ("format_version", FORMAT_VERSION),
+                ("coordinates", &self.coordinates),
+                ("points", &points),
+                ("columns", &columns),
+                ("storage", if self.is_sparse() { "sparse" } else { "dense" }),
+                ("dropped_vertex_weight", &dropped[0]),
+                ("dropped_face_weight", &dropped[1]),
+            ],
+        )
+    }
+
+    /// Parses a binding file's bytes; `file` names it in errors.
+    pub fn parse(bytes: &[u8], file: &str) -> Result<Binding, CageError> {
+        let err = |m: String| CageError::File {
+            file: file.to_string(),
+            message: m,
+        };
+        let f = safetensors::parse(bytes).map_err(err)?;
+        if f.meta("format") != Some(FORMAT) {
+            return Err(err(format!(
+                "not a morphkit cage binding (__metadata__.format is not \"{FORMAT}\")"
+            )));
+        }
+        if f.meta("format_version") != Some(FORMAT_VERSION) {
+            return Err(err(format!(
+                "format_version {:?} is not supported (expected {FORMAT_VERSION})",
+                f.meta("format_version")
+            )));
+        }
+        let number = |key: &str| -> Result<f64, CageError> {
+            f.meta(key)
+                .and_then(|t| t.parse::<f64>().ok())
+                .filter(|v| v.is_finite() && *v >= 0.0)
+                .ok_or_else(|| err(format!("__metadata__.{key} is missing or not a number ≥ 0")))
+        };
+        let points = number("points")? as usize;
+        let columns = number("columns")? as usize;
+        let dropped = [
+            number("dropped_vertex_weight")?,
+            number("dropped_face_weight")?,
+        ];
+        let verts = f
+            .get("cage_vertices")
+            .and_then(|t| t.f64s(&[None, Some(3)]))
+            .map_err(err)?;
+        let nv = verts.len() / 3;
+        let tris = f
+            .get("cage_triangles")
+            .and_then(|t| t.u32s(&[None, Some(3)], nv))
+            .map_err(err)?;
+        let weights = match f.meta("storage") {
+            Some("dense") => Weights::Dense(
+                f.get("weights")
+                    .and_then(|t| t.f32s(&[Some(points), Some(columns)]))
+                    .map_err(err)?,
+            ),
+            Some("sparse") => {
+                let counts = f
+                    .get("weights_counts")
+                    .and_then(|t| t.u32s(&[Some(points)], columns + 1))
+                    .map_err(err)?;
+                let columns_t = f
+                    .get("weights_columns")
+                    .and_then(|t| t.u32s(&[None], columns))
+                    .map_err(err)?;
+                let values = f
+                    .get("weights_values")
+                    .and_then(|t| t.f32s(&[Some(columns_t.len())]))
+                    .map_err(err)?;
+                let mut offsets = Vec::with_capacity(points + 1);
+                offsets.push(0u64);
+                for &c in &counts {
+                    offsets.push(offsets.last().unwrap() + c as u64);
+                }
+                if offsets.last().map(|&o| o as usize) != Some(values.len()) {
+                    return Err(err(format!(
+                        "tensor weights_counts: the counts add up to {}, but there are {} weights",
+                        offsets.last().unwrap(),
+                        values.len()
+                    )));
+                }
+                Weights::Sparse {
+                    offsets,
+                    columns: columns_t,
+                    values,
+                }
+            }
+            other => {
+                return Err(err(format!(
+                    "__metadata__.storage is {other:?}, expected \"dense\" or \"sparse\""
+                )))
+            }
+        };
+        let coordinates = f
+            .meta("coordinates")
+            .ok_or_else(|| err("__metadata__.coordinates is missing".into()))?
+            .to_string();
+        Ok(Binding {
+            coordinates,
+            cage: Cage3 {
+                vertices: verts.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect(),
+                triangles: tris.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+            },
+            points,
+            columns,
+            weights,
+            dropped,
+        })
+    }
+}
+
+/// The `format` metadata of a binding file.
+pub const FORMAT: &str = "morphkit-cage-binding";
+/// The `format_version` this code writes and reads.
+pub const FORMAT_VERSION: &str = "1";
+
+const LANES: usize = 8;
+
+/// Σₖ wₖ·bₖ for one point: `rows` holds the basis as x, y, z rows of `padded` entries.
+fn dense_row(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has AVX2 and FMA (checked just above).
+        return unsafe { dense_row_avx2(w, rows, padded) };
+    }
+    dense_row_portable(w, rows, padded)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn dense_row_avx2(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
+    dense_row_portable(w, rows, padded)
+}
+
+/// Eight independent accumulators per coordinate, so the compiler vectorises the sum.
+#[inline(always)]
+fn dense_row_portable(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
+    let (bx, rest) = rows.split_at(padded);
+    let (by, bz) = rest.split_at(padded);
+    let mut acc = [[0f32; LANES]; 3];
+    let full = w.len() / LANES * LANES;
+    for (i, ws) in w[..full].chunks_exact(LANES).enumerate() {
+        let o = i * LANES;
+        for l in 0..LANES {
+            acc[0][l] += ws[l] * bx[o + l];
+            acc[1][l] += ws[l] * by[o + l];
+            acc[2][l] += ws[l] * bz[o + l];
+        }
+    }
+    let mut out = acc.map(|a| a.iter().sum::<f32>());
+    for j in full..w.len() {
+        out[0] += w[j] * bx[j];
+        out[1] += w[j] * by[j];
+        out[2] += w[j] * bz[j];
+    }
+    out
+}
+
+/// One point's sparse weights: drop the smallest while their absolute sum stays ≤ `tol`,
+/// and give the dropped vertex weight to the largest kept vertex weight.
+fn sparse_row(
+    row: &[(usize, f32)],
+    tol: f64,
+    vertex_columns: usize,
+) -> (Vec<(u32, f32)>, [f64; 2]) {
+    let mut order: Vec<usize> = (0..row.len()).collect();
+    order.sort_by(|&a, &b| row[a].1.abs().total_cmp(&row[b].1.abs()));
+    let mut keep = vec![true; row.len()];
+    let mut dropped_sum = 0.0;
+    let mut dropped = [0.0; 2];
+    let mut dropped_vertex_signed = 0.0f64;
+    for &i in &order {
+        let a = row[i].1.abs() as f64;
+        if dropped_sum + a > tol {
+            break;
+        }
+        dropped_sum += a;
+        keep[i] = false;
+        if row[i].0 < vertex_columns {
+            dropped[0] += a;
+            dropped_vertex_signed += row[i].1 as f64;
+        } else {
+            dropped[1] += a;
+        }
+    }
+    let mut kept: Vec<(u32, f32)> = row
+        .iter()
+        .zip(&keep)
+        .filter(|(_, &k)| k)
+        .map(|(&(c, v), _)| (c as u32, v))
+        .collect();
+    if let Some(big) = kept
+        .iter_mut()
+        .filter(|(c, _)| (*c as usize) < vertex_columns)
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+    {
+        big.1 += dropped_vertex_signed as f32;
+    }
+    (kept, dropped)
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// The largest distance between two points (the bounding-box diagonal bounds it; exact is
+/// O(n²) and cages are small, but the diagonal is enough for an error bound).
+fn diameter(points: &[[f64; 3]]) -> f64 {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for c in 0..3 {
+            lo[c] = lo[c].min(p[c]);
+            hi[c] = hi[c].max(p[c]);
+        }
+    }
+    if points.is_empty() {
+        return 0.0;
+    }
+    norm([hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Barycentric coordinates of the unit tetrahedron, with an extra "face" column that
+    /// carries a constant weight, to exercise the face part of the basis.
+    struct Tet {
+        face_weight: f64,
+    }
+
+    impl Coordinates3 for Tet {
+        fn len(&self) -> usize {
+            5
+        }
+        fn weights(&self, x: [f64; 3], w: &mut [f64]) {
+            w[0] = 1.0 - x[0] - x[1] - x[2];
+            w[1..4].copy_from_slice(&x);
+            w[4] = self.face_weight;
+        }
+        fn basis(&self, deformed: &[[f64; 3]]) -> Vec<[f64; 3]> {
+            let mut b = deformed.to_vec();
+            b.push([0.0, 0.0, 1.0]);
+            b
+        }
+    }
+
+    fn cage() -> Cage3 {
+        Cage3 {
+            vertices: vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+            ],
+            triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+        }
+    }
+
+    fn points(n: usize) -> Vec<[f64; 3]> {
+        (0..n)
+            .map(|i| {
+                let t = i as f64 / n as f64;
+                [0.3 * t, 0.2 + 0.1 * t, 0.5 - 0.4 * t]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn deform_is_the_weighted_sum() {
+        let coords = Tet { face_weight: 0.25 };
+        let pts = points(3000);
+        let b = Binding::bind(&coords, "tet", &cage(), &pts, &|_| {});
+        let moved: Vec<[f64; 3]> = cage()
+            .vertices
+            .iter()
+            .map(|v| {
+                [
+                    10.0 + 2.0 * v[0] - v[1],
+                    5.0 + v[1] + v[2],
+                    -3.0 + 3.0 * v[2],
+                ]
+            })
+            .collect();
+        let basis = coords.basis(&moved);
+        let out = b.deform(&basis, 4);
+        assert_eq!(out.error_bound, 0.0);
+        for (p, q) in pts.iter().zip(&out.positions) {
+            let mut w = [0.0; 5];
+            coords.weights(*p, &mut w);
+            for c in 0..3 {
+                let want: f64 = (0..5).map(|k| w[k] * basis[k][c]).sum();
+                assert!((q[c] - want).abs() < 1e-5, "{q:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn sparse_stays_within_its_bound_and_keeps_the_partition() {
+        let coords = Tet { face_weight: 0.01 };
+        let pts = points(500);
+        let dense = Binding::bind(&coords, "tet", &cage(), &pts, &|_| {});
+        let mut sparse = dense.clone();
+        sparse.sparsify(0.05, 4);
+        assert!(sparse.stored_weights() < dense.stored_weights());
+        for p in 0..pts.len() {
+            let s: f32 = sparse
+                .row(p)
+                .iter()
+                .filter(|(c, _)| *c < 4)
+                .map(|r| r.1)
+                .sum();
+            assert!((s - 1.0).abs() < 1e-5);
+        }
+        let moved: Vec<[f64; 3]> = cage()
+            .vertices
+            .iter()
+            .map(|v| [v[0] * 3.0, v[1], -v[2]])
+            .collect();
+        let basis = coords.basis(&moved);
+        let a = dense.deform(&basis, 4);
+        let b = sparse.deform(&basis, 4);
+        assert!(b.error_bound > 0.0 && b.error_bound <= 0.05 * (10f64.sqrt() + 1.0) + 1e-9);
+        let worst = a
+            .positions
+            .iter()
+            .zip(&b.positions)
+            .map(|(p, q)| norm([p[0] - q[0], p[1] - q[1], p[2] - q[2]]))
+            .fold(0.0, f64::max);
+        assert!(
+            worst > 0.0 && worst <= b.error_bound + 1e-6,
+            "{worst} > {}",
+            b.error_bound
+        );
+    }
+
+    #[test]
+    fn file_round_trip_dense_and_sparse() {
+        let coords = Tet { face_weight: 0.01 };
+        let mut b = Binding::bind(&coords, "tet", &cage(), &points(100), &|_| {});
+        let back = Binding::parse(&b.encode(), "b.safetensors").unwrap();
+        assert_eq!(back, b);
+        b.sparsify(0.02, 4);
+        let back = Binding::parse(&b.encode(), "b.safetensors").unwrap();
+        assert_eq!(back, b);
+        let mut bytes = b.encode();
+        let e = Binding::parse(&bytes[..20], "b.safetensors").unwrap_err();
+        assert!(e.to_string().starts_with("b.safetensors: "), "{e}");
+        let at = bytes.windows(6).position(|w| w == b"sparse").unwrap();
+        bytes[at..at + 6].copy_from_slice(b"spurse");
+        let e = Binding::parse(&bytes, "b.safetensors").unwrap_err();
+        assert!(e.to_string().contains("storage"), "{e}");
+    }
+
+    #[test]
+    fn progress_counts_every_point() {
+        let done = AtomicUsize::new(0);
+        Binding::bind(
+            &Tet { face_weight: 0.0 },
+            "tet",
+            &cage(),
+            &points(5000),
+            &|d| {
+                done.fetch_max(d, Ordering::Relaxed);
+            },
+        );
+        assert_eq!(done.into_inner(), 5000);
+    }
+}
