@@ -165,7 +165,7 @@ impl Binding {
     /// `vertex_columns` on are face terms (Green coordinates); pass `self.columns` when every
     /// column is a vertex weight.
     pub fn sparsify(&mut self, tol: f64, vertex_columns: usize) {
-        let rows: Vec<(Vec<(u32, f32)>, [f64; 2])> = (0..self.points)
+        let rows: Vec<SparseRow> = (0..self.points)
             .into_par_iter()
             .map(|p| sparse_row(&self.row(p), tol, vertex_columns))
             .collect();
@@ -464,6 +464,9 @@ fn dense_row_portable(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
     }
     out
 }
+
+/// A point's kept (column, weight) pairs and its dropped vertex and face weight sums.
+type SparseRow = (Vec<(u32, f32)>, [f64; 2]);
 
 /// One point's sparse weights: drop the smallest while their absolute sum stays ≤ `tol`,
 /// and give the dropped vertex weight to the largest kept vertex weight.
