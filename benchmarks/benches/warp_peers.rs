@@ -3,10 +3,14 @@
 //! included), timed best of k; the Python peers are timed by `benchmarks/warp_peers.py` on
 //! the same files in the same run.
 //!
+//! The morph frame column is one piecewise affine morph frame at t = 0.5 (setup and
+//! allocation included) and its ratio to one anchored warp timed the same way.
+//!
 //! `MORPHKIT_BENCH_WARP_DIR=DIR cargo bench -p morphkit-benchmarks --bench warp_peers`
 //! reads `DIR/<size>.png`, `DIR/src_<size>.txt`, `DIR/dst_<size>.txt` for each size in
 //! `DIR/sizes.txt` and writes `DIR/morphkit_times.csv`.
 
+use morphkit::morph::{morph_frame, warp_to, WarpMethod};
 use morphkit::points::read_points;
 use morphkit::raster::io::read_image;
 use morphkit::raster::{AnyImage, Image, Interpolation};
@@ -23,10 +27,18 @@ fn main() {
         return;
     };
     let sizes = std::fs::read_to_string(dir.join("sizes.txt")).expect("sizes.txt");
-    let mut csv = String::from("size,setup_ms,warp_ms,warp_alloc_ms,tps_ms,tps_max_error_px\n");
+    let mut csv = String::from(
+        "size,setup_ms,warp_ms,warp_alloc_ms,morph_frame_ms,tps_ms,tps_max_error_px\n",
+    );
     println!(
-        "{:<8} {:>9} {:>10} {:>15} {:>14} {:>16}",
-        "image", "setup", "affine", "affine + alloc", "tps (0.1 px)", "tps worst error"
+        "{:<8} {:>9} {:>10} {:>15} {:>19} {:>14} {:>16}",
+        "image",
+        "setup",
+        "affine",
+        "affine + alloc",
+        "morph frame (×)",
+        "tps (0.1 px)",
+        "tps worst error"
     );
     for size in sizes.split_whitespace() {
         let AnyImage::U8(img) = read_image(&dir.join(format!("{size}.png"))).expect("image") else {
@@ -42,6 +54,41 @@ fn main() {
             warp.warp_into(&img, &mut out, Interpolation::Bilinear)
         });
         let (t_alloc, _) = best_of(10, || warp.warp(&img, Interpolation::Bilinear, false));
+        // A morph frame (its setup and allocation included, like `t_alloc` plus setup): A's
+        // points `src`, B's `dst`, at t = 0.5; B is A mirrored, so both are real photos.
+        let mut mirrored = img.clone();
+        let row = img.width * img.channels;
+        for (out, line) in mirrored.data.chunks_mut(row).zip(img.data.chunks(row)) {
+            for (o, px) in out
+                .chunks_mut(img.channels)
+                .zip(line.chunks(img.channels).rev())
+            {
+                o.copy_from_slice(px);
+            }
+        }
+        // One warp of the same kind (frame anchors, setup and allocation included).
+        let (t_one, _) = best_of(10, || {
+            warp_to(
+                &img,
+                &src,
+                &dst,
+                WarpMethod::PiecewiseAffine,
+                Interpolation::Bilinear,
+            )
+            .unwrap()
+        });
+        let (t_morph, _) = best_of(10, || {
+            morph_frame(
+                &img,
+                &mirrored,
+                &src,
+                &dst,
+                0.5,
+                WarpMethod::PiecewiseAffine,
+                Interpolation::Bilinear,
+            )
+            .unwrap()
+        });
         // Thin-plate spline, the solve included.
         let (t_tps, tps) = best_of(3, || {
             let tps = ThinPlateSpline::new(&cp, 0.0).unwrap();
@@ -51,19 +98,22 @@ fn main() {
         let max_error = tps_max_error(&tps, img.width, img.height);
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         println!(
-            "{:<8} {:>6.2} ms {:>7.1} ms {:>12.1} ms {:>11.1} ms {:>13.4} px",
+            "{:<8} {:>6.2} ms {:>7.1} ms {:>12.1} ms {:>8.1} ms ({:.2}×) {:>11.1} ms {:>13.4} px",
             format!("{size}²"),
             ms(t_setup),
             ms(t_warp),
             ms(t_alloc),
+            ms(t_morph),
+            ms(t_morph) / ms(t_one),
             ms(t_tps),
             max_error
         );
         csv.push_str(&format!(
-            "{size},{:.3},{:.3},{:.3},{:.3},{max_error:.4}\n",
+            "{size},{:.3},{:.3},{:.3},{:.3},{:.3},{max_error:.4}\n",
             ms(t_setup),
             ms(t_warp),
             ms(t_alloc),
+            ms(t_morph),
             ms(t_tps)
         ));
     }

@@ -27,6 +27,19 @@ pub trait Sample: Copy + Default + Send + Sync + 'static {
     ) -> bool {
         false
     }
+    /// A fast fused kernel for morph frames: `out` = blend of A and B (t = `t8` / 256), each
+    /// sampled bilinearly along its own affine span (start, step), images without alpha;
+    /// returns how many leading pixels it wrote (0 when this sample type has none).
+    #[doc(hidden)]
+    fn bilinear_blend_span(
+        _a: &Image<Self>,
+        _b: &Image<Self>,
+        _out: &mut [Self],
+        _spans: [([f64; 2], [f64; 2]); 2],
+        _t8: u32,
+    ) -> usize {
+        0
+    }
 }
 
 impl Sample for u8 {
@@ -52,6 +65,15 @@ impl Sample for u8 {
     ) -> bool {
         super::sample::bilinear_span_u8(img, out, out_channels, start, step);
         true
+    }
+    fn bilinear_blend_span(
+        a: &Image<u8>,
+        b: &Image<u8>,
+        out: &mut [u8],
+        spans: [([f64; 2], [f64; 2]); 2],
+        t8: u32,
+    ) -> usize {
+        super::sample::bilinear_blend_span_u8(a, b, out, spans, t8)
     }
 }
 

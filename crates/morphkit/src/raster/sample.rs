@@ -150,6 +150,96 @@ pub(crate) fn bilinear_span_u8(
 
 const FRAC: u32 = 24;
 
+/// A span's start and step in 40.24 fixed point, the start rounded to the nearest 1/256 px.
+fn fixed_span(start: [f64; 2], step: [f64; 2]) -> [i64; 4] {
+    let one = (1i64 << FRAC) as f64;
+    // Round positions to the nearest 1/256 px by adding half of that once.
+    let half = 1i64 << (FRAC - 9);
+    let fixed = |v: f64| (v * one).clamp(-9e18, 9e18) as i64;
+    [
+        fixed(start[0]) + half,
+        fixed(start[1]) + half,
+        fixed(step[0]),
+        fixed(step[1]),
+    ]
+}
+
+/// The last position of an n-pixel fixed-point span.
+fn span_end([sx, sy, dx, dy]: [i64; 4], n: usize) -> (i64, i64) {
+    let last = (n - 1) as i64;
+    (
+        sx.saturating_add(dx.saturating_mul(last)),
+        sy.saturating_add(dy.saturating_mul(last)),
+    )
+}
+
+/// Whether every position of the span has its 2 × 2 footprint inside the image (the
+/// position moves linearly, so checking both ends suffices).
+fn footprint_inside<T>(img: &Image<T>, span: [i64; 4], n: usize) -> bool {
+    let (w, h) = (img.width as i64, img.height as i64);
+    let inside = |x: i64, y: i64| {
+        let (x0, y0) = (x >> FRAC, y >> FRAC);
+        x0 >= 0 && y0 >= 0 && x0 < w - 1 && y0 < h - 1
+    };
+    let end = span_end(span, n);
+    inside(span[0], span[1]) && inside(end.0, end.1)
+}
+
+/// Whether the AVX2 RGB kernel may run on a span whose footprint is inside the image: at
+/// least one group of 8, 4-byte gathers within rows (x0 < w − 2), 32-bit offsets.
+#[cfg(target_arch = "x86_64")]
+fn vector_ok(img: &Image<u8>, span: [i64; 4], n: usize) -> bool {
+    n >= 8
+        && img.channels == 3
+        && img.width < 32_768
+        && img.data.len() < (1 << 31) - 64
+        && (span[0].max(span_end(span, n).0) >> FRAC) < img.width as i64 - 2
+        && std::is_x86_feature_detected!("avx2")
+}
+
+/// The fused morph kernel: `out` (8-bit RGB) = (1 − t)·A + t·B with A and B sampled
+/// bilinearly along their own affine spans, t = `t8` / 256, for as many whole groups of 8
+/// pixels as the AVX2 kernel can take; returns the pixels written (a prefix of `out`, 0
+/// when the spans leave their images or the CPU lacks AVX2). The rest is the caller's.
+pub(crate) fn bilinear_blend_span_u8(
+    a: &Image<u8>,
+    b: &Image<u8>,
+    out: &mut [u8],
+    spans: [([f64; 2], [f64; 2]); 2],
+    t8: u32,
+) -> usize {
+    let n = out.len() / 3;
+    if n < 8 || a.channels != 3 || b.channels != 3 || a.width != b.width {
+        return 0;
+    }
+    let (fa, fb) = (
+        fixed_span(spans[0].0, spans[0].1),
+        fixed_span(spans[1].0, spans[1].1),
+    );
+    #[cfg(target_arch = "x86_64")]
+    if footprint_inside(a, fa, n)
+        && footprint_inside(b, fb, n)
+        && vector_ok(a, fa, n)
+        && vector_ok(b, fb, n)
+    {
+        let groups = n / 8;
+        // SAFETY: AVX2 is available and both spans satisfy the kernel's footprint conditions
+        // (checked above); the output slice holds `groups` × 24 bytes.
+        unsafe {
+            avx2::rgb8_blend_groups(
+                [&a.data, &b.data],
+                a.width * 3,
+                &mut out[..groups * 24],
+                [fa, fb],
+                t8.min(256),
+            )
+        };
+        return groups * 8;
+    }
+    let _ = (fa, fb, t8);
+    0
+}
+
 fn bilinear_span<const C: usize, const OC: usize>(
     img: &Image<u8>,
     out: &mut [u8],
@@ -160,47 +250,26 @@ fn bilinear_span<const C: usize, const OC: usize>(
     if n == 0 {
         return;
     }
-    let one = (1i64 << FRAC) as f64;
-    // Round positions to the nearest 1/256 px by adding half of that once.
-    let half = 1i64 << (FRAC - 9);
-    let fixed = |v: f64| (v * one).clamp(-9e18, 9e18) as i64;
-    let (mut sx, mut sy) = (fixed(start[0]) + half, fixed(start[1]) + half);
-    let (dx, dy) = (fixed(step[0]), fixed(step[1]));
+    let [mut sx, mut sy, dx, dy] = fixed_span(start, step);
     let (w, h) = (img.width as i64, img.height as i64);
     let stride = img.width * C;
     let data = &img.data[..];
-    let last = (n - 1) as i64;
-    let inside = |x: i64, y: i64| {
-        let (x0, y0) = (x >> FRAC, y >> FRAC);
-        x0 >= 0 && y0 >= 0 && x0 < w - 1 && y0 < h - 1
-    };
     let weights = |x: i64, y: i64| {
         (
             ((x >> (FRAC - 8)) & 255) as u32,
             ((y >> (FRAC - 8)) & 255) as u32,
         )
     };
-    let end = (
-        sx.saturating_add(dx.saturating_mul(last)),
-        sy.saturating_add(dy.saturating_mul(last)),
-    );
-    if inside(sx, sy) && inside(end.0, end.1) {
+    if footprint_inside(img, [sx, sy, dx, dy], n) {
         let mut done = 0;
         #[cfg(target_arch = "x86_64")]
-        if C == 3
-            && OC == 3
-            && n >= 8
-            && w < 32_768
-            && data.len() < (1 << 31) - 64
-            && (sx.max(end.0) >> FRAC) < w - 2
-            && std::is_x86_feature_detected!("avx2")
-        {
+        if C == 3 && OC == 3 && vector_ok(img, [sx, sy, dx, dy], n) {
             let groups = n / 8;
             // SAFETY: AVX2 is available (checked above); every position of the span has its
             // 2 × 2 footprint inside the image with x0 < w − 2, so each 4-byte gather at a
             // corner stays inside its row; the output slice holds `groups` × 24 bytes.
             (sx, sy) = unsafe {
-                avx2::rgb8_bilinear_groups(data, stride, &mut out[..groups * 24], sx, sy, dx, dy)
+                avx2::rgb8_bilinear_groups(data, stride, &mut out[..groups * 24], [sx, sy, dx, dy])
             };
             done = groups * 8;
         }
@@ -255,6 +324,9 @@ mod avx2 {
     use super::FRAC;
     use std::arch::x86_64::*;
 
+    /// From 40.24 positions to 16.16.
+    const SHIFT: u32 = FRAC - 16;
+
     #[inline]
     #[target_feature(enable = "avx2")]
     fn lerp(a: __m256i, b: __m256i, wa: __m256i, wb: __m256i) -> __m256i {
@@ -288,67 +360,158 @@ mod avx2 {
         data: &[u8],
         stride: usize,
         out: &mut [u8],
-        mut sx: i64,
-        mut sy: i64,
-        dx: i64,
-        dy: i64,
+        span: [i64; 4],
     ) -> (i64, i64) {
-        let shift = FRAC - 16; // to 16.16 positions
-        let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-        let offset_x = _mm256_mullo_epi32(lanes, _mm256_set1_epi32((dx >> shift) as i32));
-        let offset_y = _mm256_mullo_epi32(lanes, _mm256_set1_epi32((dy >> shift) as i32));
-        let stride_v = _mm256_set1_epi32(stride as i32);
-        let mask = _mm256_set1_epi32(0x00ff_00ff);
-        let byte = _mm256_set1_epi32(255);
-        let pack = _mm256_setr_epi8(
-            0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1, 0, 1, 2, 4, 5, 6, 8, 9, 10, 12,
-            13, 14, -1, -1, -1, -1,
-        );
-        let base = data.as_ptr() as *const i32;
+        let mut k = Kernel::new(stride, span);
         for group in out.chunks_exact_mut(24) {
-            let x = _mm256_add_epi32(_mm256_set1_epi32((sx >> shift) as i32), offset_x);
-            let y = _mm256_add_epi32(_mm256_set1_epi32((sy >> shift) as i32), offset_y);
+            // SAFETY: the caller's footprint guarantee, passed on.
+            let (rb, g) = unsafe { k.next(data) };
+            store(group, rb, g);
+        }
+        k.position()
+    }
+
+    /// `out` = (1 − t)·A + t·B, t = `t8` / 256, each image sampled along its own span
+    /// (40.24 fixed point) as [`rgb8_bilinear_groups`] does.
+    ///
+    /// # Safety
+    /// As [`rgb8_bilinear_groups`], for both images (same row stride).
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn rgb8_blend_groups(
+        data: [&[u8]; 2],
+        stride: usize,
+        out: &mut [u8],
+        spans: [[i64; 4]; 2],
+        t8: u32,
+    ) {
+        let mut ka = Kernel::new(stride, spans[0]);
+        let mut kb = Kernel::new(stride, spans[1]);
+        let (wa, wb) = (
+            _mm256_set1_epi16((256 - t8) as i16),
+            _mm256_set1_epi16(t8 as i16),
+        );
+        for group in out.chunks_exact_mut(24) {
+            // SAFETY: the caller's footprint guarantee, passed on.
+            let ((rb_a, g_a), (rb_b, g_b)) = unsafe { (ka.next(data[0]), kb.next(data[1])) };
+            store(group, lerp(rb_a, rb_b, wa, wb), lerp(g_a, g_b, wa, wb));
+        }
+    }
+
+    /// Eight bilinear RGB samples per step along a fixed-point span.
+    struct Kernel {
+        x: i64,
+        y: i64,
+        step: (i64, i64),
+        offset: (__m256i, __m256i),
+        stride: usize,
+    }
+
+    impl Kernel {
+        #[inline]
+        #[target_feature(enable = "avx2")]
+        fn new(stride: usize, [sx, sy, dx, dy]: [i64; 4]) -> Kernel {
+            let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            Kernel {
+                x: sx,
+                y: sy,
+                step: (dx, dy),
+                offset: (
+                    _mm256_mullo_epi32(lanes, _mm256_set1_epi32((dx >> SHIFT) as i32)),
+                    _mm256_mullo_epi32(lanes, _mm256_set1_epi32((dy >> SHIFT) as i32)),
+                ),
+                stride,
+            }
+        }
+
+        fn position(&self) -> (i64, i64) {
+            (self.x, self.y)
+        }
+
+        /// The next 8 pixels as (red|blue, green) in 16-bit halves of each 32-bit lane.
+        ///
+        /// # Safety
+        /// AVX2; every corner of the 8 positions plus one byte inside `data`.
+        #[inline]
+        #[target_feature(enable = "avx2")]
+        unsafe fn next(&mut self, data: &[u8]) -> (__m256i, __m256i) {
+            let mask = _mm256_set1_epi32(0x00ff_00ff);
+            let byte = _mm256_set1_epi32(255);
+            let x = _mm256_add_epi32(_mm256_set1_epi32((self.x >> SHIFT) as i32), self.offset.0);
+            let y = _mm256_add_epi32(_mm256_set1_epi32((self.y >> SHIFT) as i32), self.offset.1);
             let (x0, y0) = (_mm256_srai_epi32::<16>(x), _mm256_srai_epi32::<16>(y));
             let (fx, fy) = (
                 _mm256_and_si256(_mm256_srai_epi32::<8>(x), byte),
                 _mm256_and_si256(_mm256_srai_epi32::<8>(y), byte),
             );
             let index = _mm256_add_epi32(
-                _mm256_mullo_epi32(y0, stride_v),
+                _mm256_mullo_epi32(y0, _mm256_set1_epi32(self.stride as i32)),
                 _mm256_add_epi32(x0, _mm256_add_epi32(x0, x0)),
             );
-            // SAFETY (all four): the caller guarantees every corner plus one byte is inside `data`.
-            let p00 = unsafe { _mm256_i32gather_epi32::<1>(base, index) };
-            let p01 = unsafe { _mm256_i32gather_epi32::<1>(base.byte_add(3), index) };
-            let p10 = unsafe { _mm256_i32gather_epi32::<1>(base.byte_add(stride), index) };
-            let p11 = unsafe { _mm256_i32gather_epi32::<1>(base.byte_add(stride + 3), index) };
+            // Each 8-byte gather fetches a pixel and its right neighbour: 16 loads per 8 pixels
+            // instead of 32. The gathers take pixels (0, 1, 4, 5) and (2, 3, 6, 7), so that the
+            // in-lane shuffles and unpacks below bring every corner out in pixel order.
+            let index = _mm256_permute4x64_epi64::<0b11_01_10_00>(index);
+            let (lo, hi) = (
+                _mm256_castsi256_si128(index),
+                _mm256_extracti128_si256::<1>(index),
+            );
+            let split = _mm256_setr_epi8(
+                0, 1, 2, -1, 8, 9, 10, -1, 3, 4, 5, -1, 11, 12, 13, -1, 0, 1, 2, -1, 8, 9, 10, -1,
+                3, 4, 5, -1, 11, 12, 13, -1,
+            );
+            let row = |base: *const i64| {
+                // SAFETY (both): the caller guarantees every corner plus one byte — the 8 bytes
+                // from each pixel's offset in this row — is inside `data`.
+                let (a, b) = unsafe {
+                    (
+                        _mm256_i32gather_epi64::<1>(base, lo),
+                        _mm256_i32gather_epi64::<1>(base, hi),
+                    )
+                };
+                let (a, b) = (_mm256_shuffle_epi8(a, split), _mm256_shuffle_epi8(b, split));
+                (_mm256_unpacklo_epi64(a, b), _mm256_unpackhi_epi64(a, b))
+            };
+            let base = data.as_ptr() as *const i64;
+            let (p00, p01) = row(base);
+            // SAFETY: the caller guarantees the row below is inside `data`.
+            let (p10, p11) = row(unsafe { base.byte_add(self.stride) });
             let (wx0, wx1) = weights(fx);
             let (wy0, wy1) = weights(fy);
             let rb = |p: __m256i| _mm256_and_si256(p, mask);
             let g = |p: __m256i| _mm256_and_si256(_mm256_srli_epi32::<8>(p), mask);
-            let rb_out = lerp(
-                lerp(rb(p00), rb(p01), wx0, wx1),
-                lerp(rb(p10), rb(p11), wx0, wx1),
-                wy0,
-                wy1,
-            );
-            let g_out = lerp(
-                lerp(g(p00), g(p01), wx0, wx1),
-                lerp(g(p10), g(p11), wx0, wx1),
-                wy0,
-                wy1,
-            );
-            let pixels =
-                _mm256_shuffle_epi8(_mm256_or_si256(rb_out, _mm256_slli_epi32::<8>(g_out)), pack);
-            let mut bytes = [0u8; 32];
-            // SAFETY: `bytes` is 32 bytes, the size of one __m256i.
-            unsafe { _mm256_storeu_si256(bytes.as_mut_ptr() as *mut __m256i, pixels) };
-            group[..12].copy_from_slice(&bytes[..12]);
-            group[12..].copy_from_slice(&bytes[16..28]);
-            sx += 8 * dx;
-            sy += 8 * dy;
+            self.x += 8 * self.step.0;
+            self.y += 8 * self.step.1;
+            (
+                lerp(
+                    lerp(rb(p00), rb(p01), wx0, wx1),
+                    lerp(rb(p10), rb(p11), wx0, wx1),
+                    wy0,
+                    wy1,
+                ),
+                lerp(
+                    lerp(g(p00), g(p01), wx0, wx1),
+                    lerp(g(p10), g(p11), wx0, wx1),
+                    wy0,
+                    wy1,
+                ),
+            )
         }
-        (sx, sy)
+    }
+
+    /// Packs (red|blue, green) lanes into 8 RGB pixels (24 bytes).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn store(group: &mut [u8], rb: __m256i, g: __m256i) {
+        let pack = _mm256_setr_epi8(
+            0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1, 0, 1, 2, 4, 5, 6, 8, 9, 10, 12,
+            13, 14, -1, -1, -1, -1,
+        );
+        let pixels = _mm256_shuffle_epi8(_mm256_or_si256(rb, _mm256_slli_epi32::<8>(g)), pack);
+        let mut bytes = [0u8; 32];
+        // SAFETY: `bytes` is 32 bytes, the size of one __m256i.
+        unsafe { _mm256_storeu_si256(bytes.as_mut_ptr() as *mut __m256i, pixels) };
+        group[..12].copy_from_slice(&bytes[..12]);
+        group[12..].copy_from_slice(&bytes[16..28]);
     }
 }
 
@@ -392,6 +555,52 @@ mod tests {
         // Clamp to edge outside.
         sample(&img, -3.0, -3.0, Interpolation::Bilinear, &mut out);
         assert_eq!(out[0], 0.0);
+    }
+
+    #[test]
+    fn fused_blend_kernel_matches_two_samples_and_a_blend() {
+        let noise = |seed: u64| {
+            let mut r = crate::sample::Rng::new(seed);
+            Image {
+                width: 64,
+                height: 48,
+                channels: 3,
+                data: (0..64 * 48 * 3).map(|_| r.next_u64() as u8).collect(),
+            }
+        };
+        let (a, b) = (noise(1), noise(2));
+        let spans = [([2.3, 3.7], [0.61, 0.13]), ([40.9, 30.2], [-0.47, 0.21])];
+        let mut out = vec![0u8; 37 * 3];
+        let done = bilinear_blend_span_u8(&a, &b, &mut out, spans, 77);
+        if !std::is_x86_feature_detected!("avx2") {
+            assert_eq!(done, 0);
+            return;
+        }
+        assert_eq!(done, 32, "whole groups of 8");
+        let (mut va, mut vb) = ([0.0f32; 4], [0.0f32; 4]);
+        let t = 77.0 / 256.0;
+        for k in 0..done {
+            let at = |(s, d): ([f64; 2], [f64; 2])| {
+                (
+                    (s[0] + d[0] * k as f64) as f32,
+                    (s[1] + d[1] * k as f64) as f32,
+                )
+            };
+            let ((xa, ya), (xb, yb)) = (at(spans[0]), at(spans[1]));
+            sample(&a, xa, ya, Interpolation::Bilinear, &mut va);
+            sample(&b, xb, yb, Interpolation::Bilinear, &mut vb);
+            for ch in 0..3 {
+                let want = (1.0 - t) * va[ch] + t * vb[ch];
+                let got = f32::from(out[3 * k + ch]);
+                assert!(
+                    (got - want).abs() <= 2.0,
+                    "pixel {k} channel {ch}: {got} vs {want}"
+                );
+            }
+        }
+        // A span leaving image B is not taken.
+        let outside = [spans[0], ([60.0, 30.2], [0.5, 0.0])];
+        assert_eq!(bilinear_blend_span_u8(&a, &b, &mut out, outside, 77), 0);
     }
 
     #[test]

@@ -249,8 +249,26 @@ impl PiecewiseAffine {
         let tb = (t.clamp(0.0, 1.0) * 65536.0).round() as u32;
         const CHUNK: usize = 1024; // samples per scratch buffer (a multiple of 1, 2, 3 and 4)
         let chunk_pixels = CHUNK / c / 4 * 4;
+        let t8 = (t.clamp(0.0, 1.0) * 256.0).round() as u32;
+        let fused = interpolation == Interpolation::Bilinear && !img_a.has_alpha();
         self.for_each_span(&mut out.data, w, h, c, |tri, y, x0, pixels| {
             let (ma, mb) = (&self.maps[tri], &maps_b[tri]);
+            // 8-bit RGB: both samplings and the blend in one vector loop, for whole groups of 8.
+            let done = if fused {
+                T::bilinear_blend_span(
+                    img_a,
+                    img_b,
+                    pixels,
+                    [
+                        (start_of(ma, x0, y), [ma[0], ma[3]]),
+                        (start_of(mb, x0, y), [mb[0], mb[3]]),
+                    ],
+                    t8,
+                )
+            } else {
+                0
+            };
+            let (x0, pixels) = (x0 + done, &mut pixels[done * c..]);
             let mut a = [T::default(); CHUNK];
             let mut b = [T::default(); CHUNK];
             for (k, part) in pixels.chunks_mut(chunk_pixels * c).enumerate() {
