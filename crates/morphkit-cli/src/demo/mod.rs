@@ -225,14 +225,18 @@ pub fn run(args: Args) -> Result<()> {
         &encode_image(&AnyImage::U8(strip), file.as_ref())?,
     )?;
 
-    // 9. The morphable face model: sampled faces and an attribute strip.
-    for (k, (pictures, caption)) in faces::faces()?.into_iter().enumerate() {
-        let strip = side_by_side(&pictures.iter().collect::<Vec<_>>());
-        let file = ["faces_sampled.png", "faces_weight.png"][k];
+    // 9. The morphable face model: sampled faces, attribute strips, poses and lights.
+    for picture in faces::faces()? {
+        let rows: Vec<Image<u8>> = picture
+            .rows
+            .iter()
+            .map(|row| side_by_side(&row.iter().collect::<Vec<_>>()))
+            .collect();
+        let grid = one_above_another(&rows.iter().collect::<Vec<_>>());
         gallery.add(
-            file,
-            caption,
-            &encode_image(&AnyImage::U8(strip), file.as_ref())?,
+            picture.file,
+            picture.caption,
+            &encode_image(&AnyImage::U8(grid), picture.file.as_ref())?,
         )?;
     }
 
@@ -370,6 +374,24 @@ fn side_by_side(images: &[&Image<u8>]) -> Image<u8> {
             out.data[(y * w + x0) * 3..(y * w + x0 + img.width) * 3].copy_from_slice(row);
         }
         x0 += img.width + gap;
+    }
+    out
+}
+
+/// Images one above another, left-aligned, with a white gap.
+fn one_above_another(images: &[&Image<u8>]) -> Image<u8> {
+    let gap = 12;
+    let w = images.iter().map(|i| i.width).max().unwrap_or(0);
+    let h = images.iter().map(|i| i.height).sum::<usize>() + gap * images.len().saturating_sub(1);
+    let mut out = Image::<u8>::new(w, h, 3);
+    out.data.iter_mut().for_each(|v| *v = 255);
+    let mut y0 = 0;
+    for img in images {
+        for y in 0..img.height {
+            let row = &img.row(y)[..img.width * 3];
+            out.data[(y0 + y) * w * 3..((y0 + y) * w + img.width) * 3].copy_from_slice(row);
+        }
+        y0 += img.height + gap;
     }
     out
 }

@@ -177,7 +177,7 @@ impl Generator {
             (0.05, global(&|p| [0.0, p[1], 0.0])), // face height
             (0.05, global(&|p| [0.0, 0.0, p[2] - zmean])), // face depth
             (0.5, bump(172, 2.5, out_x(1.0), true)), // jaw width
-            (0.4, bump(152, 2.0, Along::Axis([0.0, -1.0, 0.3]), false)), // chin length
+            (0.4, bump(152, 3.0, Along::Axis([0.0, -1.0, 0.3]), false)), // chin length (wide, so the chin's outline stays round)
             (0.3, bump(152, 1.5, Along::Axis([0.0, 0.0, 1.0]), false)), // chin forward
             (0.35, bump(1, 1.2, Along::Axis([0.0, 0.0, 1.0]), false)), // nose length
             (0.25, bump(6, 1.2, Along::Axis([0.0, 0.0, 1.0]), false)), // nose bridge
@@ -213,12 +213,12 @@ impl Generator {
         let weight = sum(&[
             (0.45, bump(50, 2.0, Along::Normal, true)),
             (0.4, bump(172, 2.5, out_x(1.0), true)),
-            (0.3, bump(152, 2.0, Along::Axis([0.0, -1.0, 0.2]), false)),
+            (0.3, bump(152, 3.0, Along::Axis([0.0, -1.0, 0.2]), false)),
             (0.3, bump(234, 2.5, out_x(1.0), true)),
         ]);
         let masculinity = sum(&[
             (0.45, bump(172, 2.5, out_x(1.0), true)),
-            (0.5, bump(152, 2.0, Along::Axis([0.0, -1.0, 0.4]), false)),
+            (0.5, bump(152, 3.0, Along::Axis([0.0, -1.0, 0.4]), false)),
             (0.45, bump(105, 1.5, Along::Axis([0.0, 0.0, 1.0]), true)),
             (0.3, bump(1, 1.2, Along::Axis([0.0, 0.0, 1.0]), false)),
             (0.2, bump(129, 0.9, out_x(1.0), true)),
