@@ -5,6 +5,10 @@
 //!
 //! | file | what it computes |
 //! |---|---|
+//! | [`polygon`] | the 2D cage as a polygon: simple-polygon check, orientation, winding number, ear clipping |
+//! | [`mean_value_2d`] | 2D mean value coordinates (Floater 2003; Hormann & Floater 2006), any simple polygon, inside and out |
+//! | [`green_2d`] | 2D Green coordinates (Lipman, Levin & Cohen-Or 2008): vertex and edge-normal terms, inside the cage |
+//! | [`image_warp`] | an image warped by moving a polygon cage: an adaptively refined mesh, forward-mapped and scan-converted |
 //!
 //! A 2D cage is a simple polygon ([`Cage2`]); a 3D cage is a closed, consistently oriented
 //! triangle mesh ([`Cage3`]). Both are plain data; every coordinate system takes the rest
@@ -13,6 +17,15 @@
 //! coordinates they carry.
 
 use crate::geom::Point2;
+
+pub mod green_2d;
+// pub mod image_warp;
+pub mod mean_value_2d;
+pub mod polygon;
+
+pub use green_2d::Green2;
+// pub use image_warp::{warp_image_by_cage, CageOutside, CageWarp};
+pub use mean_value_2d::MeanValue2;
 
 /// A 2D cage: a simple polygon, its vertices in order (either orientation; the coordinate
 /// systems that care normalise it and say so).
@@ -43,6 +56,46 @@ pub trait Coordinates3: Sync {
     fn basis(&self, deformed: &[[f64; 3]]) -> Vec<[f64; 3]>;
 }
 
+/// A coordinate system of a rest 2D cage, as [`Coordinates3`] in the plane: a deformed
+/// point is x' = Σₖ weightₖ(x) · basisₖ(deformed cage).
+pub trait Coordinates2: Sync {
+    /// How many weights each point has.
+    fn len(&self) -> usize;
+    /// The weights of `x` (relative to the rest cage) into `out`, `out.len() == self.len()`.
+    fn weights(&self, x: Point2, out: &mut [f64]);
+    /// The vectors the weights combine, from the deformed cage's vertices (same count and
+    /// order as the rest cage's).
+    fn basis(&self, deformed: &[Point2]) -> Vec<Point2>;
+    /// True where the coordinates are defined: everywhere for mean value coordinates, inside
+    /// the cage (boundary included) for Green coordinates.
+    fn defined_at(&self, x: Point2) -> bool;
+    /// The deformed position of `x`: Σₖ weightₖ(x) · basisₖ, with the basis of
+    /// [`basis`](Self::basis) and `scratch` of length `len()`.
+    fn map(&self, basis: &[Point2], x: Point2, scratch: &mut [f64]) -> Point2 {
+        self.weights(x, scratch);
+        let (mut px, mut py) = (0.0, 0.0);
+        for (w, b) in scratch.iter().zip(basis) {
+            px += w * b.x;
+            py += w * b.y;
+        }
+        Point2::new(px, py)
+    }
+}
+
+/// Checks that a deformed 2D cage has the rest cage's vertex count and finite vertices.
+pub fn check_deformed(rest: usize, deformed: &[Point2]) -> Result<(), CageError> {
+    if deformed.len() != rest {
+        return Err(CageError::VertexCountMismatch {
+            expected: rest,
+            got: deformed.len(),
+        });
+    }
+    match deformed.iter().position(|p| !p.is_finite()) {
+        Some(index) => Err(CageError::NonFinite { index }),
+        None => Ok(()),
+    }
+}
+
 /// Why a cage, a binding or a deformation request cannot be used. Every message names the
 /// offending vertex, edge, face or point.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -53,6 +106,20 @@ pub enum CageError {
     NonFinite { index: usize },
     #[error("the deformed cage has {got} vertices but the rest cage has {expected}; expected the same vertices in the same order")]
     VertexCountMismatch { expected: usize, got: usize },
+    #[error("cage vertex {index} ({x}, {y}) repeats vertex {first}; each vertex of a cage polygon must be distinct")]
+    RepeatedVertex {
+        index: usize,
+        first: usize,
+        x: f64,
+        y: f64,
+    },
+    #[error("cage edges {first} (vertices {first}–{first_end}) and {second} (vertices {second}–{second_end}) intersect; a cage must be a simple polygon")]
+    EdgesIntersect {
+        first: usize,
+        first_end: usize,
+        second: usize,
+        second_end: usize,
+    },
     #[error("{0}")]
     Invalid(String),
 }

@@ -129,7 +129,7 @@ pub(crate) fn distinct_sites(points: &[Point2]) -> (Vec<u32>, Vec<Duplicate>) {
 }
 
 /// True when `k` lies on the open segment (a, b). Exact.
-fn on_open_segment(a: Point2, b: Point2, k: Point2) -> bool {
+pub(crate) fn on_open_segment(a: Point2, b: Point2, k: Point2) -> bool {
     orient2d(a, b, k) == 0.0 && {
         let (lo_x, hi_x) = (a.x.min(b.x), a.x.max(b.x));
         let (lo_y, hi_y) = (a.y.min(b.y), a.y.max(b.y));
@@ -139,7 +139,7 @@ fn on_open_segment(a: Point2, b: Point2, k: Point2) -> bool {
 
 /// True when the segments (a, b) and (c, d) cross at a point interior to both. Segments that
 /// share an endpoint do not cross (neither passes through a site, so they cannot overlap).
-fn segments_cross(a: Point2, b: Point2, c: Point2, d: Point2) -> bool {
+pub(crate) fn segments_cross(a: Point2, b: Point2, c: Point2, d: Point2) -> bool {
     if a == c || a == d || b == c || b == d {
         return false;
     }
