@@ -210,6 +210,9 @@ impl Green2 {
 }
 
 impl Coordinates2 for Green2 {
+    fn rest_vertices(&self) -> &[Point2] {
+        &self.vertices
+    }
     fn len(&self) -> usize {
         Green2::len(self)
     }

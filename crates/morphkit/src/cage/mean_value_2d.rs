@@ -149,6 +149,9 @@ fn edge(out: &mut [f64], i: usize, j: usize, ri: f64, rj: f64) {
 }
 
 impl Coordinates2 for MeanValue2 {
+    fn rest_vertices(&self) -> &[Point2] {
+        &self.vertices
+    }
     fn len(&self) -> usize {
         self.vertices.len()
     }

@@ -19,12 +19,12 @@
 use crate::geom::Point2;
 
 pub mod green_2d;
-// pub mod image_warp;
+pub mod image_warp;
 pub mod mean_value_2d;
 pub mod polygon;
 
 pub use green_2d::Green2;
-// pub use image_warp::{warp_image_by_cage, CageOutside, CageWarp};
+pub use image_warp::{warp_image_by_cage, CageOutside, CageWarp};
 pub use mean_value_2d::MeanValue2;
 
 /// A 2D cage: a simple polygon, its vertices in order (either orientation; the coordinate
@@ -61,6 +61,8 @@ pub trait Coordinates3: Sync {
 pub trait Coordinates2: Sync {
     /// How many weights each point has.
     fn len(&self) -> usize;
+    /// The rest cage's vertices, in the caller's order.
+    fn rest_vertices(&self) -> &[Point2];
     /// The weights of `x` (relative to the rest cage) into `out`, `out.len() == self.len()`.
     fn weights(&self, x: Point2, out: &mut [f64]);
     /// The vectors the weights combine, from the deformed cage's vertices (same count and

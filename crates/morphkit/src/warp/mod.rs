@@ -20,7 +20,7 @@ pub mod thin_plate_spline;
 
 pub use control_points::{ControlPoints, Outside};
 pub use moving_least_squares::{MlsKind, MovingLeastSquares};
-pub use piecewise_affine::PiecewiseAffine;
+pub use piecewise_affine::{AffineTriangles, PiecewiseAffine};
 pub use thin_plate_spline::ThinPlateSpline;
 
 use crate::triangulation::TriangulationError;

@@ -51,9 +51,8 @@ pub struct PiecewiseAffine {
     pub points: ControlPoints,
     /// The Delaunay triangulation of the destination points.
     pub triangulation: Triangulation,
-    /// Per triangle, the affine map from destination to source: s = M·(x, y, 1).
-    maps: Vec<[f64; 6]>,
-    scans: Vec<Option<ScanTriangle>>,
+    /// Per triangle, the affine map from destination to source and its scan conversion.
+    triangles: AffineTriangles,
     warnings: Vec<WarpWarning>,
     /// Anti-alias where the warp shrinks the image: each triangle whose map stretches an
     /// output pixel over more than one source pixel (largest singular value σ of its linear
@@ -112,23 +111,23 @@ impl PiecewiseAffine {
     pub fn new(points: ControlPoints) -> Result<Self, WarpError> {
         let triangulation = delaunay(&points.dst)?;
         let mut warnings = points.warnings.clone();
-        let mut maps = Vec::with_capacity(triangulation.len());
-        let mut scans = Vec::with_capacity(triangulation.len());
+        let mut triangles = AffineTriangles::default();
         for tri in triangulation.iter() {
             let d = tri.map(|v| points.dst[v as usize]);
             let s = tri.map(|v| points.src[v as usize]);
             if orient2d(s[0], s[1], s[2]) <= 0.0 {
                 warnings.push(WarpWarning::FoldOver { triangle: tri });
             }
-            maps.push(affine_between(d, s).expect("Delaunay triangles have positive area"));
-            scans.push(ScanTriangle::new(d));
+            assert!(
+                triangles.push(d, s),
+                "Delaunay triangles have positive area"
+            );
         }
         Ok(PiecewiseAffine {
             antialias: false,
             points,
             triangulation,
-            maps,
-            scans,
+            triangles,
             warnings,
         })
     }
@@ -184,29 +183,8 @@ impl PiecewiseAffine {
         out: &mut Image<T>,
         interpolation: Interpolation,
     ) {
-        assert!(
-            out.channels == img.channels || out.channels == img.channels + 1,
-            "output channels"
-        );
-        let (w, h, oc) = (out.width, out.height, out.channels);
-        if w == 0 || h == 0 {
-            return;
-        }
-        self.for_each_span(&mut out.data, w, h, oc, |t, y, x0, pixels| {
-            let m = &self.maps[t];
-            let span = Span {
-                out: pixels,
-                out_channels: oc,
-                start: start_of(m, x0, y),
-                step: [m[0], m[3]],
-            };
-            let k = if self.antialias { supersampling(m) } else { 1 };
-            if k == 1 {
-                affine_span(img, span, interpolation);
-            } else {
-                supersampled_span(img, span, [[m[0], m[1]], [m[3], m[4]]], k, interpolation);
-            }
-        });
+        self.triangles
+            .draw_into(img, out, interpolation, self.antialias);
     }
 
     /// One fused morph frame: (1 − t)·A′ + t·B′, where A′ is `img_a` warped by this warp and
@@ -235,6 +213,7 @@ impl PiecewiseAffine {
                 == (img_b.width, img_b.height, img_b.channels),
             "same image shapes"
         );
+        let triangles = &self.triangles;
         let maps_b: Vec<[f64; 6]> = self
             .triangulation
             .iter()
@@ -249,8 +228,8 @@ impl PiecewiseAffine {
         let tb = (t.clamp(0.0, 1.0) * 65536.0).round() as u32;
         const CHUNK: usize = 1024; // samples per scratch buffer (a multiple of 1, 2, 3 and 4)
         let chunk_pixels = CHUNK / c / 4 * 4;
-        self.for_each_span(&mut out.data, w, h, c, |tri, y, x0, pixels| {
-            let (ma, mb) = (&self.maps[tri], &maps_b[tri]);
+        triangles.for_each_span(&mut out.data, w, h, c, |tri, y, x0, pixels| {
+            let (ma, mb) = (&triangles.maps[tri], &maps_b[tri]);
             let mut a = [T::default(); CHUNK];
             let mut b = [T::default(); CHUNK];
             for (k, part) in pixels.chunks_mut(chunk_pixels * c).enumerate() {
@@ -283,10 +262,92 @@ impl PiecewiseAffine {
         });
         out
     }
+}
+
+/// Destination triangles, each with the affine map onto its source triangle, prepared for
+/// scan conversion: the drawing half of the piecewise affine warp, shared with every warp
+/// that maps a triangle mesh (the cage warp).
+#[derive(Clone, Debug, Default)]
+pub struct AffineTriangles {
+    /// Per triangle, the affine map from destination to source: s = M·(x, y, 1).
+    maps: Vec<[f64; 6]>,
+    scans: Vec<Option<ScanTriangle>>,
+}
+
+impl AffineTriangles {
+    /// Adds destination triangle `d` (either orientation), whose pixels take the input's
+    /// value at the same barycentric combination of source triangle `s`. Returns false when
+    /// `d` is degenerate; it then covers no pixel (its slot is kept, so indices follow the
+    /// calls).
+    pub fn push(&mut self, d: [Point2; 3], s: [Point2; 3]) -> bool {
+        match affine_between(d, s) {
+            Some(m) => {
+                self.maps.push(m);
+                self.scans.push(ScanTriangle::new(d));
+                true
+            }
+            None => {
+                self.maps.push([0.0; 6]);
+                self.scans.push(None);
+                false
+            }
+        }
+    }
+
+    /// The number of triangles pushed.
+    pub fn len(&self) -> usize {
+        self.maps.len()
+    }
+
+    /// True when no triangle was pushed.
+    pub fn is_empty(&self) -> bool {
+        self.maps.is_empty()
+    }
+
+    /// Draws every triangle into `out` (any size; its channels must be the input's, or one
+    /// more for an added alpha channel), sampling `img`; pixels no triangle covers are left
+    /// as they are. Where triangles overlap (a folded mesh) the later one wins. With
+    /// `antialias`, triangles whose map stretches an output pixel over more than one source
+    /// pixel are supersampled (see [`PiecewiseAffine::antialias`]).
+    ///
+    /// # Panics
+    /// When `out.channels` is neither `img.channels` nor `img.channels + 1`.
+    pub fn draw_into<T: Sample>(
+        &self,
+        img: &Image<T>,
+        out: &mut Image<T>,
+        interpolation: Interpolation,
+        antialias: bool,
+    ) {
+        assert!(
+            out.channels == img.channels || out.channels == img.channels + 1,
+            "output channels"
+        );
+        let (w, h, oc) = (out.width, out.height, out.channels);
+        if w == 0 || h == 0 {
+            return;
+        }
+        self.for_each_span(&mut out.data, w, h, oc, |t, y, x0, pixels| {
+            let m = &self.maps[t];
+            let span = Span {
+                out: pixels,
+                out_channels: oc,
+                start: start_of(m, x0, y),
+                step: [m[0], m[3]],
+            };
+            let k = if antialias { supersampling(m) } else { 1 };
+            if k == 1 {
+                affine_span(img, span, interpolation);
+            } else {
+                supersampled_span(img, span, [[m[0], m[1]], [m[3], m[4]]], k, interpolation);
+            }
+        });
+    }
 
     /// Calls `fill(triangle, y, x0, pixels)` for every covered span of every destination
     /// triangle, where `pixels` is row y's samples from column x0 on (`oc` per pixel); bands
-    /// of rows run in parallel, each pixel inside the hull in exactly one call.
+    /// of rows run in parallel, each pixel covered by the triangles in one call per covering triangle (exactly one for a
+    /// triangulation), in the order the triangles were pushed.
     fn for_each_span<T: Send>(
         &self,
         data: &mut [T],
