@@ -33,6 +33,7 @@ fn is_library_input_error(c: &(dyn std::error::Error + 'static)) -> bool {
         || c.is::<morphkit::ffd::FfdError>()
         || c.is::<morphkit::mesh::MeshError>()
         || c.is::<morphkit::face::FaceError>()
+        || c.is::<morphkit::cage::CageError>()
 }
 
 /// Prints `error: …` (with its causes) and returns the exit code.

@@ -1,9 +1,12 @@
-//! `morphkit warp`: move the content at source control points to destination points.
+//! `morphkit warp`: move the content at source control points to destination points, or
+//! deform the image by moving a polygon cage (`--cage`, `--to-cage`).
 
 use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
+use morphkit::cage::{Cage2, CageOutside, CageWarp, Coordinates2, Green2, MeanValue2};
+use morphkit::geom::Point2;
 use morphkit::points::read_points;
 use morphkit::raster::draw::draw_line;
 use morphkit::raster::io::{encode_image, output_format, read_image};
@@ -12,14 +15,16 @@ use morphkit::warp::{
     ControlPoints, MlsKind, MovingLeastSquares, Outside, PiecewiseAffine, ThinPlateSpline,
     WarpWarning,
 };
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Warp an image so that the content at each source point ends up at its destination point.
+/// Warp an image so that the content at each source point ends up at its destination point,
+/// or deform it by moving a polygon cage.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
   morphkit warp face.png --from face.pts --to smile.pts -o smile.png
   morphkit warp face.png --from a.csv --to b.csv --interp bicubic --outside transparent -o out.png --overlay debug.png
+  morphkit warp photo.png --cage rest.pts --to-cage bent.pts [--coords mvc|green] [--outside keep] -o bent.png
 
 --method affine triangulates the destination points (Delaunay) and maps each triangle
 affinely onto its source triangle; it kinks straight lines at triangle edges. --method tps is
@@ -27,27 +32,45 @@ smooth everywhere (a thin-plate spline); --method mls-affine|mls-similarity|mls-
 Schaefer et al.'s moving least squares warps. Both are evaluated within --tolerance of the
 exact map. Point files as for `triangulate`: .pts,
 .txt/.csv, .json, in pixels (x right, y down, the top-left pixel's centre at (0, 0)); both
-files list the same points in the same order.")]
+files list the same points in the same order.
+
+--cage C.pts --to-cage C2.pts (instead of --from/--to) moves a polygon cage: the vertices of a
+simple polygon in order, and the same vertices moved. Every point of the image is written in
+the cage's coordinates (--coords mvc: mean value coordinates, defined everywhere; green:
+Green coordinates, conformal, defined inside the cage only) and moved with the cage; the
+image is drawn through a mesh refined to within --tolerance of the exact map. --outside:
+extend (MVC's default) maps the whole image, transparent (Green's default) keeps only the
+inside of the cage, keep draws the warped inside over the original image.")]
 pub struct Args {
     /// Input image (PNG, JPEG, TIFF, WebP, GIF, BMP, PNM, TGA; 8 or 16 bit; grey, RGB, RGBA).
     image: PathBuf,
     /// Source control points: where content is in the input.
     #[arg(long = "from", value_name = "SRC_POINTS")]
-    from: PathBuf,
+    from: Option<PathBuf>,
     /// Destination control points: where that content goes.
     #[arg(long = "to", value_name = "DST_POINTS")]
-    to: PathBuf,
-    /// Warp method.
-    #[arg(long, value_enum, default_value_t = Method::Affine)]
-    method: Method,
+    to: Option<PathBuf>,
+    /// Warp method for control points [default: affine].
+    #[arg(long, value_enum)]
+    method: Option<Method>,
+    /// A polygon cage (its vertices in order, a point file), instead of control points.
+    #[arg(long, value_name = "CAGE_POINTS")]
+    cage: Option<PathBuf>,
+    /// The cage moved: the same vertices in the same order.
+    #[arg(long = "to-cage", value_name = "CAGE_POINTS")]
+    to_cage: Option<PathBuf>,
+    /// Cage coordinates (with --cage) [default: mvc].
+    #[arg(long, value_enum)]
+    coords: Option<CoordsArg>,
     /// Interpolation of the input.
     #[arg(long, value_enum, default_value_t = Interp::Bilinear)]
     interp: Interp,
-    /// Outside the destination points' hull: fixed anchors on the image frame, or transparent.
-    #[arg(long, value_enum, default_value_t = OutsideArg::Anchor)]
-    outside: OutsideArg,
-    /// For --method tps and mls-*: the largest allowed deviation (pixels) of the fast
-    /// evaluation from the exact map.
+    /// Outside the destination points' hull (anchor, the default, or transparent); outside
+    /// the cage (extend, transparent or keep; default extend for mvc, transparent for green).
+    #[arg(long, value_enum)]
+    outside: Option<OutsideArg>,
+    /// For --method tps and mls-* and for cages: the largest allowed deviation (pixels) of
+    /// the fast evaluation from the exact map.
     #[arg(long, default_value_t = 0.05, value_name = "PX")]
     tolerance: f64,
     /// For --method tps: smoothing λ ≥ 0 (0 interpolates the control points exactly).
@@ -57,7 +80,8 @@ pub struct Args {
     /// footprint, by the local scale of the map (each triangle's, for piecewise affine).
     #[arg(long)]
     antialias: bool,
-    /// Also write the output with the destination triangulation drawn on it.
+    /// Also write the output with the destination triangulation (or the deformed cage)
+    /// drawn on it.
     #[arg(long, value_name = "OUT2")]
     overlay: Option<PathBuf>,
     /// Print the time taken.
@@ -91,27 +115,98 @@ enum Interp {
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum OutsideArg {
-    /// The image corners and edge midpoints stay fixed; the whole image warps.
+    /// Control points: the image corners and edge midpoints stay fixed; the whole image warps.
     Anchor,
-    /// Pixels outside the hull of the destination points are transparent (black without alpha).
+    /// Pixels outside the hull of the destination points, or outside the warped cage, are
+    /// transparent (black without alpha).
     Transparent,
+    /// Cages: the warped inside of the cage is drawn over the original image.
+    Keep,
+    /// Cages, --coords mvc: the whole image is mapped through the coordinates.
+    Extend,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum CoordsArg {
+    /// Mean value coordinates (Floater; Hormann & Floater): interpolating, defined everywhere.
+    Mvc,
+    /// Green coordinates (Lipman, Levin & Cohen-Or): conformal, defined inside the cage.
+    Green,
+}
+
+/// Which of the two modes the flags ask for.
+enum Mode<'a> {
+    Points {
+        from: &'a PathBuf,
+        to: &'a PathBuf,
+    },
+    Cage {
+        rest: &'a PathBuf,
+        moved: &'a PathBuf,
+    },
+}
+
+fn mode(args: &Args) -> Result<Mode<'_>> {
+    let points = args.from.is_some() || args.to.is_some();
+    let cage = args.cage.is_some() || args.to_cage.is_some();
+    if points && cage {
+        return Err(bad_input(
+            "--from/--to (control points) and --cage/--to-cage (a cage) are two different warps; give one pair, not both",
+        ));
+    }
+    if cage {
+        if args.method.is_some() {
+            return Err(bad_input(
+                "--method chooses a control-point warp; with --cage use --coords mvc|green",
+            ));
+        }
+        return match (&args.cage, &args.to_cage) {
+            (Some(rest), Some(moved)) => Ok(Mode::Cage { rest, moved }),
+            (Some(_), None) => Err(bad_input("--cage needs --to-cage: the cage moved")),
+            _ => Err(bad_input("--to-cage needs --cage: the cage at rest")),
+        };
+    }
+    if args.coords.is_some() {
+        return Err(bad_input(
+            "--coords chooses cage coordinates; it needs --cage and --to-cage",
+        ));
+    }
+    match (&args.from, &args.to) {
+        (Some(from), Some(to)) => Ok(Mode::Points { from, to }),
+        (Some(_), None) => Err(bad_input("--from needs --to: the destination points")),
+        (None, Some(_)) => Err(bad_input("--to needs --from: the source points")),
+        (None, None) => Err(bad_input(
+            "give --from and --to (control points) or --cage and --to-cage (a polygon cage)",
+        )),
+    }
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let inputs = [args.image.as_path(), args.from.as_path(), args.to.as_path()];
+    let (from, to) = match mode(&args)? {
+        Mode::Points { from, to } => (from, to),
+        Mode::Cage { rest, moved } => return run_cage(&args, rest, moved),
+    };
+    let inputs = [args.image.as_path(), from.as_path(), to.as_path()];
     for out in std::iter::once(&args.output).chain(&args.overlay) {
         check_not_input(out, &inputs)?;
         output_format(out).map_err(|e| bad_input(format!("output: {e}")))?;
     }
     let image = read_image(&args.image)?;
-    let src = read_points(&args.from)?;
-    let dst = read_points(&args.to)?;
+    let src = read_points(from)?;
+    let dst = read_points(to)?;
     let (w, h) = image.size();
-    let outside = match args.outside {
+    let outside = match args.outside.unwrap_or(OutsideArg::Anchor) {
         OutsideArg::Anchor => Outside::Anchor,
         OutsideArg::Transparent => Outside::Transparent,
+        other => {
+            return Err(bad_input(format!(
+                "--outside {}: for control points, expected anchor or transparent (keep and extend are for --cage)",
+                outside_name(other)
+            )))
+        }
     };
-    let names = format!("{} → {}", args.from.display(), args.to.display());
+    let method = args.method.unwrap_or(Method::Affine);
+    let names = format!("{} → {}", from.display(), to.display());
     let points = ControlPoints::new(&src, &dst, w, h, outside, 3).with_context(|| names.clone())?;
     if !(args.tolerance > 0.0 && args.tolerance.is_finite()) {
         return Err(bad_input(format!(
@@ -125,29 +220,25 @@ pub fn run(args: Args) -> Result<()> {
             args.regularization
         )));
     }
-    let interpolation = match args.interp {
-        Interp::Nearest => Interpolation::Nearest,
-        Interp::Bilinear => Interpolation::Bilinear,
-        Interp::Bicubic => Interpolation::Bicubic,
-    };
+    let interpolation = interpolation(args.interp);
     let transparent = outside == Outside::Transparent;
     let start = Instant::now();
     // The destination triangulation: the affine warp's own, or for the overlay.
     let affine = PiecewiseAffine::new(points.clone());
     let mut deviation = None;
-    let out = match args.method {
+    let out = match method {
         Method::Affine => {
             let mut warp = affine.clone().with_context(|| names.clone())?;
             warp.antialias = args.antialias;
-            report_warnings(warp.warnings(), warp.points.user, &args);
+            report_warnings(warp.warnings(), warp.points.user, from, to);
             match &image {
                 AnyImage::U8(img) => AnyImage::U8(warp.warp(img, interpolation, transparent)),
                 AnyImage::U16(img) => AnyImage::U16(warp.warp(img, interpolation, transparent)),
             }
         }
         Method::Tps | Method::MlsAffine | Method::MlsSimilarity | Method::MlsRigid => {
-            report_warnings(&points.warnings, points.user, &args);
-            let mut map = SmoothMap::new(args.method, &points, args.regularization)
+            report_warnings(&points.warnings, points.user, from, to);
+            let mut map = SmoothMap::new(method, &points, args.regularization)
                 .with_context(|| names.clone())?;
             map.set_antialias(args.antialias);
             let (out, bound) = match &image {
@@ -167,9 +258,8 @@ pub fn run(args: Args) -> Result<()> {
     let elapsed = start.elapsed();
     write_atomic(&args.output, &encode_image(&out, &args.output)?)?;
     if let Some(path) = &args.overlay {
-        let warp = affine.with_context(|| {
-            format!("--overlay draws the triangulation of {}", args.to.display())
-        })?;
+        let warp = affine
+            .with_context(|| format!("--overlay draws the triangulation of {}", to.display()))?;
         let drawn = match out {
             AnyImage::U8(img) => AnyImage::U8(overlay(img, &warp)),
             AnyImage::U16(img) => AnyImage::U16(overlay(img, &warp)),
@@ -189,6 +279,130 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     Ok(())
+}
+
+fn interpolation(interp: Interp) -> Interpolation {
+    match interp {
+        Interp::Nearest => Interpolation::Nearest,
+        Interp::Bilinear => Interpolation::Bilinear,
+        Interp::Bicubic => Interpolation::Bicubic,
+    }
+}
+
+fn outside_name(o: OutsideArg) -> &'static str {
+    match o {
+        OutsideArg::Anchor => "anchor",
+        OutsideArg::Transparent => "transparent",
+        OutsideArg::Keep => "keep",
+        OutsideArg::Extend => "extend",
+    }
+}
+
+/// `morphkit warp IMAGE --cage C.pts --to-cage C2.pts`.
+fn run_cage(args: &Args, rest_path: &PathBuf, moved_path: &PathBuf) -> Result<()> {
+    let inputs = [
+        args.image.as_path(),
+        rest_path.as_path(),
+        moved_path.as_path(),
+    ];
+    for out in std::iter::once(&args.output).chain(&args.overlay) {
+        check_not_input(out, &inputs)?;
+        output_format(out).map_err(|e| bad_input(format!("output: {e}")))?;
+    }
+    if !(args.tolerance > 0.0 && args.tolerance.is_finite()) {
+        return Err(bad_input(format!(
+            "--tolerance {}: expected a positive number of pixels",
+            args.tolerance
+        )));
+    }
+    let green = args.coords == Some(CoordsArg::Green);
+    let outside = match args.outside {
+        None if green => CageOutside::Transparent,
+        None | Some(OutsideArg::Extend) if !green => CageOutside::Extend,
+        Some(OutsideArg::Transparent) => CageOutside::Transparent,
+        Some(OutsideArg::Keep) => CageOutside::Keep,
+        Some(OutsideArg::Extend) => {
+            return Err(bad_input(
+                "--outside extend: Green coordinates are defined only inside the cage; use --outside transparent or keep, or --coords mvc",
+            ))
+        }
+        Some(OutsideArg::Anchor) | None => {
+            return Err(bad_input(
+                "--outside anchor is for control points; for a cage, expected extend (mvc only), transparent or keep",
+            ))
+        }
+    };
+    let image = read_image(&args.image)?;
+    let rest = Cage2 {
+        vertices: read_points(rest_path)?,
+    };
+    let moved = read_points(moved_path)?;
+    let name = |p: &PathBuf| p.display().to_string();
+    let coords: Box<dyn Coordinates2> = if green {
+        Box::new(Green2::new(&rest).with_context(|| name(rest_path))?)
+    } else {
+        Box::new(MeanValue2::new(&rest).with_context(|| name(rest_path))?)
+    };
+    if moved.len() != rest.vertices.len() {
+        return Err(bad_input(format!(
+            "{}: {} points but the cage {} has {}; expected the same vertices in the same order",
+            name(moved_path),
+            moved.len(),
+            name(rest_path),
+            rest.vertices.len()
+        )));
+    }
+    let (w, h) = image.size();
+    let start = Instant::now();
+    let mut warp = CageWarp::new(coords.as_ref(), &moved, w, h, outside, args.tolerance)
+        .with_context(|| format!("{} → {}", name(rest_path), name(moved_path)))?;
+    warp.antialias = args.antialias;
+    if warp.fold_overs > 0 {
+        eprintln!(
+            "warning: fold-over: {} of {} mesh triangles are turned over by the deformed cage {}; the image folds over itself there",
+            warp.fold_overs,
+            warp.triangles.len(),
+            name(moved_path)
+        );
+    }
+    let interpolation = interpolation(args.interp);
+    let out = match &image {
+        AnyImage::U8(img) => AnyImage::U8(warp.warp(img, interpolation, true)),
+        AnyImage::U16(img) => AnyImage::U16(warp.warp(img, interpolation, true)),
+    };
+    let elapsed = start.elapsed();
+    write_atomic(&args.output, &encode_image(&out, &args.output)?)?;
+    if let Some(path) = &args.overlay {
+        let drawn = match out {
+            AnyImage::U8(img) => AnyImage::U8(cage_overlay(img, &moved)),
+            AnyImage::U16(img) => AnyImage::U16(cage_overlay(img, &moved)),
+        };
+        write_atomic(path, &encode_image(&drawn, path)?)?;
+    }
+    if args.stats {
+        say!(
+            "{} × {} pixels, {}-vertex cage, {} mesh triangles, {:.1} ms",
+            w,
+            h,
+            moved.len(),
+            warp.triangles.len(),
+            elapsed.as_secs_f64() * 1e3
+        );
+        say!(
+            "largest deviation from the exact map at the check points: {:.4} px",
+            warp.max_deviation
+        );
+    }
+    Ok(())
+}
+
+/// The warped image with the deformed cage drawn in yellow.
+fn cage_overlay<T: Sample>(mut img: Image<T>, cage: &[Point2]) -> Image<T> {
+    let colour = [T::MAX, T::MAX * 0.85, 0.0, T::MAX];
+    for (i, &p) in cage.iter().enumerate() {
+        draw_line(&mut img, p, cage[(i + 1) % cage.len()], &colour);
+    }
+    img
 }
 
 /// The warps whose map costs O(n) per point, evaluated within a tolerance.
@@ -251,7 +465,7 @@ fn point_name(index: u32, user: usize) -> String {
     }
 }
 
-fn report_warnings(warnings: &[WarpWarning], user: usize, args: &Args) {
+fn report_warnings(warnings: &[WarpWarning], user: usize, from: &Path, to: &Path) {
     const SHOWN: usize = 10;
     for (shown, w) in warnings.iter().enumerate() {
         if shown == SHOWN {
@@ -264,10 +478,10 @@ fn report_warnings(warnings: &[WarpWarning], user: usize, args: &Args) {
                 point_name(triangle[0], user),
                 point_name(triangle[1], user),
                 point_name(triangle[2], user),
-                args.from.display()
+                from.display()
             ),
             WarpWarning::OutsideImage { what, index, x, y } => {
-                let file = if *what == "source" { &args.from } else { &args.to };
+                let file = if *what == "source" { from } else { to };
                 eprintln!("warning: {}: {what} point {index} ({x}, {y}) is outside the image", file.display());
             }
         }

@@ -328,6 +328,53 @@ mod tests {
         }
     }
 
+    /// The coordinates as the boundary integrals of Green's third identity they come from
+    /// (φᵢ = ∫ Γᵢ ∂G/∂n, ψⱼ = −∫ G over edge j, G = ln‖ξ − η‖ / 2π, Γᵢ the hat function of
+    /// vertex i), by composite Gauss–Legendre quadrature: an evaluation independent of the
+    /// closed form.
+    fn by_quadrature(v: &[Point2], x: Point2) -> Vec<f64> {
+        let n = v.len();
+        let positive = super::signed_area(v) > 0.0;
+        let mut out = vec![0.0; 2 * n];
+        let nodes = [(-0.906_179_845_938_664, 0.236_926_885_056_189), (-0.538_469_310_105_683, 0.478_628_670_499_366), (0.0, 0.568_888_888_888_889), (0.538_469_310_105_683, 0.478_628_670_499_366), (0.906_179_845_938_664, 0.236_926_885_056_189)];
+        const PIECES: usize = 400;
+        for j in 0..n {
+            let (p, q) = (v[j], v[(j + 1) % n]);
+            let (ax, ay) = (q.x - p.x, q.y - p.y);
+            let len = ax.hypot(ay);
+            let sign = if positive { 1.0 } else { -1.0 };
+            let normal = (sign * ay / len, -sign * ax / len);
+            for k in 0..PIECES {
+                for (node, weight) in nodes {
+                    let t = (k as f64 + 0.5 + 0.5 * node) / PIECES as f64;
+                    let dw = 0.5 * weight / PIECES as f64 * len;
+                    let (ex, ey) = (p.x + t * ax - x.x, p.y + t * ay - x.y);
+                    let r2 = ex * ex + ey * ey;
+                    let dgdn = (ex * normal.0 + ey * normal.1) / r2 / (2.0 * PI);
+                    out[j] += (1.0 - t) * dgdn * dw;
+                    out[(j + 1) % n] += t * dgdn * dw;
+                    out[n + j] -= r2.ln() / (4.0 * PI) * dw;
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_closed_form_matches_the_boundary_integrals() {
+        let reversed: Vec<(f64, f64)> = ARROW.iter().rev().copied().collect();
+        for g in [cage(&ARROW), cage(&reversed)] {
+            let mut w = vec![0.0; g.len()];
+            for x in inside_points() {
+                g.weights(x, &mut w);
+                let r = by_quadrature(g.vertices(), x);
+                for (a, b) in w.iter().zip(&r) {
+                    assert!((a - b).abs() < 1e-9, "{x:?}: {w:?} vs {r:?}");
+                }
+            }
+        }
+    }
+
     proptest! {
         #[test]
         fn similarity_invariance_for_random_convex_cages(
