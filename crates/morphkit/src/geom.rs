@@ -159,6 +159,15 @@ pub fn barycentric(p: Point2, [x1, x2, x3]: [Point2; 3]) -> Option<[f64; 3]> {
     Some([1.0 - alpha - beta, alpha, beta])
 }
 
+/// The point with barycentric coordinates `[γ, α, β]` in triangle (x₁, x₂, x₃):
+/// γ·x₁ + α·x₂ + β·x₃ (the inverse of [`barycentric`]).
+pub fn from_barycentric([g, a, b]: [f64; 3], [x1, x2, x3]: [Point2; 3]) -> Point2 {
+    Point2::new(
+        g * x1.x + a * x2.x + b * x3.x,
+        g * x1.y + a * x2.y + b * x3.y,
+    )
+}
+
 /// Axis-aligned bounding box of a non-empty point set: `(min, max)`.
 pub fn bounding_box(points: &[Point2]) -> Option<(Point2, Point2)> {
     let first = *points.first()?;

@@ -233,21 +233,10 @@ mod tests {
     use proptest::prelude::*;
 
     fn cage(v: &[(f64, f64)]) -> Green2 {
-        Green2::new(&Cage2 {
-            vertices: v.iter().map(|&(x, y)| Point2::new(x, y)).collect(),
-        })
-        .unwrap()
+        Green2::new(&Cage2::from_xy(v)).unwrap()
     }
 
-    const ARROW: [(f64, f64); 7] = [
-        (0.0, 0.0),
-        (6.0, 0.0),
-        (6.0, 3.0),
-        (3.0, 1.5),
-        (1.0, 4.0),
-        (4.0, 6.0),
-        (0.0, 6.0),
-    ];
+    use crate::cage::TEST_ARROW as ARROW;
 
     fn moved(g: &Green2, deformed: &[Point2], x: Point2) -> Point2 {
         let mut scratch = vec![0.0; g.len()];
@@ -336,7 +325,13 @@ mod tests {
         let n = v.len();
         let positive = super::signed_area(v) > 0.0;
         let mut out = vec![0.0; 2 * n];
-        let nodes = [(-0.906_179_845_938_664, 0.236_926_885_056_189), (-0.538_469_310_105_683, 0.478_628_670_499_366), (0.0, 0.568_888_888_888_889), (0.538_469_310_105_683, 0.478_628_670_499_366), (0.906_179_845_938_664, 0.236_926_885_056_189)];
+        let nodes = [
+            (-0.906_179_845_938_664, 0.236_926_885_056_189),
+            (-0.538_469_310_105_683, 0.478_628_670_499_366),
+            (0.0, 0.568_888_888_888_889),
+            (0.538_469_310_105_683, 0.478_628_670_499_366),
+            (0.906_179_845_938_664, 0.236_926_885_056_189),
+        ];
         const PIECES: usize = 400;
         for j in 0..n {
             let (p, q) = (v[j], v[(j + 1) % n]);

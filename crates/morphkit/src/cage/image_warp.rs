@@ -65,7 +65,7 @@
 
 use super::polygon::ear_clipping;
 use super::{check_deformed, CageError, Coordinates2};
-use crate::geom::{orient2d, Point2};
+use crate::geom::{barycentric, from_barycentric, orient2d, Point2};
 use crate::raster::{Image, Interpolation, Sample};
 use crate::warp::AffineTriangles;
 use rayon::prelude::*;
@@ -347,15 +347,10 @@ impl CageWarp {
     /// exact map.
     pub fn mesh_map(&self, x: Point2) -> Option<Point2> {
         self.triangles.iter().find_map(|t| {
-            let [g, a, b] = crate::geom::barycentric(x, t.source)?;
-            let inside = [g, a, b].iter().all(|&l| l >= -1e-12);
-            inside.then(|| {
-                let m = t.mapped;
-                Point2::new(
-                    g * m[0].x + a * m[1].x + b * m[2].x,
-                    g * m[0].y + a * m[1].y + b * m[2].y,
-                )
-            })
+            let l = barycentric(x, t.source)?;
+            l.iter()
+                .all(|&l| l >= -1e-12)
+                .then(|| from_barycentric(l, t.mapped))
         })
     }
 
@@ -489,16 +484,8 @@ mod tests {
                 if a + b > 1.0 {
                     (a, b) = (1.0 - a, 1.0 - b);
                 }
-                let g = 1.0 - a - b;
-                let (s, m) = (t.source, t.mapped);
-                let x = Point2::new(
-                    g * s[0].x + a * s[1].x + b * s[2].x,
-                    g * s[0].y + a * s[1].y + b * s[2].y,
-                );
-                let lin = Point2::new(
-                    g * m[0].x + a * m[1].x + b * m[2].x,
-                    g * m[0].y + a * m[1].y + b * m[2].y,
-                );
+                let l = [1.0 - a - b, a, b];
+                let (x, lin) = (from_barycentric(l, t.source), from_barycentric(l, t.mapped));
                 worst = worst.max(
                     coords
                         .map(&basis, x, &mut scratch)

@@ -174,23 +174,12 @@ mod tests {
     use proptest::prelude::*;
 
     fn cage(v: &[(f64, f64)]) -> MeanValue2 {
-        MeanValue2::new(&Cage2 {
-            vertices: v.iter().map(|&(x, y)| Point2::new(x, y)).collect(),
-        })
-        .unwrap()
+        MeanValue2::new(&Cage2::from_xy(v)).unwrap()
     }
 
     /// A non-convex arrow-like polygon (two reflex vertices), positively oriented.
     fn arrow() -> MeanValue2 {
-        cage(&[
-            (0.0, 0.0),
-            (6.0, 0.0),
-            (6.0, 3.0),
-            (3.0, 1.5),
-            (1.0, 4.0),
-            (4.0, 6.0),
-            (0.0, 6.0),
-        ])
+        cage(&crate::cage::TEST_ARROW)
     }
 
     fn weights(c: &MeanValue2, x: (f64, f64)) -> Vec<f64> {

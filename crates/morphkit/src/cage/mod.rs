@@ -34,6 +34,28 @@ pub struct Cage2 {
     pub vertices: Vec<Point2>,
 }
 
+impl Cage2 {
+    /// A cage from `(x, y)` pairs.
+    pub fn from_xy(vertices: &[(f64, f64)]) -> Self {
+        Cage2 {
+            vertices: vertices.iter().map(|&(x, y)| Point2::new(x, y)).collect(),
+        }
+    }
+}
+
+/// A non-convex test cage (two reflex vertices, 3 and 4), positively oriented; its notch
+/// around (3, 3) is outside.
+#[cfg(test)]
+pub(crate) const TEST_ARROW: [(f64, f64); 7] = [
+    (0.0, 0.0),
+    (6.0, 0.0),
+    (6.0, 3.0),
+    (3.0, 1.5),
+    (1.0, 4.0),
+    (4.0, 6.0),
+    (0.0, 6.0),
+];
+
 /// A 3D cage: a closed, manifold triangle mesh whose triangles are counter-clockwise seen
 /// from outside (outward normals), the convention of [`crate::mesh`].
 #[derive(Clone, Debug, PartialEq)]
@@ -49,6 +71,10 @@ pub struct Cage3 {
 pub trait Coordinates3: Sync {
     /// How many weights each point has.
     fn len(&self) -> usize;
+    /// True when there are no weights (never, for a valid cage).
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
     /// The weights of `x` (relative to the rest cage) into `out`, `out.len() == self.len()`.
     fn weights(&self, x: [f64; 3], out: &mut [f64]);
     /// The vectors the weights combine, from the deformed cage's vertex positions (same
@@ -61,6 +87,10 @@ pub trait Coordinates3: Sync {
 pub trait Coordinates2: Sync {
     /// How many weights each point has.
     fn len(&self) -> usize;
+    /// True when there are no weights (never, for a valid cage).
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
     /// The rest cage's vertices, in the caller's order.
     fn rest_vertices(&self) -> &[Point2];
     /// The weights of `x` (relative to the rest cage) into `out`, `out.len() == self.len()`.

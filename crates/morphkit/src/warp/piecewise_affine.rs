@@ -34,7 +34,7 @@
 //! ```
 
 use super::{ControlPoints, WarpError, WarpWarning};
-use crate::geom::{orient2d, Point2};
+use crate::geom::{from_barycentric, orient2d, Point2};
 use crate::raster::span::{affine_span, supersampled_span, Span};
 use crate::raster::triangle_scan::ScanTriangle;
 use crate::raster::{Image, Interpolation, Sample};
@@ -142,15 +142,11 @@ impl PiecewiseAffine {
     /// reference the fast warp is tested against.
     pub fn source_of(&self, p: Point2) -> Option<Point2> {
         let hit = locate(&self.points.dst, &self.triangulation, p, None)?;
-        let [g, a, b] = hit.barycentric;
         let s = self
             .triangulation
             .triangle(hit.triangle)
             .map(|v| self.points.src[v as usize]);
-        Some(Point2::new(
-            g * s[0].x + a * s[1].x + b * s[2].x,
-            g * s[0].y + a * s[1].y + b * s[2].y,
-        ))
+        Some(from_barycentric(hit.barycentric, s))
     }
 
     /// Warps `img` into an image of the same size. With `add_alpha` an image without alpha
