@@ -6,6 +6,10 @@
 //! | file | what it computes |
 //! |---|---|
 //! | [`binding`] | bind once (the weights matrix of the model points), deform many times (a matrix product); sparsification; the binding file |
+//! | [`polygon`] | the 2D cage as a polygon: simple-polygon check, orientation, winding number, ear clipping |
+//! | [`mean_value_2d`] | 2D mean value coordinates (Floater 2003; Hormann & Floater 2006), any simple polygon, inside and out |
+//! | [`green_2d`] | 2D Green coordinates (Lipman, Levin & Cohen-Or 2008): vertex and edge-normal terms, inside the cage |
+//! | [`image_warp`] | an image warped by moving a polygon cage: an adaptively refined mesh, forward-mapped and scan-converted |
 //!
 //! A 2D cage is a simple polygon ([`Cage2`]); a 3D cage is a closed, consistently oriented
 //! triangle mesh ([`Cage3`]). Both are plain data; every coordinate system takes the rest
@@ -13,9 +17,17 @@
 //! [`Coordinates3`] in 3D, so that binding and deformation do not depend on which
 //! coordinates they carry.
 
-pub mod binding;
-
 use crate::geom::Point2;
+
+pub mod binding;
+pub mod green_2d;
+pub mod image_warp;
+pub mod mean_value_2d;
+pub mod polygon;
+
+pub use green_2d::Green2;
+pub use image_warp::{warp_image_by_cage, CageOutside, CageWarp};
+pub use mean_value_2d::MeanValue2;
 
 /// A 2D cage: a simple polygon, its vertices in order (either orientation; the coordinate
 /// systems that care normalise it and say so).
@@ -23,6 +35,28 @@ use crate::geom::Point2;
 pub struct Cage2 {
     pub vertices: Vec<Point2>,
 }
+
+impl Cage2 {
+    /// A cage from `(x, y)` pairs.
+    pub fn from_xy(vertices: &[(f64, f64)]) -> Self {
+        Cage2 {
+            vertices: vertices.iter().map(|&(x, y)| Point2::new(x, y)).collect(),
+        }
+    }
+}
+
+/// A non-convex test cage (two reflex vertices, 3 and 4), positively oriented; its notch
+/// around (3, 3) is outside.
+#[cfg(test)]
+pub(crate) const TEST_ARROW: [(f64, f64); 7] = [
+    (0.0, 0.0),
+    (6.0, 0.0),
+    (6.0, 3.0),
+    (3.0, 1.5),
+    (1.0, 4.0),
+    (4.0, 6.0),
+    (0.0, 6.0),
+];
 
 /// A 3D cage: a closed, manifold triangle mesh whose triangles are counter-clockwise seen
 /// from outside (outward normals), the convention of [`crate::mesh`].
@@ -40,11 +74,61 @@ pub struct Cage3 {
 pub trait Coordinates3: Sync {
     /// How many weights each point has.
     fn len(&self) -> usize;
+    /// True when there are no weights (never, for a valid cage).
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
     /// The weights of `x` (relative to the rest cage) into `out`, `out.len() == self.len()`.
     fn weights(&self, x: [f64; 3], out: &mut [f64]);
     /// The vectors the weights combine, from the deformed cage's vertex positions (same
     /// count and order as the rest cage's vertices, same triangles).
     fn basis(&self, deformed: &[[f64; 3]]) -> Vec<[f64; 3]>;
+}
+
+/// A coordinate system of a rest 2D cage, as [`Coordinates3`] in the plane: a deformed
+/// point is x' = Σₖ weightₖ(x) · basisₖ(deformed cage).
+pub trait Coordinates2: Sync {
+    /// How many weights each point has.
+    fn len(&self) -> usize;
+    /// True when there are no weights (never, for a valid cage).
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// The rest cage's vertices, in the caller's order.
+    fn rest_vertices(&self) -> &[Point2];
+    /// The weights of `x` (relative to the rest cage) into `out`, `out.len() == self.len()`.
+    fn weights(&self, x: Point2, out: &mut [f64]);
+    /// The vectors the weights combine, from the deformed cage's vertices (same count and
+    /// order as the rest cage's).
+    fn basis(&self, deformed: &[Point2]) -> Vec<Point2>;
+    /// True where the coordinates are defined: everywhere for mean value coordinates, inside
+    /// the cage (boundary included) for Green coordinates.
+    fn defined_at(&self, x: Point2) -> bool;
+    /// The deformed position of `x`: Σₖ weightₖ(x) · basisₖ, with the basis of
+    /// [`basis`](Self::basis) and `scratch` of length `len()`.
+    fn map(&self, basis: &[Point2], x: Point2, scratch: &mut [f64]) -> Point2 {
+        self.weights(x, scratch);
+        let (mut px, mut py) = (0.0, 0.0);
+        for (w, b) in scratch.iter().zip(basis) {
+            px += w * b.x;
+            py += w * b.y;
+        }
+        Point2::new(px, py)
+    }
+}
+
+/// Checks that a deformed 2D cage has the rest cage's vertex count and finite vertices.
+pub fn check_deformed(rest: usize, deformed: &[Point2]) -> Result<(), CageError> {
+    if deformed.len() != rest {
+        return Err(CageError::VertexCountMismatch {
+            expected: rest,
+            got: deformed.len(),
+        });
+    }
+    match deformed.iter().position(|p| !p.is_finite()) {
+        Some(index) => Err(CageError::NonFinite { index }),
+        None => Ok(()),
+    }
 }
 
 /// Why a cage, a binding or a deformation request cannot be used. Every message names the
@@ -57,6 +141,20 @@ pub enum CageError {
     NonFinite { index: usize },
     #[error("the deformed cage has {got} vertices but the rest cage has {expected}; expected the same vertices in the same order")]
     VertexCountMismatch { expected: usize, got: usize },
+    #[error("cage vertex {index} ({x}, {y}) repeats vertex {first}; each vertex of a cage polygon must be distinct")]
+    RepeatedVertex {
+        index: usize,
+        first: usize,
+        x: f64,
+        y: f64,
+    },
+    #[error("cage edges {first} (vertices {first}–{first_end}) and {second} (vertices {second}–{second_end}) intersect; a cage must be a simple polygon")]
+    EdgesIntersect {
+        first: usize,
+        first_end: usize,
+        second: usize,
+        second_end: usize,
+    },
     #[error("{0}")]
     Invalid(String),
     #[error("{file}: {message}")]
