@@ -5,6 +5,9 @@
 //!
 //! | file | what it computes |
 //! |---|---|
+//! | [`mean_value_3d`] | Ju, Schaefer & Warren's mean value coordinates of a closed triangle cage (inside and outside) |
+//! | [`green_3d`] | Lipman, Levin & Cohen-Or's Green coordinates of a closed triangle cage (inside only) |
+//! | `triangle_cage` | the checked rest triangle cage: its shared edges, unit normals and areas (internal) |
 //!
 //! A 2D cage is a simple polygon ([`Cage2`]); a 3D cage is a closed, consistently oriented
 //! triangle mesh ([`Cage3`]). Both are plain data; every coordinate system takes the rest
@@ -13,6 +16,10 @@
 //! coordinates they carry.
 
 use crate::geom::Point2;
+
+pub mod green_3d;
+pub mod mean_value_3d;
+mod triangle_cage;
 
 /// A 2D cage: a simple polygon, its vertices in order (either orientation; the coordinate
 /// systems that care normalise it and say so).
@@ -51,6 +58,16 @@ pub enum CageError {
     TooFewVertices { count: usize, needed: usize },
     #[error("cage vertex {index} is not finite")]
     NonFinite { index: usize },
+    #[error("the cage has {count} triangles; a closed triangle cage needs at least {needed}")]
+    TooFewTriangles { count: usize, needed: usize },
+    #[error("cage triangle {face} refers to vertex {index} but the cage has {count} vertices")]
+    IndexOutOfRange {
+        face: usize,
+        index: u32,
+        count: usize,
+    },
+    #[error("cage triangle {face} (vertices {vertices:?}) has zero area; expected three distinct, non-collinear corners")]
+    DegenerateTriangle { face: usize, vertices: [u32; 3] },
     #[error("the deformed cage has {got} vertices but the rest cage has {expected}; expected the same vertices in the same order")]
     VertexCountMismatch { expected: usize, got: usize },
     #[error("{0}")]
