@@ -53,6 +53,13 @@ fn box_cage(n: usize) -> Cage3 {
     cage
 }
 
+/// This thread's time on a CPU so far, in ns (Linux `/proc/thread-self/schedstat`), which a
+/// loaded machine inflates less than wall time; `None` elsewhere.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
 fn bench_coordinates(c: &mut Criterion) {
     let cage = box_cage(4);
     assert_eq!((cage.vertices.len(), cage.triangles.len()), (98, 192));
@@ -69,6 +76,19 @@ fn bench_coordinates(c: &mut Criterion) {
         ("green", &green as &dyn Coordinates3),
     ] {
         let mut out = vec![0.0; coords.len()];
+        let passes = 20;
+        let (cpu0, wall0) = (thread_cpu_ns(), std::time::Instant::now());
+        for _ in 0..passes {
+            for &x in &points {
+                coords.weights(black_box(x), &mut out);
+            }
+        }
+        let evaluations = (passes * points.len()) as f64;
+        let wall = wall0.elapsed().as_nanos() as f64 / evaluations;
+        if let (Some(a), Some(b)) = (cpu0, thread_cpu_ns()) {
+            let cpu = (b - a) as f64 / evaluations;
+            println!("{name}: {cpu:.0} ns/point on CPU, {wall:.0} ns/point wall");
+        }
         g.bench_function(name, |b| {
             b.iter(|| {
                 for &x in &points {

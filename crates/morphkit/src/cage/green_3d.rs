@@ -56,15 +56,10 @@
 //! }
 //! ```
 
-use super::triangle_cage::{sub, RestTriangles};
+use super::triangle_cage::{sub, with_scratch, RestTriangles};
 use super::{Cage3, CageError, Coordinates3};
 use crate::ffd::lattice::{cross, dot};
-use std::cell::RefCell;
 use std::f64::consts::PI;
-
-thread_local! {
-    static SCRATCH: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
-}
 
 /// Green coordinates of a rest [`Cage3`]: V vertex coordinates φ followed by T face
 /// coordinates ψ. Defined inside the cage only (see the module docs).
@@ -133,7 +128,7 @@ impl Green3 {
         let (phi, psi) = out.split_at_mut(nv);
         phi.fill(0.0);
         let inv_4pi = 0.25 / PI;
-        for t in 0..r.triangles.len() {
+        for (t, psi) in psi.iter_mut().enumerate() {
             let tri = r.triangles[t];
             let [(a0, r0), (a1, r1), (a2, r2)] = tri.map(vertex);
             let n = r.normals[t];
@@ -158,7 +153,7 @@ impl Green3 {
             phi[tri[0] as usize] += dot(v, cross(a1, a2)) * f;
             phi[tri[1] as usize] += dot(v, cross(a2, a0)) * f;
             phi[tri[2] as usize] += dot(v, cross(a0, a1)) * f;
-            psi[t] = (dot(nu[0], a0) * l[0] + dot(nu[1], a1) * l[1] + dot(nu[2], a2) * l[2]
+            *psi = (dot(nu[0], a0) * l[0] + dot(nu[1], a1) * l[1] + dot(nu[2], a2) * l[2]
                 - z * omega)
                 * inv_4pi;
         }
@@ -212,13 +207,7 @@ impl Coordinates3 for Green3 {
             "one weight per cage vertex and triangle"
         );
         let need = 4 * self.rest.vertices.len() + self.rest.edges.len();
-        SCRATCH.with(|s| {
-            let mut s = s.borrow_mut();
-            if s.len() < need {
-                s.resize(need, 0.0);
-            }
-            self.weights_with(x, out, &mut s[..need]);
-        });
+        with_scratch(need, |s| self.weights_with(x, out, s));
     }
 
     /// The deformed vertices, then sⱼ n(tⱼ') per triangle (0 for a deformed triangle of
@@ -253,14 +242,7 @@ impl Coordinates3 for Green3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::primitives::{cuboid, icosphere};
-
-    fn cage_of(mesh: crate::mesh::Mesh) -> Cage3 {
-        Cage3 {
-            triangles: mesh.triangles().collect(),
-            vertices: mesh.positions,
-        }
-    }
+    use crate::cage::triangle_cage::tests::{block, sphere, weights};
 
     fn gc_tri_int(p: [f64; 3], v1: [f64; 3], v2: [f64; 3], eta: [f64; 3]) -> f64 {
         let norm = |a: [f64; 3]| dot(a, a).sqrt();
@@ -319,20 +301,6 @@ mod tests {
             }
         }
         out
-    }
-
-    fn weights(c: &impl Coordinates3, x: [f64; 3]) -> Vec<f64> {
-        let mut w = vec![0.0; c.len()];
-        c.weights(x, &mut w);
-        w
-    }
-
-    fn sphere() -> Cage3 {
-        cage_of(icosphere(1, 1.0).unwrap())
-    }
-
-    fn block() -> Cage3 {
-        cage_of(cuboid([0.0, 0.0, 0.0], [1.0, 1.2, 0.9]).unwrap())
     }
 
     #[test]

@@ -55,10 +55,9 @@
 //! }
 //! ```
 
-use super::triangle_cage::{closest_on_triangle, sub, RestTriangles};
+use super::triangle_cage::{closest_on_triangle, sub, with_scratch, RestTriangles};
 use super::{Cage3, CageError, Coordinates3};
 use crate::ffd::lattice::{cross, dot};
-use std::cell::RefCell;
 
 /// Points within this times the cage's bounding-box diagonal of a vertex, edge or triangle
 /// take that element's linear weights.
@@ -66,10 +65,6 @@ pub const SNAP_TOLERANCE: f64 = 1e-9;
 /// Below |z| < τ·ρ (height over a triangle's plane vs. in-plane distance to the triangle)
 /// the triangle's share is extrapolated from height τ·ρ (dimensionless).
 const NEAR_PLANE: f64 = 1e-4;
-
-thread_local! {
-    static SCRATCH: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
-}
 
 /// Mean value coordinates of a rest [`Cage3`]: one weight per cage vertex, Σ = 1.
 #[derive(Clone, Debug)]
@@ -169,7 +164,7 @@ impl MeanValue3 {
         let (_, dist2) = closest_on_triangle(x, corners);
         let rho = (dist2 - z * z).max(0.0).sqrt();
         let z0 = NEAR_PLANE * rho;
-        if !(z.abs() < z0) {
+        if z.abs() >= z0 || z0.is_nan() {
             return None;
         }
         let n = self.rest.normals[t];
@@ -245,13 +240,7 @@ impl Coordinates3 for MeanValue3 {
     fn weights(&self, x: [f64; 3], out: &mut [f64]) {
         assert_eq!(out.len(), self.len(), "one weight per cage vertex");
         let need = 4 * self.rest.vertices.len() + 6 * self.rest.edges.len();
-        SCRATCH.with(|s| {
-            let mut s = s.borrow_mut();
-            if s.len() < need {
-                s.resize(need, 0.0);
-            }
-            self.weights_with(x, out, &mut s[..need]);
-        });
+        with_scratch(need, |s| self.weights_with(x, out, s));
     }
 
     /// The deformed vertices themselves.
@@ -267,22 +256,7 @@ impl Coordinates3 for MeanValue3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::primitives::{cuboid, icosphere};
-
-    fn cage_of(mesh: crate::mesh::Mesh) -> Cage3 {
-        Cage3 {
-            triangles: mesh.triangles().collect(),
-            vertices: mesh.positions,
-        }
-    }
-
-    fn sphere() -> Cage3 {
-        cage_of(icosphere(1, 1.0).unwrap())
-    }
-
-    fn block() -> Cage3 {
-        cage_of(cuboid([0.0, 0.0, 0.0], [1.0, 1.2, 0.9]).unwrap())
-    }
+    use crate::cage::triangle_cage::tests::{block, sphere, weights};
 
     /// The paper's pseudo-code (Fig. 4/5 of Ju et al.), term by term, as a reference.
     fn paper_weights(cage: &Cage3, x: [f64; 3]) -> Vec<f64> {
@@ -325,12 +299,6 @@ mod tests {
         }
         let total: f64 = w.iter().sum();
         w.iter().map(|w| w / total).collect()
-    }
-
-    fn weights(c: &impl Coordinates3, x: [f64; 3]) -> Vec<f64> {
-        let mut w = vec![0.0; c.len()];
-        c.weights(x, &mut w);
-        w
     }
 
     fn reproduce(cage: &Cage3, w: &[f64]) -> [f64; 3] {

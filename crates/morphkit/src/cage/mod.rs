@@ -40,6 +40,7 @@ pub struct Cage3 {
 /// deformed cage, the `len()` "basis" vectors they combine (the deformed vertices for mean
 /// value coordinates; the deformed vertices followed by the scaled face normals sⱼnⱼ' for
 /// Green coordinates). A deformed point is x' = Σₖ weightₖ(x) · basisₖ(deformed cage).
+#[allow(clippy::len_without_is_empty)] // `len` is a count of weights, never zero.
 pub trait Coordinates3: Sync {
     /// How many weights each point has.
     fn len(&self) -> usize;

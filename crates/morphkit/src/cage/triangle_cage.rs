@@ -14,6 +14,7 @@
 
 use super::{Cage3, CageError};
 use crate::ffd::lattice::{cross, dot};
+use std::cell::RefCell;
 use std::collections::HashMap;
 
 /// A triangle whose doubled area is at most this times its longest edge squared is
@@ -107,7 +108,8 @@ impl RestTriangles {
                     dot(e, e)
                 })
                 .fold(0.0, f64::max);
-            if !(double_area > DEGENERATE_RATIO * longest) {
+            // (Written so that a NaN area is degenerate too.)
+            if double_area.is_nan() || double_area <= DEGENERATE_RATIO * longest {
                 return Err(CageError::DegenerateTriangle {
                     face,
                     vertices: *tri,
@@ -139,6 +141,22 @@ impl RestTriangles {
     pub fn corners(&self, t: usize) -> [[f64; 3]; 3] {
         self.triangles[t].map(|i| self.vertices[i as usize])
     }
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Runs `f` on this thread's scratch buffer of at least `len` numbers (grown once, reused by
+/// every later call on the thread, so the per-point evaluations do not allocate).
+pub(crate) fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+    SCRATCH.with(|s| {
+        let mut s = s.borrow_mut();
+        if s.len() < len {
+            s.resize(len, 0.0);
+        }
+        f(&mut s[..len])
+    })
 }
 
 /// The barycentric coordinates (λ₀, λ₁, λ₂), each in [0, 1], Σ = 1, of the point of triangle
@@ -191,8 +209,33 @@ pub(crate) fn closest_on_triangle(p: [f64; 3], [a, b, c]: [[f64; 3]; 3]) -> ([f6
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use crate::cage::Coordinates3;
+    use crate::mesh::primitives::{cuboid, icosphere};
+
+    fn cage_of(mesh: crate::mesh::Mesh) -> Cage3 {
+        Cage3 {
+            triangles: mesh.triangles().collect(),
+            vertices: mesh.positions,
+        }
+    }
+
+    /// The icosphere of radius 1 subdivided once (42 vertices, 80 triangles).
+    pub(crate) fn sphere() -> Cage3 {
+        cage_of(icosphere(1, 1.0).unwrap())
+    }
+
+    /// The box [0, 1] × [0, 1.2] × [0, 0.9], its quads fanned into triangles.
+    pub(crate) fn block() -> Cage3 {
+        cage_of(cuboid([0.0, 0.0, 0.0], [1.0, 1.2, 0.9]).unwrap())
+    }
+
+    pub(crate) fn weights(c: &impl Coordinates3, x: [f64; 3]) -> Vec<f64> {
+        let mut w = vec![0.0; c.len()];
+        c.weights(x, &mut w);
+        w
+    }
 
     fn tetrahedron() -> Cage3 {
         Cage3 {
@@ -216,7 +259,7 @@ mod tests {
             assert!((a - b).abs() < 1e-15);
         }
         // Every edge is used twice, once in each direction.
-        let mut uses = vec![0.0; 6];
+        let mut uses = [0.0; 6];
         for (e, s) in r.face_edges.iter().zip(&r.face_signs) {
             for l in 0..3 {
                 uses[e[l] as usize] += s[l];
