@@ -10,6 +10,9 @@
 //! | [`mean_value_2d`] | 2D mean value coordinates (Floater 2003; Hormann & Floater 2006), any simple polygon, inside and out |
 //! | [`green_2d`] | 2D Green coordinates (Lipman, Levin & Cohen-Or 2008): vertex and edge-normal terms, inside the cage |
 //! | [`image_warp`] | an image warped by moving a polygon cage: an adaptively refined mesh, forward-mapped and scan-converted |
+//! | [`mean_value_3d`] | Ju, Schaefer & Warren's mean value coordinates of a closed triangle cage (inside and outside) |
+//! | [`green_3d`] | Lipman, Levin & Cohen-Or's Green coordinates of a closed triangle cage (inside only) |
+//! | `triangle_cage` | the checked rest triangle cage: its shared edges, unit normals and areas (internal) |
 //!
 //! A 2D cage is a simple polygon ([`Cage2`]); a 3D cage is a closed, consistently oriented
 //! triangle mesh ([`Cage3`]). Both are plain data; every coordinate system takes the rest
@@ -28,6 +31,13 @@ pub mod polygon;
 pub use green_2d::Green2;
 pub use image_warp::{warp_image_by_cage, CageOutside, CageWarp};
 pub use mean_value_2d::MeanValue2;
+
+pub mod green_3d;
+pub mod mean_value_3d;
+mod triangle_cage;
+
+pub use green_3d::Green3;
+pub use mean_value_3d::MeanValue3;
 
 /// A 2D cage: a simple polygon, its vertices in order (either orientation; the coordinate
 /// systems that care normalise it and say so).
@@ -138,6 +148,16 @@ pub enum CageError {
     TooFewVertices { count: usize, needed: usize },
     #[error("cage vertex {index} is not finite")]
     NonFinite { index: usize },
+    #[error("the cage has {count} triangles; a closed triangle cage needs at least {needed}")]
+    TooFewTriangles { count: usize, needed: usize },
+    #[error("cage triangle {face} refers to vertex {index} but the cage has {count} vertices")]
+    IndexOutOfRange {
+        face: usize,
+        index: u32,
+        count: usize,
+    },
+    #[error("cage triangle {face} (vertices {vertices:?}) has zero area; expected three distinct, non-collinear corners")]
+    DegenerateTriangle { face: usize, vertices: [u32; 3] },
     #[error("the deformed cage has {got} vertices but the rest cage has {expected}; expected the same vertices in the same order")]
     VertexCountMismatch { expected: usize, got: usize },
     #[error("cage vertex {index} ({x}, {y}) repeats vertex {first}; each vertex of a cage polygon must be distinct")]
