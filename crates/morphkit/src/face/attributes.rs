@@ -282,8 +282,9 @@ impl AttributeDirection {
     }
 
     /// Applies the direction with `amount` (label units) to the face of `coefficients`: the
-    /// mesh is S(α) + amount·ΔS, T(β) + amount·ΔT (in vertex space, so nothing outside the
-    /// model's span is lost); the returned coefficients are α + amount·δα, β + amount·δβ.
+    /// mesh is S(α, γ) + amount·ΔS, T(β) + amount·ΔT (in vertex space, so nothing outside the
+    /// model's span is lost); the returned coefficients are α + amount·δα, β + amount·δβ and
+    /// the expression coefficients γ unchanged.
     pub fn apply(
         &self,
         model: &FaceModel,
@@ -292,8 +293,7 @@ impl AttributeDirection {
     ) -> Result<(Mesh, Coefficients), FaceError> {
         model.instance(coefficients)?; // checks the coefficients
         let s: Vec<f64> = model
-            .shape
-            .reconstruct(&coefficients.shape)
+            .shape_vector(&coefficients.shape, &coefficients.expression)
             .iter()
             .zip(&self.shape)
             .map(|(s, d)| s + amount * d)
@@ -313,6 +313,7 @@ impl AttributeDirection {
         let out = Coefficients {
             shape: add(&coefficients.shape, &self.shape_coefficients),
             color: add(&coefficients.color, &self.color_coefficients),
+            expression: coefficients.expression.clone(),
         };
         Ok((model.mesh_from(&s, &t), out))
     }

@@ -11,7 +11,7 @@
 //! plus O(m³) for the eigen-decomposition — 200 faces of 50k vertices take a few seconds.
 //! Memory: the m shape and colour vectors in f64 (2 · 8 · 3n · m bytes) plus the bases.
 
-use super::pca::{pca, ComponentCount};
+use super::pca::{pca, ComponentCount, Pca};
 use super::procrustes::generalized_procrustes;
 use super::{FaceError, FaceModel};
 use crate::mesh::Mesh;
@@ -199,12 +199,14 @@ impl ModelBuilder {
         };
         let model = FaceModel {
             shape,
+            expression: Pca::empty(),
             color,
             triangles,
             landmarks: self.options.landmarks,
             alignment_reference,
             units: self.options.units,
             training_files: names,
+            source: String::new(),
         };
         model.validate()?;
         Ok(model)

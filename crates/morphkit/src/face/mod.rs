@@ -19,14 +19,19 @@
 //! | [`model`] | [`FaceModel`]: instances, sampling, projection with a prior, coefficient files |
 //! | [`model_file`] | the model file (safetensors) |
 //! | [`attributes`] | attribute directions ΔS, ΔT from labelled faces (labels CSV, direction JSON) |
+//! | `bfm` | (cargo feature `bfm`) import of a Basel Face Model 2017/2019 `.h5` file, with its expression basis |
 //!
-//! Units: shapes are in the units of the meshes (the synthetic faces: cm); colours are RGB
-//! in [0, 1].
+//! Units: shapes are in the units of the meshes (the synthetic faces: cm; an imported Basel
+//! Face Model: mm unless converted, see `bfm`), recorded in [`FaceModel::units`]; colours are
+//! RGB in [0, 1]. A model may have an expression basis, a third PCA added to the shape
+//! ([`FaceModel::expression`]; imported BFMs have one, built models do not).
 
 // Coordinate loops (`for c in 0..3`) index several arrays at once; iterators would hide that.
 #![allow(clippy::needless_range_loop)]
 
 pub mod attributes;
+#[cfg(feature = "bfm")]
+pub mod bfm;
 pub mod build;
 pub mod model;
 pub mod model_file;

@@ -15,6 +15,15 @@
 //! shape every training face was aligned to ([`FaceModel::alignment_reference`]), and the
 //! reconstruction is mapped back into the mesh's frame.
 //!
+//! **Expression.** A model may also have an expression basis (an imported Basel Face Model
+//! has one; a built model has none): a third PCA of expression *offsets* added to the shape,
+//! S = S̄ + Σᵢ αᵢσᵢsᵢ + Σⱼ γⱼτⱼeⱼ, with unit eⱼ, standard deviations τⱼ and the same prior
+//! exp(−½‖γ‖²); its mean is zero (a file's expression mean is folded into S̄). Expression
+//! coefficients work like the others: sampled with them, given in the coefficient file as
+//! `"expression"`, kept by `edit`. Projection then solves the joint least squares
+//! (BᵀB + λI)c = Bᵀ(S − S̄) for c = (α, γ), B = [σᵢsᵢ | τⱼeⱼ] (the two bases are not
+//! orthogonal to each other): O(n (k + k″)²) for the normal equations.
+//!
 //! ```
 //! use morphkit::face::{build_model, BuildOptions, Coefficients};
 //! use morphkit::face::synth::Generator;
@@ -35,6 +44,7 @@ use super::procrustes::{similarity_fit, Similarity};
 use super::FaceError;
 use crate::mesh::Mesh;
 use crate::sample::Rng;
+use rayon::prelude::*;
 use serde_json::{json, Value};
 
 /// A morphable face model.
@@ -42,6 +52,9 @@ use serde_json::{json, Value};
 pub struct FaceModel {
     /// Shape PCA over 3n coordinates (x₁, y₁, z₁, x₂, …).
     pub shape: Pca,
+    /// Expression PCA over 3n coordinates, added to the shape (zero mean); `Pca::empty()`
+    /// if the model has no expression basis (every built model).
+    pub expression: Pca,
     /// Colour PCA over 3n channels (r₁, g₁, b₁, r₂, …), in [0, 1]. k = 0 if the training
     /// meshes had no colours.
     pub color: Pca,
@@ -57,21 +70,31 @@ pub struct FaceModel {
     pub units: String,
     /// The training files, in order (may be empty).
     pub training_files: Vec<String>,
+    /// Where the model came from if it was not built here (e.g. "Basel Face Model
+    /// model2019_bfm.h5"); empty for a built model.
+    pub source: String,
 }
 
 /// Model coefficients in standard deviations; the JSON file is
-/// `{"shape": [α₁, …], "color": [β₁, …]}`. Fewer coefficients than components mean zeros for
-/// the rest.
+/// `{"shape": [α₁, …], "color": [β₁, …], "expression": [γ₁, …]}` (`"expression"` only for
+/// a model with an expression basis; written only when not empty). Fewer coefficients than
+/// components mean zeros for the rest.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Coefficients {
     pub shape: Vec<f64>,
     pub color: Vec<f64>,
+    pub expression: Vec<f64>,
 }
 
 impl Coefficients {
-    /// `{"shape": [...], "color": [...]}`.
+    /// `{"shape": [...], "color": [...]}`, plus `"expression": [...]` if there are any.
     pub fn to_json(&self) -> String {
-        json!({"shape": self.shape, "color": self.color}).to_string()
+        if self.expression.is_empty() {
+            json!({"shape": self.shape, "color": self.color}).to_string()
+        } else {
+            json!({"shape": self.shape, "color": self.color, "expression": self.expression})
+                .to_string()
+        }
     }
 
     /// Parses the JSON file `file` (its name is used in errors).
@@ -108,6 +131,7 @@ impl Coefficients {
         Ok(Coefficients {
             shape: list("shape")?,
             color: list("color")?,
+            expression: list("expression")?,
         })
     }
 }
@@ -143,7 +167,15 @@ impl FaceModel {
                 self.shape.dim()
             ));
         }
-        for (name, p) in [("shape", &self.shape), ("color", &self.color)] {
+        let parts = [
+            ("shape", &self.shape),
+            ("color", &self.color),
+            ("expression", &self.expression),
+        ];
+        for (name, p) in parts {
+            if name == "expression" && p.dim() == 0 && p.num_components() == 0 {
+                continue; // no expression basis
+            }
             if p.dim() != 3 * n {
                 return bad(format!(
                     "{name} mean has {} values; expected {}",
@@ -205,13 +237,39 @@ impl FaceModel {
         let color = (0..self.color.num_components())
             .map(|_| sigma * rng.normal())
             .collect();
-        Coefficients { shape, color }
+        // Drawn last, so that models without expressions sample as before.
+        let expression = (0..self.expression.num_components())
+            .map(|_| sigma * rng.normal())
+            .collect();
+        Coefficients {
+            shape,
+            color,
+            expression,
+        }
+    }
+
+    /// Whether the model has an expression basis.
+    pub fn has_expression(&self) -> bool {
+        self.expression.num_components() > 0
+    }
+
+    /// The shape vector for identity coefficients `alpha` and expression coefficients
+    /// `gamma`: S̄ + Σ αᵢσᵢsᵢ + Σ γⱼτⱼeⱼ (3n values). The coefficients must have been
+    /// checked (at most k and k″).
+    pub(crate) fn shape_vector(&self, alpha: &[f64], gamma: &[f64]) -> Vec<f64> {
+        let mut s = self.shape.reconstruct(alpha);
+        if self.has_expression() && !gamma.is_empty() {
+            let e = self.expression.reconstruct(gamma);
+            s.iter_mut().zip(&e).for_each(|(s, e)| *s += e);
+        }
+        s
     }
 
     fn check(&self, c: &Coefficients) -> Result<(), FaceError> {
         for (name, v, p) in [
             ("shape", &c.shape, &self.shape),
             ("color", &c.color, &self.color),
+            ("expression", &c.expression, &self.expression),
         ] {
             if v.len() > p.num_components() {
                 return Err(FaceError::Invalid(format!(
@@ -233,7 +291,7 @@ impl FaceModel {
     /// [0, 1]). Errors if `c` has more coefficients than the model has components.
     pub fn instance(&self, c: &Coefficients) -> Result<Mesh, FaceError> {
         self.check(c)?;
-        let s = self.shape.reconstruct(&c.shape);
+        let s = self.shape_vector(&c.shape, &c.expression);
         let t = self.color.reconstruct(&c.color);
         Ok(self.mesh_from(&s, &t))
     }
@@ -303,7 +361,11 @@ impl FaceModel {
             .iter()
             .flat_map(|p| alignment.apply(*p))
             .collect();
-        let shape = self.shape.project(&s, prior);
+        let (shape, expression) = if self.has_expression() {
+            self.project_with_expression(&s, prior)
+        } else {
+            (self.shape.project(&s, prior), Vec::new())
+        };
         let has_color =
             mesh.colors.len() == mesh.positions.len() && self.color.num_components() > 0;
         let t: Vec<f64> = mesh.colors.iter().flatten().map(|&c| c as f64).collect();
@@ -312,7 +374,11 @@ impl FaceModel {
         } else {
             Vec::new()
         };
-        let coefficients = Coefficients { shape, color };
+        let coefficients = Coefficients {
+            shape,
+            color,
+            expression,
+        };
         let mut reconstruction = self.instance(&coefficients)?;
         let back = alignment.inverse();
         for p in &mut reconstruction.positions {
@@ -347,5 +413,68 @@ impl FaceModel {
             rms_distance,
             rms_color,
         })
+    }
+
+    /// The joint regularised least squares of identity and expression coefficients (see the
+    /// module docs): (BᵀB + λI)c = Bᵀ(s − S̄) with B = [σᵢsᵢ | τⱼeⱼ].
+    fn project_with_expression(&self, s: &[f64], prior: f64) -> (Vec<f64>, Vec<f64>) {
+        use faer::linalg::solvers::Solve;
+        use faer::Mat;
+        let (k, ke, d) = (
+            self.shape.num_components(),
+            self.expression.num_components(),
+            self.shape.dim(),
+        );
+        let r: Vec<f64> = s
+            .iter()
+            .zip(&self.shape.mean)
+            .map(|(x, &m)| x - m as f64)
+            .collect();
+        // sᵢ·eⱼ (k × k″) as one f32 product of the stored bases; the right-hand side in f64.
+        let sb = faer::MatRef::from_row_major_slice(&self.shape.basis, k, d);
+        let eb = faer::MatRef::from_row_major_slice(&self.expression.basis, ke, d);
+        let cross: Mat<f32> = sb * eb.transpose();
+        let dots = |p: &Pca| -> Vec<f64> {
+            (0..p.num_components())
+                .into_par_iter()
+                .map(|i| {
+                    p.component(i)
+                        .iter()
+                        .zip(&r)
+                        .map(|(&b, r)| b as f64 * r)
+                        .sum()
+                })
+                .collect()
+        };
+        let (sr, er) = (dots(&self.shape), dots(&self.expression));
+        let sig = |i: usize| {
+            if i < k {
+                self.shape.sigma[i]
+            } else {
+                self.expression.sigma[i - k]
+            }
+        };
+        let a = Mat::<f64>::from_fn(k + ke, k + ke, |i, j| {
+            let g = match (i < k, j < k) {
+                (true, true) | (false, false) => f64::from(u8::from(i == j)),
+                (true, false) => cross[(i, j - k)] as f64,
+                (false, true) => cross[(j, i - k)] as f64,
+            };
+            sig(i) * sig(j) * g + if i == j { prior } else { 0.0 }
+        });
+        let b = Mat::<f64>::from_fn(k + ke, 1, |i, _| {
+            sig(i) * if i < k { sr[i] } else { er[i - k] }
+        });
+        let x = a.partial_piv_lu().solve(&b);
+        let c: Vec<f64> = (0..k + ke)
+            .map(|i| {
+                if x[(i, 0)].is_finite() {
+                    x[(i, 0)]
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        (c[..k].to_vec(), c[k..].to_vec())
     }
 }

@@ -18,12 +18,18 @@
 //! | `triangles` | U32 | [t, 3] | vertex ids, counter-clockwise seen from outside as in the training meshes |
 //! | `landmarks` | U32 | [l] | landmark vertex ids |
 //! | `alignment_reference` | F32 | [3n] or [0] | the shape the training faces were aligned to (similarity Procrustes); empty if not aligned. Align a new face to it before projecting |
+//! | `expression_basis` | F32 | [k″, 3n] | version 2 only: orthonormal rows eⱼ of the expression offsets |
+//! | `expression_sigma` | F64 | [k″] | version 2 only: τⱼ, decreasing, in `units` |
 //!
-//! Metadata: `format` = `morphkit-face-model`, `format_version` = `1`, `units`, `aligned`
-//! (`true`/`false`), `shape_total_variance` and `color_total_variance` (decimal strings),
-//! `coefficients` (the convention S = S̄ + Σ αᵢσᵢsᵢ, prior exp(−½‖α‖²)), `training_files`
-//! (a JSON list as a string). A face is `shape_mean + (alpha * shape_sigma) @ shape_basis`.
-//! The reader also accepts F64 means and bases.
+//! Metadata: `format` = `morphkit-face-model`, `format_version` = `1` (no expression basis)
+//! or `2` (with one: the two tensors above and `expression_total_variance`), `units`,
+//! `aligned` (`true`/`false`), `shape_total_variance` and `color_total_variance` (decimal
+//! strings), `coefficients` (the convention S = S̄ + Σ αᵢσᵢsᵢ, prior exp(−½‖α‖²)),
+//! `training_files` (a JSON list as a string), `source` (optional: where the model came
+//! from, e.g. an imported Basel Face Model file). A face is
+//! `shape_mean + (alpha * shape_sigma) @ shape_basis [+ (gamma * expression_sigma) @ expression_basis]`.
+//! A model without an expression basis is written as version 1, byte for byte as before;
+//! the reader accepts both versions, and also F64 means and bases.
 //!
 //! Reading checks everything — header length, JSON, dtypes, shapes against each other,
 //! offsets inside the file and tiling the data, finite values, σ ≥ 0 and decreasing, vertex
@@ -33,8 +39,10 @@ use super::pca::Pca;
 use super::{FaceError, FaceModel};
 use serde_json::{json, Map, Value};
 
-/// The `format_version` this code writes and reads.
+/// The `format_version` of a model without an expression basis.
 pub const FORMAT_VERSION: &str = "1";
+/// The `format_version` of a model with an expression basis.
+pub const FORMAT_VERSION_EXPRESSION: &str = "2";
 
 enum Data<'a> {
     F32(&'a [f32]),
@@ -46,7 +54,7 @@ enum Data<'a> {
 pub fn encode_model(model: &FaceModel) -> Vec<u8> {
     let n3 = model.shape.dim();
     let tri: Vec<u32> = model.triangles.iter().flatten().copied().collect();
-    let tensors: Vec<(&str, Vec<usize>, Data)> = vec![
+    let mut tensors: Vec<(&str, Vec<usize>, Data)> = vec![
         ("shape_mean", vec![n3], Data::F32(&model.shape.mean)),
         (
             "shape_basis",
@@ -81,12 +89,31 @@ pub fn encode_model(model: &FaceModel) -> Vec<u8> {
             Data::F32(&model.alignment_reference),
         ),
     ];
+    let expression = model.has_expression();
+    if expression {
+        let e = &model.expression;
+        tensors.push((
+            "expression_basis",
+            vec![e.num_components(), n3],
+            Data::F32(&e.basis),
+        ));
+        tensors.push((
+            "expression_sigma",
+            vec![e.num_components()],
+            Data::F64(&e.sigma),
+        ));
+    }
     let mut header = Map::new();
+    let version = if expression {
+        FORMAT_VERSION_EXPRESSION
+    } else {
+        FORMAT_VERSION
+    };
     header.insert(
         "__metadata__".into(),
         json!({
             "format": "morphkit-face-model",
-            "format_version": FORMAT_VERSION,
+            "format_version": version,
             "units": model.units,
             "aligned": model.is_aligned().to_string(),
             "shape_total_variance": model.shape.total_variance.to_string(),
@@ -95,6 +122,18 @@ pub fn encode_model(model: &FaceModel) -> Vec<u8> {
             "training_files": serde_json::to_string(&model.training_files).expect("strings serialise"),
         }),
     );
+    let meta = header["__metadata__"]
+        .as_object_mut()
+        .expect("the metadata is an object");
+    if expression {
+        meta.insert(
+            "expression_total_variance".into(),
+            model.expression.total_variance.to_string().into(),
+        );
+    }
+    if !model.source.is_empty() {
+        meta.insert("source".into(), model.source.clone().into());
+    }
     let mut offset = 0usize;
     for (name, shape, data) in &tensors {
         let (dtype, bytes) = match data {
@@ -257,12 +296,15 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
             "not a morphkit face model (__metadata__.format is not \"morphkit-face-model\")".into(),
         ));
     }
-    if meta("format_version") != Some(FORMAT_VERSION) {
-        return Err(err(format!(
-            "format_version {:?} is not supported (expected {FORMAT_VERSION})",
-            meta("format_version")
-        )));
-    }
+    let has_expression = match meta("format_version") {
+        Some(FORMAT_VERSION) => false,
+        Some(FORMAT_VERSION_EXPRESSION) => true,
+        other => {
+            return Err(err(format!(
+                "format_version {other:?} is not supported (expected {FORMAT_VERSION} or {FORMAT_VERSION_EXPRESSION})"
+            )))
+        }
+    };
     let get = |name: &str| {
         tensors
             .get(name)
@@ -384,6 +426,11 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
     let shape = pca_of("shape", shape_mean)?;
     let (color_mean, _) = floats32("color_mean", &[Some(d)])?;
     let color = pca_of("color", color_mean)?;
+    let expression = if has_expression {
+        pca_of("expression", vec![0.0; d])?
+    } else {
+        Pca::empty()
+    };
     let tri = ints("triangles", &[None, Some(3)], d / 3)?;
     let landmarks = ints("landmarks", &[None], d / 3)?;
     let (alignment_reference, _) = floats32("alignment_reference", &[None])?;
@@ -408,12 +455,14 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
         .unwrap_or_default();
     let model = FaceModel {
         shape,
+        expression,
         color,
         triangles: tri.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
         landmarks,
         alignment_reference,
         units: meta("units").unwrap_or("").to_string(),
         training_files,
+        source: meta("source").unwrap_or("").to_string(),
     };
     model.validate().map_err(|e| err(e.to_string()))?;
     Ok(model)

@@ -53,6 +53,16 @@ pub struct Pca {
 }
 
 impl Pca {
+    /// No components and no mean (dimension 0): the expression part of a model without one.
+    pub fn empty() -> Pca {
+        Pca {
+            mean: Vec::new(),
+            basis: Vec::new(),
+            sigma: Vec::new(),
+            total_variance: 0.0,
+        }
+    }
+
     /// The dimension of the vectors.
     pub fn dim(&self) -> usize {
         self.mean.len()

@@ -210,6 +210,7 @@ fn labels_and_coefficients_files() {
     let c = Coefficients {
         shape: vec![1.0, -0.5],
         color: vec![0.25],
+        expression: vec![0.5],
     };
     assert_eq!(Coefficients::from_json(&c.to_json(), "c.json").unwrap(), c);
     assert!(Coefficients::from_json("{\"shape\": [1, \"x\"]}", "c.json")
@@ -219,7 +220,7 @@ fn labels_and_coefficients_files() {
     let m = model(true);
     let too_many = Coefficients {
         shape: vec![0.0; 100],
-        color: vec![],
+        ..Default::default()
     };
     assert!(m.instance(&too_many).is_err());
 }
