@@ -82,32 +82,20 @@ pub fn import_bfm(path: &Path, units: &str) -> Result<FaceModel, FaceError> {
         h5: &h5,
         file: &file,
     };
-    let shape = reader.group("shape", scale, true)?;
-    let n3 = shape.pca.dim();
-    let color = reader.group("color", 1.0, false)?;
-    if color.pca.dim() != n3 {
-        return Err(err(format!(
-            "dataset color/model/mean: {} values, but shape/model/mean has {n3}; expected the same vertices",
-            color.pca.dim()
-        )));
-    }
-    let (mut shape_pca, expression) = (shape.pca, reader.optional_group("expression", scale)?);
-    let expression = match expression {
-        Some(e) => {
-            if e.pca.dim() != n3 {
-                return Err(err(format!(
-                    "dataset expression/model/mean: {} values, but shape/model/mean has {n3}; expected the same vertices",
-                    e.pca.dim()
-                )));
-            }
-            let mut p = e.pca;
+    let shape = reader.group("shape", scale, None)?;
+    let n3 = Some(shape.pca.dim());
+    let color = reader.group("color", 1.0, n3)?;
+    let mut shape_pca = shape.pca;
+    let expression = match reader.h5.link_exists("expression") {
+        true => {
+            let mut p = reader.group("expression", scale, n3)?.pca;
             for (m, e) in shape_pca.mean.iter_mut().zip(&mut p.mean) {
                 *m += *e;
                 *e = 0.0;
             }
             p
         }
-        None => Pca::empty(),
+        false => Pca::empty(),
     };
     let name = path
         .file_name()
@@ -121,7 +109,7 @@ pub fn import_bfm(path: &Path, units: &str) -> Result<FaceModel, FaceError> {
         alignment_reference: Vec::new(),
         units: units.to_string(),
         training_files: Vec::new(),
-        source: format!("Basel Face Model {name} (shape mm, scaled by {scale})"),
+        source: format!("Basel Face Model {name} (mm, imported in {units})"),
     };
     model.validate().map_err(|e| err(e.to_string()))?;
     Ok(model)
@@ -133,6 +121,7 @@ struct Group {
 }
 
 struct Reader<'a> {
+    /// The open file.
     h5: &'a hdf5::File,
     file: &'a str,
 }
@@ -257,20 +246,19 @@ impl Reader<'_> {
         Ok((0, 9))
     }
 
-    fn optional_group(&self, group: &str, scale: f64) -> Result<Option<Group>, FaceError> {
-        if self.h5.link_exists(group) {
-            Ok(Some(self.group(group, scale, false)?))
-        } else {
-            Ok(None)
-        }
-    }
-
-    /// One statistical model: mean and basis scaled by `scale`, and (`with_cells`) its
-    /// triangles.
-    fn group(&self, group: &str, scale: f64, with_cells: bool) -> Result<Group, FaceError> {
+    /// One statistical model: mean and basis scaled by `scale`. The first (`shape`, `dim`
+    /// None) also gives the triangles; the others must have `dim` values like it.
+    fn group(&self, group: &str, scale: f64, dim: Option<usize>) -> Result<Group, FaceError> {
         let p = |rest: &str| format!("{group}/{rest}");
+        let with_cells = dim.is_none();
         let (mut mean, _) = self.floats(&p("model/mean"), &[None], "3 values per vertex")?;
         let d = mean.len();
+        if let Some(want) = dim.filter(|&w| w != d) {
+            return Err(self.err(format!(
+                "dataset {}: {d} values, but shape/model/mean has {want}; expected the same vertices",
+                p("model/mean")
+            )));
+        }
         if d % 3 != 0 || d == 0 {
             return Err(self.err(format!(
                 "dataset {}: {d} values, expected 3 per vertex",
@@ -389,7 +377,8 @@ pub struct BfmGroup {
     pub basis: Vec<f32>,
     /// `model/pcaVariance`, k eigenvalues; also gives k.
     pub variance: Vec<f32>,
-    /// `representer/points`, row-major [3, n] (all x, then all y, then all z).
+    /// `representer/points`, row-major [3, n] (all x, then all y, then all z); empty: not
+    /// written.
     pub points: Vec<f32>,
     /// `representer/cells`, row-major [3, t]; empty: not written.
     pub cells: Vec<u32>,
@@ -413,7 +402,7 @@ pub fn write_bfm_layout(path: &Path, groups: &[(&str, &BfmGroup)]) -> Result<(),
     }
     for (name, g) in groups {
         let k = g.variance.len().max(1);
-        let arrays: [(&str, &[f32], Vec<usize>); 4] = [
+        let mut arrays: Vec<(&str, &[f32], Vec<usize>)> = vec![
             ("model/mean", &g.mean, vec![g.mean.len()]),
             (
                 "model/pcaBasis",
@@ -421,8 +410,10 @@ pub fn write_bfm_layout(path: &Path, groups: &[(&str, &BfmGroup)]) -> Result<(),
                 vec![g.basis.len() / k, g.variance.len()],
             ),
             ("model/pcaVariance", &g.variance, vec![g.variance.len()]),
-            ("representer/points", &g.points, vec![3, g.points.len() / 3]),
         ];
+        if !g.points.is_empty() {
+            arrays.push(("representer/points", &g.points, vec![3, g.points.len() / 3]));
+        }
         h5.create_group(&format!("{name}/model")).map_err(err)?;
         h5.create_group(&format!("{name}/representer"))
             .map_err(err)?;
@@ -442,4 +433,366 @@ pub fn write_bfm_layout(path: &Path, groups: &[(&str, &BfmGroup)]) -> Result<(),
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::face::model_file::{encode_model, parse_model};
+    use crate::face::Coefficients;
+    use crate::sample::Rng;
+    use std::path::PathBuf;
+
+    const N: usize = 5; // vertices
+    const D: usize = 3 * N;
+
+    fn dir() -> PathBuf {
+        let d = std::env::temp_dir().join(format!("morphkit-bfm-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// k orthonormal vectors of dimension D (Gram–Schmidt of normal random vectors).
+    fn orthonormal(k: usize, seed: u64) -> Vec<Vec<f64>> {
+        let mut rng = Rng::new(seed);
+        let mut out: Vec<Vec<f64>> = Vec::new();
+        while out.len() < k {
+            let mut v: Vec<f64> = (0..D).map(|_| rng.normal()).collect();
+            for u in &out {
+                let dot: f64 = v.iter().zip(u).map(|(a, b)| a * b).sum();
+                v.iter_mut().zip(u).for_each(|(a, b)| *a -= dot * b);
+            }
+            let norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+            out.push(v.into_iter().map(|a| a / norm).collect());
+        }
+        out
+    }
+
+    /// A model in the file's terms: mean, unit eigenvectors, eigenvalues.
+    struct Known {
+        mean: Vec<f64>,
+        u: Vec<Vec<f64>>,
+        variance: Vec<f64>,
+    }
+
+    impl Known {
+        fn new(seed: u64, variance: &[f64], offset: f64) -> Known {
+            let mut rng = Rng::new(seed + 100);
+            Known {
+                mean: (0..D).map(|_| offset + rng.normal()).collect(),
+                u: orthonormal(variance.len(), seed),
+                variance: variance.to_vec(),
+            }
+        }
+
+        /// mean + Σ cⱼ √λⱼ uⱼ, the BFM convention written out.
+        fn face(&self, c: &[f64]) -> Vec<f64> {
+            let mut s = self.mean.clone();
+            for ((u, l), c) in self.u.iter().zip(&self.variance).zip(c) {
+                s.iter_mut()
+                    .zip(u)
+                    .for_each(|(s, u)| *s += c * l.sqrt() * u);
+            }
+            s
+        }
+
+        /// The group as stored: basis [D, k] row-major, points [3, n].
+        fn group(&self, cells: &[[u32; 3]]) -> BfmGroup {
+            let k = self.u.len();
+            BfmGroup {
+                mean: self.mean.iter().map(|&v| v as f32).collect(),
+                basis: (0..D * k).map(|i| self.u[i % k][i / k] as f32).collect(),
+                variance: self.variance.iter().map(|&v| v as f32).collect(),
+                points: (0..D)
+                    .map(|i| self.mean[3 * (i % N) + i / N] as f32)
+                    .collect(),
+                cells: (0..3 * cells.len())
+                    .map(|i| cells[i % cells.len()][i / cells.len()])
+                    .collect(),
+            }
+        }
+    }
+
+    const TRIANGLES: [[u32; 3]; 3] = [[0, 1, 2], [0, 2, 3], [3, 2, 4]];
+
+    fn known() -> (Known, Known, Known) {
+        (
+            Known::new(1, &[9.0, 4.0, 1.0], 50.0),
+            Known::new(2, &[0.04, 0.0025], 0.5),
+            Known::new(3, &[0.25, 0.04], 0.0),
+        )
+    }
+
+    fn write(name: &str, shape: &BfmGroup, color: &BfmGroup, expr: Option<&BfmGroup>) -> PathBuf {
+        let path = dir().join(name);
+        let mut groups = vec![("shape", shape), ("color", color)];
+        groups.extend(expr.map(|e| ("expression", e)));
+        write_bfm_layout(&path, &groups).unwrap();
+        path
+    }
+
+    fn standard(name: &str) -> PathBuf {
+        let (s, c, e) = known();
+        let no_cells = |k: &Known| BfmGroup {
+            cells: Vec::new(),
+            ..k.group(&[])
+        };
+        write(
+            name,
+            &s.group(&TRIANGLES),
+            &no_cells(&c),
+            Some(&no_cells(&e)),
+        )
+    }
+
+    fn close(a: &[f64], b: &[f64], tol: f64) -> bool {
+        a.len() == b.len() && a.iter().zip(b).all(|(a, b)| (a - b).abs() <= tol)
+    }
+
+    #[test]
+    fn the_imported_model_reproduces_the_known_faces() {
+        let (s, c, e) = known();
+        let path = standard("known.h5");
+        let (alpha, beta, gamma) = (vec![1.0, -0.5, 2.0], vec![0.3, 1.0], vec![0.7, -1.0]);
+        // S = μ_shape + μ_expression + Σ αᵢ√λᵢuᵢ + Σ γⱼ√λⱼeⱼ, in mm.
+        let want: Vec<f64> = s
+            .face(&alpha)
+            .iter()
+            .zip(e.face(&gamma))
+            .map(|(a, b)| a + b)
+            .collect();
+        let want_color = c.face(&beta);
+        for (units, scale) in [("mm", 1.0), ("cm", 0.1)] {
+            let m = import_bfm(&path, units).unwrap();
+            assert_eq!(m.units, units);
+            assert_eq!(m.num_vertices(), N);
+            assert_eq!(m.triangles, TRIANGLES.to_vec());
+            assert_eq!(m.shape.num_components(), 3);
+            assert_eq!(m.expression.num_components(), 2);
+            assert!(close(
+                &m.shape.sigma,
+                &[3.0 * scale, 2.0 * scale, scale],
+                1e-6
+            ));
+            assert!(close(
+                &m.expression.sigma,
+                &[0.5 * scale, 0.2 * scale],
+                1e-6
+            ));
+            assert!(close(&m.color.sigma, &[0.2, 0.05], 1e-6));
+            let coeffs = Coefficients {
+                shape: alpha.clone(),
+                color: beta.clone(),
+                expression: gamma.clone(),
+            };
+            let face = m.instance(&coeffs).unwrap();
+            let got: Vec<f64> = face.positions.iter().flatten().map(|v| v / scale).collect();
+            assert!(close(&got, &want, 1e-4), "{units}: {got:?} vs {want:?}");
+            let colors: Vec<f64> = face.colors.iter().flatten().map(|&v| v as f64).collect();
+            let clamped: Vec<f64> = want_color.iter().map(|v| v.clamp(0.0, 1.0)).collect();
+            assert!(close(&colors, &clamped, 1e-5));
+            // The mean face includes the expression mean.
+            let mean: Vec<f64> = m
+                .instance(&Coefficients::default())
+                .unwrap()
+                .positions
+                .iter()
+                .flatten()
+                .map(|v| v / scale)
+                .collect();
+            let mean_want: Vec<f64> = s.mean.iter().zip(&e.mean).map(|(a, b)| a + b).collect();
+            assert!(close(&mean, &mean_want, 1e-4));
+            // Joint projection recovers identity and expression coefficients.
+            let p = m.project(&face, 0.0).unwrap();
+            assert!(
+                close(&p.coefficients.shape, &alpha, 1e-3),
+                "{:?}",
+                p.coefficients
+            );
+            assert!(
+                close(&p.coefficients.expression, &gamma, 1e-3),
+                "{:?}",
+                p.coefficients
+            );
+            // The model file keeps the expression basis (format version 2).
+            let back = parse_model(&encode_model(&m), "m.safetensors").unwrap();
+            assert_eq!(back, m);
+            assert_eq!(back.instance(&coeffs).unwrap().positions, face.positions);
+        }
+    }
+
+    #[test]
+    fn statismo_0_8_scaled_bases_and_unsorted_variances_are_converted() {
+        let (s, c, _) = known();
+        let reference = import_bfm(
+            &write("plain.h5", &s.group(&TRIANGLES), &c.group(&[]), None),
+            "mm",
+        )
+        .unwrap();
+        assert!(!reference.has_expression());
+        // Version 0.8: pcaBasis holds U·diag(√λ).
+        let scale = |mut g: BfmGroup| {
+            let k = g.variance.len();
+            for (i, b) in g.basis.iter_mut().enumerate() {
+                *b *= g.variance[i % k].sqrt();
+            }
+            g
+        };
+        let k = s.variance.len();
+        let path = write(
+            "v08.h5",
+            &scale(s.group(&TRIANGLES)),
+            &scale(c.group(&[])),
+            None,
+        );
+        {
+            let h5 = hdf5::File::open_rw(&path).unwrap();
+            h5.unlink("version/minorVersion").unwrap();
+            let d = h5
+                .new_dataset::<i32>()
+                .create("version/minorVersion")
+                .unwrap();
+            d.write_scalar(&8).unwrap();
+        }
+        let m = import_bfm(&path, "mm").unwrap();
+        assert!(close(&m.shape.sigma, &reference.shape.sigma, 1e-6));
+        let diff = m
+            .shape
+            .basis
+            .iter()
+            .zip(&reference.shape.basis)
+            .map(|(a, b)| (a - b).abs());
+        assert!(diff.fold(0.0f32, f32::max) < 1e-5);
+        // Components in increasing variance come out decreasing, with their vectors.
+        let mut rev = s.group(&TRIANGLES);
+        rev.variance.reverse();
+        for row in rev.basis.chunks_exact_mut(k) {
+            row.reverse();
+        }
+        let m = import_bfm(&write("rev.h5", &rev, &c.group(&[]), None), "mm").unwrap();
+        assert_eq!(m.shape, reference.shape);
+    }
+
+    #[test]
+    fn chunked_gzip_compressed_datasets_are_read() {
+        let reference = import_bfm(&standard("plain_expr.h5"), "mm").unwrap();
+        let path = standard("gzip.h5");
+        {
+            let h5 = hdf5::File::open_rw(&path).unwrap();
+            for name in ["shape/model/pcaBasis", "expression/model/mean"] {
+                let ds = h5.dataset(name).unwrap();
+                let (shape, data) = (ds.shape(), ds.read_raw::<f32>().unwrap());
+                drop(ds);
+                h5.unlink(name).unwrap();
+                let chunk: Vec<usize> = shape.iter().map(|&s| s.div_ceil(2)).collect();
+                let ds = h5
+                    .new_dataset::<f32>()
+                    .shape(shape)
+                    .chunk(chunk)
+                    .deflate(6)
+                    .create(name)
+                    .unwrap();
+                ds.write_raw(&data).unwrap();
+                assert!(ds.is_chunked() && !ds.filters().is_empty());
+            }
+        }
+        let m = import_bfm(&path, "mm").unwrap();
+        assert_eq!(
+            (m.shape, m.expression),
+            (reference.shape, reference.expression)
+        );
+    }
+
+    fn error_of(path: &Path) -> String {
+        import_bfm(path, "mm").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn bad_files_name_the_file_the_dataset_and_what_was_expected() {
+        let (s, c, e) = known();
+        let text = dir().join("not.h5");
+        std::fs::write(&text, "ply\nformat ascii 1.0\n").unwrap();
+        let msg = error_of(&text);
+        assert!(
+            msg.contains("not.h5") && msg.contains("not an HDF5 file"),
+            "{msg}"
+        );
+        assert!(error_of(&dir().join("absent.h5")).contains("cannot read"));
+
+        let path = standard("no_mean.h5");
+        hdf5::File::open_rw(&path)
+            .unwrap()
+            .unlink("shape/model/mean")
+            .unwrap();
+        let msg = error_of(&path);
+        assert!(
+            msg.contains("no_mean.h5") && msg.contains("dataset shape/model/mean is missing"),
+            "{msg}"
+        );
+
+        let path = write("no_color.h5", &s.group(&TRIANGLES), &c.group(&[]), None);
+        hdf5::File::open_rw(&path).unwrap().unlink("color").unwrap();
+        assert!(error_of(&path).contains("group color is missing"));
+
+        let mut wide = s.group(&TRIANGLES);
+        wide.basis.extend([0.0; 3]); // one row too many: [16, 3]
+        let msg = error_of(&write("wide.h5", &wide, &c.group(&[]), None));
+        assert!(
+            msg.contains("dataset shape/model/pcaBasis: shape [16, 3], expected [15, 3]"),
+            "{msg}"
+        );
+
+        let mut doubled = e.group(&[]);
+        doubled.basis.iter_mut().for_each(|b| *b *= 2.0);
+        let msg = error_of(&write(
+            "doubled.h5",
+            &s.group(&TRIANGLES),
+            &c.group(&[]),
+            Some(&doubled),
+        ));
+        assert!(
+            msg.contains("expression/model/pcaBasis: column 0 has norm 2.0"),
+            "{msg}"
+        );
+
+        let mut far = s.group(&TRIANGLES);
+        far.cells[4] = 9;
+        let msg = error_of(&write("far.h5", &far, &c.group(&[]), None));
+        assert!(
+            msg.contains("shape/representer/cells: triangle 1, corner 1: vertex 9, expected 0..5"),
+            "{msg}"
+        );
+
+        let path = write("float_cells.h5", &s.group(&TRIANGLES), &c.group(&[]), None);
+        {
+            let h5 = hdf5::File::open_rw(&path).unwrap();
+            h5.unlink("shape/representer/cells").unwrap();
+            let d = h5
+                .new_dataset::<f32>()
+                .shape([3, 3])
+                .create("shape/representer/cells")
+                .unwrap();
+            d.write_raw(&[0.0f32; 9]).unwrap();
+        }
+        let msg = error_of(&path);
+        assert!(
+            msg.contains("dataset shape/representer/cells: dtype")
+                && msg.contains("expected integers"),
+            "{msg}"
+        );
+
+        let mut fewer = c.group(&[]);
+        fewer.mean.truncate(12);
+        fewer.basis.truncate(12 * 2);
+        fewer.points.clear();
+        let msg = error_of(&write("fewer.h5", &s.group(&TRIANGLES), &fewer, None));
+        assert!(
+            msg.contains("color/model/mean: 12 values, but shape/model/mean has 15"),
+            "{msg}"
+        );
+        assert!(import_bfm(&standard("units.h5"), "inch")
+            .unwrap_err()
+            .to_string()
+            .contains("mm, cm or m"));
+    }
 }
