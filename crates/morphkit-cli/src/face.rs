@@ -23,9 +23,11 @@ use std::time::Instant;
   morphkit face project model.safetensors faces/face_0007.ply --save-coeffs c7.json -o recon.ply
   morphkit face attribute model.safetensors --faces faces/ --labels faces/labels.csv --column smile -o smile.json
   morphkit face edit model.safetensors --coeffs c7.json --attribute smile.json --amount 2 -o smiling.ply
+  morphkit face import-bfm model2019_bfm.h5 -o bfm.safetensors      (build with --features bfm)
 
 Coefficients are in standard deviations (prior exp(-|α|²/2)); coefficient files are JSON
-{\"shape\": [...], \"color\": [...]}. The model file is safetensors (see the README).")]
+{\"shape\": [...], \"color\": [...]} (plus \"expression\": [...] for a model with an
+expression basis, such as an imported Basel Face Model). The model file is safetensors (see the README).")]
 pub struct Args {
     #[command(subcommand)]
     command: Command,
@@ -41,6 +43,29 @@ enum Command {
     Attribute(AttributeArgs),
     Edit(EditArgs),
     Render(RenderArgs),
+    ImportBfm(ImportBfmArgs),
+}
+
+/// Import a Basel Face Model 2017/2019 .h5 file (shape, colour and expression PCAs) as a
+/// model file. Needs a morphkit built with the `bfm` feature (the HDF5 C library).
+#[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit face import-bfm model2019_bfm.h5 -o bfm.safetensors
+  morphkit face import-bfm model2017-1_face12_nomouth.h5 --units cm -o bfm_cm.safetensors
+
+BFM coefficients are standard deviations like ours (statismo stores unit eigenvectors and
+eigenvalues); the expression mean is folded into the shape mean. Build with
+`cargo build --release -p morphkit-cli --features bfm` (Debian: apt-get install libhdf5-dev).")]
+struct ImportBfmArgs {
+    /// The Basel Face Model file (.h5).
+    input: PathBuf,
+    /// The length unit of the imported model: mm (the BFM's own), cm (like the synthetic
+    /// faces) or m.
+    #[arg(long, default_value = "mm", value_parser = ["mm", "cm", "m"])]
+    units: String,
+    /// Output model file (.safetensors).
+    #[arg(short, long, value_name = "MODEL")]
+    output: PathBuf,
 }
 
 /// Render a face of the model — the mean face, a random one, or given coefficients — with
@@ -213,7 +238,35 @@ pub fn run(args: Args) -> Result<()> {
         Command::Attribute(a) => attribute(a),
         Command::Edit(a) => edit(a),
         Command::Render(a) => render_face(a),
+        Command::ImportBfm(a) => import_bfm(a),
     }
+}
+
+#[cfg(feature = "bfm")]
+fn import_bfm(a: ImportBfmArgs) -> Result<()> {
+    check_not_input(&a.output, &[&a.input])?;
+    let t = Instant::now();
+    let m = morphkit::face::bfm::import_bfm(&a.input, &a.units).map_err(morphkit::Error::from)?;
+    let read = t.elapsed().as_secs_f64();
+    let bytes = encode_model(&m);
+    write_atomic(&a.output, &bytes)?;
+    say!(
+        "wrote {} ({} MB) from {} in {:.2} s",
+        a.output.display(),
+        bytes.len() / 1_000_000,
+        a.input.display(),
+        read
+    );
+    summary(&a.output, &m);
+    Ok(())
+}
+
+#[cfg(not(feature = "bfm"))]
+fn import_bfm(a: ImportBfmArgs) -> Result<()> {
+    Err(bad_input(format!(
+        "{}: this morphkit was built without HDF5 support, so it cannot read Basel Face Model files; rebuild it with `cargo build --release -p morphkit-cli --features bfm` (needs the HDF5 C library; Debian: apt-get install libhdf5-dev pkg-config)",
+        a.input.display()
+    )))
 }
 
 fn mesh_format(path: &Path) -> Result<MeshFormat> {
@@ -367,16 +420,23 @@ fn build(a: BuildArgs) -> Result<()> {
     Ok(())
 }
 
-fn info(a: InfoArgs) -> Result<()> {
-    let m = load_model(&a.model)?;
-    say!("{}", a.model.display());
+/// The summary that `face info` prints (and `face import-bfm` after writing).
+fn summary(path: &Path, m: &FaceModel) {
+    say!("{}", path.display());
     say!("  vertices      {}", m.num_vertices());
     say!("  triangles     {}", m.triangles.len());
     say!("  landmarks     {}", m.landmarks.len());
     say!("  units         {}", m.units);
     say!("  aligned       {}", m.is_aligned());
     say!("  training set  {} faces", m.training_files.len());
-    for (name, p) in [("shape", &m.shape), ("colour", &m.color)] {
+    if !m.source.is_empty() {
+        say!("  source        {}", m.source);
+    }
+    let mut parts = vec![("shape", &m.shape), ("colour", &m.color)];
+    if m.has_expression() {
+        parts.push(("expression", &m.expression));
+    }
+    for (name, p) in parts {
         let ve = p.variance_explained();
         let at = |k: usize| {
             ve.get(k.min(ve.len()).saturating_sub(1))
@@ -385,7 +445,7 @@ fn info(a: InfoArgs) -> Result<()> {
                 * 100.0
         };
         say!(
-            "  {name:<7} {} components, σ₁ = {:.4}, total variance {:.4}; explained by 1/5/10/all: {:.1} % / {:.1} % / {:.1} % / {:.1} %",
+            "  {name:<10} {} components, σ₁ = {:.4}, total variance {:.4}; explained by 1/5/10/all: {:.1} % / {:.1} % / {:.1} % / {:.1} %",
             p.num_components(),
             p.sigma.first().unwrap_or(&0.0),
             p.total_variance,
@@ -395,6 +455,11 @@ fn info(a: InfoArgs) -> Result<()> {
             at(ve.len())
         );
     }
+}
+
+fn info(a: InfoArgs) -> Result<()> {
+    let m = load_model(&a.model)?;
+    summary(&a.model, &m);
     if let Some(plot) = &a.plot {
         check_not_input(plot, &[&a.model])?;
         write_atomic(plot, variance_svg(&m).as_bytes())?;

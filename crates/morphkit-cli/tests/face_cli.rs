@@ -475,3 +475,13 @@ fn bad_input() {
         "is the input file",
     );
 }
+
+#[cfg(not(feature = "bfm"))]
+#[test]
+fn import_bfm_without_the_feature_says_how_to_get_it() {
+    let dir = scratch("face-no-bfm");
+    std::fs::write(dir.join("m.h5"), "x").unwrap();
+    let o = morphkit(&["face", "import-bfm", "m.h5", "-o", "m.safetensors"], &dir);
+    assert_input_error(&o, "built without HDF5 support");
+    assert!(stderr(&o).contains("--features bfm") && stderr(&o).contains("libhdf5-dev"));
+}
