@@ -41,7 +41,11 @@ pub fn faces() -> Result<Vec<Picture>> {
         let row = (-3..=3)
             .map(|k| {
                 let amount = f64::from(k) * direction.label_std;
-                front(&direction.apply(&model, &model.mean_coefficients(), amount)?.0)
+                front(
+                    &direction
+                        .apply(&model, &model.mean_coefficients(), amount)?
+                        .0,
+                )
             })
             .collect::<Result<Vec<_>>>()?;
         attributes.push(row);

@@ -1,11 +1,7 @@
 //! The model file: [safetensors](https://huggingface.co/docs/safetensors), readable from
 //! Python with `safetensors.numpy.load_file` or with nothing but `json` and `numpy`.
 //!
-//! Layout: an 8-byte little-endian u64 N, then N bytes of JSON header (UTF-8, padded with
-//! spaces to a multiple of 8), then the tensor data, little-endian, row-major. The header
-//! maps each tensor name to `{"dtype", "shape", "data_offsets": [begin, end]}` (offsets into
-//! the data that follows the header; the tensors tile it without gaps or overlaps), and
-//! `"__metadata__"` to a map of strings.
+//! The container is described in [`crate::safetensors`]. The tensors:
 //!
 //! | tensor | dtype | shape | meaning |
 //! |---|---|---|---|
@@ -37,18 +33,12 @@
 
 use super::pca::Pca;
 use super::{FaceError, FaceModel};
-use serde_json::{json, Map, Value};
+use crate::safetensors::{self, Data};
 
 /// The `format_version` of a model without an expression basis.
 pub const FORMAT_VERSION: &str = "1";
 /// The `format_version` of a model with an expression basis.
 pub const FORMAT_VERSION_EXPRESSION: &str = "2";
-
-enum Data<'a> {
-    F32(&'a [f32]),
-    F64(&'a [f64]),
-    U32(&'a [u32]),
-}
 
 /// The model as a safetensors file.
 pub fn encode_model(model: &FaceModel) -> Vec<u8> {
@@ -103,77 +93,34 @@ pub fn encode_model(model: &FaceModel) -> Vec<u8> {
             Data::F64(&e.sigma),
         ));
     }
-    let mut header = Map::new();
     let version = if expression {
         FORMAT_VERSION_EXPRESSION
     } else {
         FORMAT_VERSION
     };
-    header.insert(
-        "__metadata__".into(),
-        json!({
-            "format": "morphkit-face-model",
-            "format_version": version,
-            "units": model.units,
-            "aligned": model.is_aligned().to_string(),
-            "shape_total_variance": model.shape.total_variance.to_string(),
-            "color_total_variance": model.color.total_variance.to_string(),
-            "coefficients": "standard deviations: S = shape_mean + sum_i alpha_i shape_sigma_i shape_basis_i, prior exp(-|alpha|^2/2); the same for colour",
-            "training_files": serde_json::to_string(&model.training_files).expect("strings serialise"),
-        }),
-    );
-    let meta = header["__metadata__"]
-        .as_object_mut()
-        .expect("the metadata is an object");
+    let numbers = [
+        model.shape.total_variance.to_string(),
+        model.color.total_variance.to_string(),
+        model.expression.total_variance.to_string(),
+        serde_json::to_string(&model.training_files).expect("strings serialise"),
+    ];
+    let mut meta: Vec<(&str, &str)> = vec![
+        ("format", "morphkit-face-model"),
+        ("format_version", version),
+        ("units", &model.units),
+        ("aligned", if model.is_aligned() { "true" } else { "false" }),
+        ("shape_total_variance", &numbers[0]),
+        ("color_total_variance", &numbers[1]),
+        ("coefficients", "standard deviations: S = shape_mean + sum_i alpha_i shape_sigma_i shape_basis_i, prior exp(-|alpha|^2/2); the same for colour"),
+        ("training_files", &numbers[3]),
+    ];
     if expression {
-        meta.insert(
-            "expression_total_variance".into(),
-            model.expression.total_variance.to_string().into(),
-        );
+        meta.push(("expression_total_variance", &numbers[2]));
     }
     if !model.source.is_empty() {
-        meta.insert("source".into(), model.source.clone().into());
+        meta.push(("source", &model.source));
     }
-    let mut offset = 0usize;
-    for (name, shape, data) in &tensors {
-        let (dtype, bytes) = match data {
-            Data::F32(d) => ("F32", 4 * d.len()),
-            Data::F64(d) => ("F64", 8 * d.len()),
-            Data::U32(d) => ("U32", 4 * d.len()),
-        };
-        header.insert(
-            (*name).into(),
-            json!({"dtype": dtype, "shape": shape, "data_offsets": [offset, offset + bytes]}),
-        );
-        offset += bytes;
-    }
-    let mut text = Value::Object(header).to_string().into_bytes();
-    while text.len() % 8 != 0 {
-        text.push(b' ');
-    }
-    let mut out = Vec::with_capacity(8 + text.len() + offset);
-    out.extend_from_slice(&(text.len() as u64).to_le_bytes());
-    out.extend_from_slice(&text);
-    for (_, _, data) in &tensors {
-        match data {
-            Data::F32(d) => d
-                .iter()
-                .for_each(|v| out.extend_from_slice(&v.to_le_bytes())),
-            Data::F64(d) => d
-                .iter()
-                .for_each(|v| out.extend_from_slice(&v.to_le_bytes())),
-            Data::U32(d) => d
-                .iter()
-                .for_each(|v| out.extend_from_slice(&v.to_le_bytes())),
-        }
-    }
-    out
-}
-
-struct Tensor<'a> {
-    dtype: String,
-    shape: Vec<usize>,
-    bytes: &'a [u8],
+    safetensors::encode(&tensors, &meta)
 }
 
 /// Reads a model file.
@@ -187,110 +134,8 @@ pub fn read_model(path: &std::path::Path) -> Result<FaceModel, FaceError> {
 /// Parses a model file's bytes; `file` names it in errors.
 pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
     let err = |m: String| FaceError::file(file, m);
-    if bytes.len() < 8 {
-        return Err(err(format!(
-            "{} bytes: too short for a safetensors file (8-byte header length)",
-            bytes.len()
-        )));
-    }
-    let n = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes"));
-    if n > (bytes.len() - 8) as u64 {
-        return Err(err(format!(
-            "header length {n} is larger than the rest of the file ({} bytes): truncated or not a safetensors file",
-            bytes.len() - 8
-        )));
-    }
-    let header_end = 8 + n as usize;
-    let header: Value = std::str::from_utf8(&bytes[8..header_end])
-        .ok()
-        .and_then(|t| serde_json::from_str(t).ok())
-        .ok_or_else(|| err("the header is not valid UTF-8 JSON".into()))?;
-    let Value::Object(header) = header else {
-        return Err(err("the header is not a JSON object".into()));
-    };
-    let data = &bytes[header_end..];
-    let mut tensors = std::collections::HashMap::new();
-    let mut ranges = Vec::new();
-    let mut metadata = Map::new();
-    for (name, v) in &header {
-        if name == "__metadata__" {
-            metadata = v
-                .as_object()
-                .cloned()
-                .ok_or_else(|| err("__metadata__ is not an object".into()))?;
-            continue;
-        }
-        let terr = |m: &str| err(format!("tensor {name}: {m}"));
-        let dtype = v
-            .get("dtype")
-            .and_then(Value::as_str)
-            .ok_or_else(|| terr("no \"dtype\""))?
-            .to_string();
-        let shape: Vec<usize> = v
-            .get("shape")
-            .and_then(Value::as_array)
-            .and_then(|a| a.iter().map(|d| d.as_u64().map(|d| d as usize)).collect())
-            .ok_or_else(|| terr("\"shape\" is not a list of non-negative integers"))?;
-        let off: Vec<u64> = v
-            .get("data_offsets")
-            .and_then(Value::as_array)
-            .and_then(|a| a.iter().map(Value::as_u64).collect())
-            .filter(|o: &Vec<u64>| o.len() == 2)
-            .ok_or_else(|| terr("\"data_offsets\" is not [begin, end]"))?;
-        let (b, e) = (off[0], off[1]);
-        if b > e || e > data.len() as u64 {
-            return Err(terr(&format!(
-                "data_offsets [{b}, {e}] lie outside the {} data bytes (truncated file?)",
-                data.len()
-            )));
-        }
-        let size = match dtype.as_str() {
-            "F32" | "U32" | "I32" => 4,
-            "F64" => 8,
-            other => {
-                return Err(terr(&format!(
-                    "dtype {other} is not supported (F32, F64, U32, I32)"
-                )))
-            }
-        };
-        let count = shape
-            .iter()
-            .try_fold(1usize, |a, &d| a.checked_mul(d))
-            .ok_or_else(|| terr("shape overflows"))?;
-        if count.checked_mul(size) != Some((e - b) as usize) {
-            return Err(terr(&format!(
-                "shape {shape:?} of {dtype} needs {} bytes, but data_offsets span {}",
-                count * size,
-                e - b
-            )));
-        }
-        ranges.push((b, e, name.clone()));
-        tensors.insert(
-            name.clone(),
-            Tensor {
-                dtype,
-                shape,
-                bytes: &data[b as usize..e as usize],
-            },
-        );
-    }
-    ranges.sort();
-    let mut at = 0;
-    for (b, e, name) in &ranges {
-        if *b != at {
-            return Err(err(format!(
-                "tensor {name}: data starts at {b}, expected {at} (gap or overlap)"
-            )));
-        }
-        at = *e;
-    }
-    if at != data.len() as u64 {
-        return Err(err(format!(
-            "{} bytes after the last tensor",
-            data.len() as u64 - at
-        )));
-    }
-    let meta = |key: &str| metadata.get(key).and_then(Value::as_str);
+    let f = safetensors::parse(bytes).map_err(err)?;
+    let meta = |key: &str| f.meta(key);
     if meta("format") != Some("morphkit-face-model") {
         return Err(err(
             "not a morphkit face model (__metadata__.format is not \"morphkit-face-model\")".into(),
@@ -305,104 +150,28 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
             )))
         }
     };
-    let get = |name: &str| {
-        tensors
-            .get(name)
-            .ok_or_else(|| err(format!("tensor {name} is missing")))
+    let floats = |name: &str, shape: &[Option<usize>]| -> Result<Vec<f64>, FaceError> {
+        f.get(name).and_then(|t| t.f64s(shape)).map_err(err)
     };
-    let floats =
-        |name: &str, shape: &[Option<usize>]| -> Result<(Vec<f64>, Vec<usize>), FaceError> {
-            let t = get(name)?;
-            check_shape(t, name, shape).map_err(err)?;
-            let v: Vec<f64> = match t.dtype.as_str() {
-                "F32" => t
-                    .bytes
-                    .chunks_exact(4)
-                    .map(|c| f32::from_le_bytes(c.try_into().unwrap()) as f64)
-                    .collect(),
-                "F64" => t
-                    .bytes
-                    .chunks_exact(8)
-                    .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
-                    .collect(),
-                d => {
-                    return Err(err(format!(
-                        "tensor {name}: dtype {d}, expected F32 or F64"
-                    )))
-                }
-            };
-            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-                return Err(err(format!("tensor {name}: value {i} is not finite")));
-            }
-            Ok((v, t.shape.clone()))
-        };
     // Means and bases straight to f32 (the in-memory type), without an f64 copy.
-    let floats32 =
-        |name: &str, shape: &[Option<usize>]| -> Result<(Vec<f32>, Vec<usize>), FaceError> {
-            let t = get(name)?;
-            check_shape(t, name, shape).map_err(err)?;
-            let v: Vec<f32> = match t.dtype.as_str() {
-                "F32" => t
-                    .bytes
-                    .chunks_exact(4)
-                    .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
-                    .collect(),
-                "F64" => t
-                    .bytes
-                    .chunks_exact(8)
-                    .map(|c| f64::from_le_bytes(c.try_into().unwrap()) as f32)
-                    .collect(),
-                d => {
-                    return Err(err(format!(
-                        "tensor {name}: dtype {d}, expected F32 or F64"
-                    )))
-                }
-            };
-            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-                return Err(err(format!(
-                    "tensor {name}: value {i} is not finite (as f32)"
-                )));
-            }
-            Ok((v, t.shape.clone()))
-        };
-    let ints = |name: &str, shape: &[Option<usize>], below: usize| -> Result<Vec<u32>, FaceError> {
-        let t = get(name)?;
-        check_shape(t, name, shape).map_err(err)?;
-        let v: Vec<i64> = match t.dtype.as_str() {
-            "U32" => t
-                .bytes
-                .chunks_exact(4)
-                .map(|c| u32::from_le_bytes(c.try_into().unwrap()) as i64)
-                .collect(),
-            "I32" => t
-                .bytes
-                .chunks_exact(4)
-                .map(|c| i32::from_le_bytes(c.try_into().unwrap()) as i64)
-                .collect(),
-            d => {
-                return Err(err(format!(
-                    "tensor {name}: dtype {d}, expected U32 or I32"
-                )))
-            }
-        };
-        if let Some(i) = v.iter().position(|&x| x < 0 || x as usize >= below) {
-            return Err(err(format!(
-                "tensor {name}: entry {i} is vertex {}, but the model has {below} vertices",
-                v[i]
-            )));
-        }
-        Ok(v.into_iter().map(|x| x as u32).collect())
+    let floats32 = |name: &str, shape: &[Option<usize>]| -> Result<Vec<f32>, FaceError> {
+        f.get(name).and_then(|t| t.f32s(shape)).map_err(err)
     };
-    let (shape_mean, s) = floats32("shape_mean", &[None])?;
-    let d = s[0];
+    let ints = |name: &str, shape: &[Option<usize>], below: usize| -> Result<Vec<u32>, FaceError> {
+        f.get(name)
+            .and_then(|t| t.u32s(shape, below))
+            .map_err(|m| err(format!("{m} (the model has {below} vertices)")))
+    };
+    let shape_mean = floats32("shape_mean", &[None])?;
+    let d = shape_mean.len();
     if d % 3 != 0 || d == 0 {
         return Err(err(format!(
             "tensor shape_mean: {d} values, expected 3 per vertex"
         )));
     }
     let pca_of = |prefix: &str, mean: Vec<f32>| -> Result<Pca, FaceError> {
-        let (basis, bs) = floats32(&format!("{prefix}_basis"), &[None, Some(d)])?;
-        let (sigma, _) = floats(&format!("{prefix}_sigma"), &[Some(bs[0])])?;
+        let basis = floats32(&format!("{prefix}_basis"), &[None, Some(d)])?;
+        let sigma = floats(&format!("{prefix}_sigma"), &[Some(basis.len() / d)])?;
         if let Some(i) =
             (0..sigma.len()).find(|&i| sigma[i] < 0.0 || (i > 0 && sigma[i] > sigma[i - 1]))
         {
@@ -424,7 +193,7 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
         })
     };
     let shape = pca_of("shape", shape_mean)?;
-    let (color_mean, _) = floats32("color_mean", &[Some(d)])?;
+    let color_mean = floats32("color_mean", &[Some(d)])?;
     let color = pca_of("color", color_mean)?;
     let expression = if has_expression {
         pca_of("expression", vec![0.0; d])?
@@ -433,7 +202,7 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
     };
     let tri = ints("triangles", &[None, Some(3)], d / 3)?;
     let landmarks = ints("landmarks", &[None], d / 3)?;
-    let (alignment_reference, _) = floats32("alignment_reference", &[None])?;
+    let alignment_reference = floats32("alignment_reference", &[None])?;
     let aligned = match meta("aligned") {
         Some("true") => true,
         Some("false") => false,
@@ -466,25 +235,4 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
     };
     model.validate().map_err(|e| err(e.to_string()))?;
     Ok(model)
-}
-
-fn check_shape(t: &Tensor, name: &str, want: &[Option<usize>]) -> Result<(), String> {
-    let ok = t.shape.len() == want.len()
-        && t.shape
-            .iter()
-            .zip(want)
-            .all(|(s, w)| w.is_none_or(|w| *s == w));
-    if ok {
-        Ok(())
-    } else {
-        let want: Vec<String> = want
-            .iter()
-            .map(|w| w.map_or("*".into(), |w| w.to_string()))
-            .collect();
-        Err(format!(
-            "tensor {name}: shape {:?}, expected [{}]",
-            t.shape,
-            want.join(", ")
-        ))
-    }
 }

@@ -178,25 +178,25 @@ impl Generator {
             (0.05, global(&|p| [0.0, 0.0, p[2] - zmean])), // face depth
             (0.5, bump(172, 2.5, out_x(1.0), true)), // jaw width
             (0.4, bump(152, 3.0, Along::Axis([0.0, -1.0, 0.3]), false)), // chin length (wide, so the chin's outline stays round)
-            (0.3, bump(152, 1.5, Along::Axis([0.0, 0.0, 1.0]), false)), // chin forward
-            (0.35, bump(1, 1.2, Along::Axis([0.0, 0.0, 1.0]), false)), // nose length
-            (0.25, bump(6, 1.2, Along::Axis([0.0, 0.0, 1.0]), false)), // nose bridge
-            (0.2, bump(129, 0.9, out_x(1.0), true)), // nose width
-            (0.25, bump(1, 1.5, Along::Axis([0.0, 1.0, 0.0]), false)), // nose tip height
-            (0.3, bump(50, 2.0, Along::Normal, true)), // cheeks
-            (0.25, bump(117, 1.8, Along::Normal, true)), // cheekbones
-            (0.25, bump(105, 1.5, Along::Axis([0.0, 0.0, 1.0]), true)), // brow ridge
-            (0.2, bump(105, 1.5, Along::Axis([0.0, 1.0, 0.0]), true)), // brow height
-            (0.15, bump(0, 1.0, Along::Axis([0.0, 0.0, 1.0]), false)), // upper lip
-            (0.15, bump(17, 1.0, Along::Axis([0.0, 0.0, 1.0]), false)), // lower lip
-            (0.2, bump(61, 0.8, out_x(1.0), true)), // mouth width
-            (0.2, bump(159, 1.2, Along::Axis([0.0, 0.0, -1.0]), true)), // eye sockets
-            (0.2, bump(133, 1.5, out_x(1.0), true)), // eye spacing
-            (0.3, bump(151, 3.0, Along::Axis([0.0, 0.0, 1.0]), false)), // forehead
-            (0.4, bump(234, 2.5, out_x(1.0), true)), // temples / face contour
-            (0.3, bump(10, 2.5, Along::Axis([0.0, 1.0, 0.0]), false)), // forehead height
+            (0.3, bump(152, 1.5, Along::Axis([0.0, 0.0, 1.0]), false)),  // chin forward
+            (0.35, bump(1, 1.2, Along::Axis([0.0, 0.0, 1.0]), false)),   // nose length
+            (0.25, bump(6, 1.2, Along::Axis([0.0, 0.0, 1.0]), false)),   // nose bridge
+            (0.2, bump(129, 0.9, out_x(1.0), true)),                     // nose width
+            (0.25, bump(1, 1.5, Along::Axis([0.0, 1.0, 0.0]), false)),   // nose tip height
+            (0.3, bump(50, 2.0, Along::Normal, true)),                   // cheeks
+            (0.25, bump(117, 1.8, Along::Normal, true)),                 // cheekbones
+            (0.25, bump(105, 1.5, Along::Axis([0.0, 0.0, 1.0]), true)),  // brow ridge
+            (0.2, bump(105, 1.5, Along::Axis([0.0, 1.0, 0.0]), true)),   // brow height
+            (0.15, bump(0, 1.0, Along::Axis([0.0, 0.0, 1.0]), false)),   // upper lip
+            (0.15, bump(17, 1.0, Along::Axis([0.0, 0.0, 1.0]), false)),  // lower lip
+            (0.2, bump(61, 0.8, out_x(1.0), true)),                      // mouth width
+            (0.2, bump(159, 1.2, Along::Axis([0.0, 0.0, -1.0]), true)),  // eye sockets
+            (0.2, bump(133, 1.5, out_x(1.0), true)),                     // eye spacing
+            (0.3, bump(151, 3.0, Along::Axis([0.0, 0.0, 1.0]), false)),  // forehead
+            (0.4, bump(234, 2.5, out_x(1.0), true)),                     // temples / face contour
+            (0.3, bump(10, 2.5, Along::Axis([0.0, 1.0, 0.0]), false)),   // forehead height
             (0.1, bump(50, 2.0, Along::Normal, false)), // one-sided cheek (asymmetry)
-            (0.1, bump(172, 2.0, out_x(1.0), false)), // one-sided jaw (asymmetry)
+            (0.1, bump(172, 2.0, out_x(1.0), false)),   // one-sided jaw (asymmetry)
         ];
         debug_assert_eq!(identity.len(), IDENTITY_MODES);
         let sum = |fields: &[(f64, Vec<[f64; 3]>)]| -> Vec<[f64; 3]> {
