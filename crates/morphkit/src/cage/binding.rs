@@ -42,10 +42,46 @@
 //! assert!((out.positions[0][0] - 0.5).abs() < 1e-6);
 //! ```
 
-use super::{Cage3, CageError, Coordinates3};
+use super::{Cage3, CageError, Coordinates3, Green3, MeanValue3};
 use crate::safetensors::{self, Data};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Which coordinates a binding carries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coords {
+    /// Mean value coordinates ([`MeanValue3`]): defined everywhere, affine-invariant.
+    MeanValue,
+    /// Green coordinates ([`Green3`]): conformal, detail-preserving; inside the cage only.
+    Green,
+}
+
+impl Coords {
+    /// The name in files and on the command line: `mvc` or `green`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Coords::MeanValue => "mvc",
+            Coords::Green => "green",
+        }
+    }
+
+    /// The coordinates of a name (see [`Coords::name`]).
+    pub fn from_name(name: &str) -> Option<Coords> {
+        match name {
+            "mvc" => Some(Coords::MeanValue),
+            "green" => Some(Coords::Green),
+            _ => None,
+        }
+    }
+
+    /// These coordinates of the rest `cage`.
+    pub fn of(self, cage: &Cage3) -> Result<Box<dyn Coordinates3>, CageError> {
+        Ok(match self {
+            Coords::MeanValue => Box::new(MeanValue3::new(cage)?),
+            Coords::Green => Box::new(Green3::new(cage)?),
+        })
+    }
+}
 
 /// Points per parallel task when binding and deforming.
 const CHUNK: usize = 1024;
@@ -122,6 +158,64 @@ impl Binding {
             weights: Weights::Dense(weights),
             dropped: [0.0; 2],
         }
+    }
+
+    /// Binds `points` to the rest `cage` with the given coordinates (see [`Binding::bind`]).
+    /// The cage is not validated here beyond what the coordinates check; call
+    /// [`validate`](super::validate::validate) first, and for Green coordinates check that
+    /// the points are inside ([`inside`](super::inside)).
+    pub fn with_coords(
+        coords: Coords,
+        cage: &Cage3,
+        points: &[[f64; 3]],
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<Binding, CageError> {
+        let c = coords.of(cage)?;
+        Ok(Binding::bind(
+            c.as_ref(),
+            coords.name(),
+            cage,
+            points,
+            progress,
+        ))
+    }
+
+    /// The coordinates the binding carries, if they are ones this library knows.
+    pub fn coords(&self) -> Option<Coords> {
+        Coords::from_name(&self.coordinates)
+    }
+
+    /// The model points moved by the deformed cage's vertex positions (same count and order
+    /// as the rest cage's; same triangles): builds the coordinates' basis and multiplies.
+    pub fn deform_cage(&self, deformed: &[[f64; 3]]) -> Result<Deformed, CageError> {
+        let coords = self.coords().ok_or_else(|| {
+            CageError::Invalid(format!(
+                "the binding's coordinates are {:?}; this version knows \"mvc\" and \"green\"",
+                self.coordinates
+            ))
+        })?;
+        let nv = self.cage.vertices.len();
+        if deformed.len() != nv {
+            return Err(CageError::VertexCountMismatch {
+                expected: nv,
+                got: deformed.len(),
+            });
+        }
+        if let Some(index) = deformed
+            .iter()
+            .position(|p| p.iter().any(|c| !c.is_finite()))
+        {
+            return Err(CageError::NonFinite { index });
+        }
+        let basis = coords.of(&self.cage)?.basis(deformed);
+        if basis.len() != self.columns {
+            return Err(CageError::Invalid(format!(
+                "the binding has {} weights per point but its cage gives {}",
+                self.columns,
+                basis.len()
+            )));
+        }
+        Ok(self.deform(&basis, nv))
     }
 
     /// Whether the weights are stored sparsely.
@@ -663,6 +757,50 @@ mod tests {
         bytes[at..at + 6].copy_from_slice(b"spurse");
         let e = Binding::parse(&bytes, "b.safetensors").unwrap_err();
         assert!(e.to_string().contains("storage"), "{e}");
+    }
+
+    /// A similarity (rotation about an oblique axis, scale 1.7, translation).
+    fn similarity(p: [f64; 3]) -> [f64; 3] {
+        let (s, c) = 0.7f64.sin_cos();
+        let k = 1.7;
+        [
+            k * (c * p[0] - s * p[1]) + 0.3,
+            k * (s * p[0] + c * p[1]) - 1.2,
+            k * p[2] + 2.0,
+        ]
+    }
+
+    #[test]
+    fn real_coordinates_follow_a_similarity_of_the_cage() {
+        let cage = crate::cage::triangle_cage::tests::sphere();
+        let pts: Vec<[f64; 3]> = (0..200)
+            .map(|i| {
+                let t = i as f64 * 0.37;
+                let r = 0.8 * (i as f64 / 200.0).cbrt();
+                [
+                    r * t.cos() * 0.9,
+                    r * t.sin() * 0.9,
+                    r * (0.3 * t).cos() * 0.4,
+                ]
+            })
+            .collect();
+        let moved: Vec<[f64; 3]> = cage.vertices.iter().map(|&v| similarity(v)).collect();
+        for coords in [Coords::MeanValue, Coords::Green] {
+            let b = Binding::with_coords(coords, &cage, &pts, &|_| {}).unwrap();
+            assert_eq!(b.coords(), Some(coords));
+            let back = Binding::parse(&b.encode(), "b").unwrap();
+            let out = back.deform_cage(&moved).unwrap();
+            for (p, q) in pts.iter().zip(&out.positions) {
+                let want = similarity(*p);
+                let d = norm([q[0] - want[0], q[1] - want[1], q[2] - want[2]]);
+                assert!(d < 1e-5, "{coords:?}: {q:?} vs {want:?}");
+            }
+        }
+        let b = Binding::with_coords(Coords::MeanValue, &cage, &pts, &|_| {}).unwrap();
+        assert!(matches!(
+            b.deform_cage(&moved[1..]),
+            Err(CageError::VertexCountMismatch { .. })
+        ));
     }
 
     #[test]
