@@ -1,5 +1,6 @@
 //! The free-form deformation pictures of the demo.
 
+use super::scene::{draw_wireframe, floor_under, z_up_view, Segment, FLOOR};
 use anyhow::{Context, Result};
 use morphkit::ffd::deform_mesh::{deform_mesh, jacobian_dets};
 use morphkit::ffd::image_warp::warp_image;
@@ -10,7 +11,7 @@ use morphkit::mesh::primitives::torus;
 use morphkit::mesh::volume::signed_volume;
 use morphkit::raster::draw::draw_line;
 use morphkit::raster::{Image, Interpolation};
-use morphkit::render::{render, Camera, MeshData, Pose, Projection};
+use morphkit::render::{render, Camera, MeshData, Projection};
 
 /// The grid image bent by a 2D Bernstein lattice: the input with the lattice at rest, and
 /// the output with the moved lattice. Returns the two pictures and a caption.
@@ -110,23 +111,11 @@ pub fn mesh_ffd() -> Result<(Vec<Image<u8>>, String)> {
     let mut triangles: Vec<[u32; 3]> = mesh.triangles().collect();
     let v = mesh.positions.len() as u32;
     triangles.extend([[v, v + 1, v + 2], [v, v + 2, v + 3]]);
-    let (cx, cy, r, z) = (
-        0.5 * (min[0] + max[0]),
-        0.5 * (min[1] + max[1]),
-        2.2,
-        min[2] - 0.35,
-    );
-    let floor = [
-        [cx - r, cy - r, z],
-        [cx + r, cy - r, z],
-        [cx + r, cy + r, z],
-        [cx - r, cy + r, z],
-    ];
+    let floor = floor_under(min, max, 2.2, 0.35);
     let with_floor =
         |p: &[[f64; 3]]| -> Vec<[f64; 3]> { p.iter().chain(&floor).copied().collect() };
-    let floor_colour = [0.93f32, 0.92, 0.88];
-    let colors: Vec<[f32; 3]> = colors.into_iter().chain([floor_colour; 4]).collect();
-    let grey: Vec<[f32; 3]> = grey.into_iter().chain([floor_colour; 4]).collect();
+    let colors: Vec<[f32; 3]> = colors.into_iter().chain([FLOOR; 4]).collect();
+    let grey: Vec<[f32; 3]> = grey.into_iter().chain([FLOOR; 4]).collect();
     let (w, h) = (520, 400);
     // Both pictures framed alike: around everything either shows.
     let mut all = with_floor(&deformed.positions);
@@ -153,24 +142,7 @@ pub fn mesh_ffd() -> Result<(Vec<Image<u8>>, String)> {
             let data = MeshData::new(positions, &triangles).with_colors(colors);
             let mut img = super::rgb(&render(&data, &camera, &illumination, &options)?.image);
             let (lines, points) = net(lattice);
-            let at = |p: [f64; 3]| camera.project(p, w, h).map(|q| Point2::new(q[0], q[1]));
-            let colour = [200.0, 30.0, 160.0];
-            for (a, b) in lines {
-                if let (Some(a), Some(b)) = (at(a), at(b)) {
-                    draw_line(&mut img, a, b, &colour);
-                }
-            }
-            for c in points.into_iter().filter_map(at) {
-                for d in -2..=2 {
-                    let d = d as f64;
-                    draw_line(
-                        &mut img,
-                        Point2::new(c.x - 2.0, c.y + d),
-                        Point2::new(c.x + 2.0, c.y + d),
-                        &colour,
-                    );
-                }
-            }
+            draw_wireframe(&mut img, &camera, &lines, &points);
             Ok(img)
         };
     let before = picture(&with_floor(&mesh.positions), &grey, &rest)?;
@@ -185,26 +157,6 @@ pub fn mesh_ffd() -> Result<(Vec<Image<u8>>, String)> {
     );
     Ok((vec![before, after], caption))
 }
-
-/// The view of a z-up model from `elevation` degrees above its horizon, turned `spin` degrees
-/// about its vertical axis first (the camera looks down −z with y up).
-fn z_up_view(elevation: f64, spin: f64) -> Pose {
-    let (ss, cs) = spin.to_radians().sin_cos();
-    // Model z to camera y (up), then tilted towards the viewer by the elevation.
-    let (se, ce) = elevation.to_radians().sin_cos();
-    let spin = [[cs, -ss, 0.0], [ss, cs, 0.0], [0.0, 0.0, 1.0]];
-    let tilt = [[1.0, 0.0, 0.0], [0.0, se, ce], [0.0, -ce, se]];
-    let rotation = std::array::from_fn(|r| {
-        std::array::from_fn(|c| (0..3).map(|k| tilt[r][k] * spin[k][c]).sum())
-    });
-    Pose {
-        rotation,
-        ..Pose::default()
-    }
-}
-
-/// A line segment in space.
-type Segment = ([f64; 3], [f64; 3]);
 
 /// The control net of a 3D lattice: segments between neighbouring control points, and the
 /// points.

@@ -22,6 +22,7 @@ use std::path::PathBuf;
 
 mod faces;
 mod ffd;
+mod scene;
 
 /// Write a gallery of results on built-in data (pictures and an index.html).
 #[derive(clap::Args)]
