@@ -7,7 +7,7 @@
 //! on screen in y-down image coordinates. Everywhere in morphkit "positively oriented" means
 //! `orient2d > 0` on the coordinates as given.
 //!
-//! [`orient2d`] and [`incircle`] are Shewchuk's adaptive-precision predicates (the `robust`
+//! [`orient2d`], [`orient3d`] and [`incircle`] are Shewchuk's adaptive-precision predicates (the `robust`
 //! crate): their sign is always exact, however close the points are to degenerate, for any
 //! finite coordinates whose products do not overflow (|x| ≲ 1e75).
 
@@ -126,6 +126,30 @@ pub fn incircle(a: Point2, b: Point2, c: Point2, d: Point2) -> f64 {
         return det;
     }
     robust::incircle(coord(a), coord(b), coord(c), coord(d))
+}
+
+/// The orientation of four points in space, with an exact sign (Shewchuk's adaptive
+/// `orient3d` from `robust`, which filters the easy cases itself):
+/// `orient3d(a, b, c, d) = (a − d) · ((b − d) × (c − d))`, positive when `d` lies on the side
+/// of the plane through a, b, c *opposite* to its normal (b − a) × (c − a) — "below" a
+/// triangle that is counter-clockwise seen from above — negative on the normal's side, zero
+/// exactly when the four points are coplanar.
+///
+/// ```
+/// use morphkit::geom::orient3d;
+/// let (a, b, c) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+/// assert!(orient3d(a, b, c, [0.2, 0.2, -1.0]) > 0.0);
+/// assert!(orient3d(a, b, c, [0.2, 0.2, 1.0]) < 0.0);
+/// assert_eq!(orient3d(a, b, c, [5.0, -3.0, 0.0]), 0.0);
+/// ```
+#[inline(always)]
+pub fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64 {
+    let p = |q: [f64; 3]| robust::Coord3D {
+        x: q[0],
+        y: q[1],
+        z: q[2],
+    };
+    robust::orient3d(p(a), p(b), p(c), p(d))
 }
 
 /// Barycentric coordinates `[γ, α, β]` of `p` in triangle (x₁, x₂, x₃), so that

@@ -5,12 +5,29 @@
 //!
 //! | file | what it computes |
 //! |---|---|
+//! | [`validate`] | closed, manifold, outward, not self-intersecting: the first offending vertex, edge or faces |
+//! | [`inside`] | which points lie inside a closed cage (exact ray parity on a grid), in parallel |
+//! | [`make`] | a cage around a mesh: voxel envelope simplified by quadric edge collapse, or a subdivided box |
+//! | [`voxel_envelope`] | the closed, manifold boundary of the dilated, filled voxels a mesh touches |
+//! | [`simplify`] | Garland–Heckbert edge collapse that keeps the cage valid and given points inside |
+//! | [`distance`] | point–triangle distance; the smallest distance from points to a cage |
+//! | [`triangle_intersection`] | exact segment/triangle and triangle/triangle intersection tests |
+//! | [`triangle_grid`] | a uniform grid of triangle bounding boxes for neighbour queries |
 //!
 //! A 2D cage is a simple polygon ([`Cage2`]); a 3D cage is a closed, consistently oriented
 //! triangle mesh ([`Cage3`]). Both are plain data; every coordinate system takes the rest
 //! cage once (precomputing what it can) and then evaluates weights point by point, through
 //! [`Coordinates3`] in 3D, so that binding and deformation do not depend on which
 //! coordinates they carry.
+
+pub mod distance;
+pub mod inside;
+pub mod make;
+pub mod simplify;
+pub mod triangle_grid;
+pub mod triangle_intersection;
+pub mod validate;
+pub mod voxel_envelope;
 
 use crate::geom::Point2;
 
@@ -53,6 +70,40 @@ pub enum CageError {
     NonFinite { index: usize },
     #[error("the deformed cage has {got} vertices but the rest cage has {expected}; expected the same vertices in the same order")]
     VertexCountMismatch { expected: usize, got: usize },
+    #[error("cage face {face} uses vertex {index}, but the cage has {vertices} vertices")]
+    IndexOutOfRange {
+        face: usize,
+        index: u32,
+        vertices: usize,
+    },
+    #[error("cage face {face} (vertices {vertices:?}) is degenerate: zero area")]
+    DegenerateFace { face: usize, vertices: [u32; 3] },
+    #[error("the cage is open: edge {}–{} of face {face} is used by no other face; expected a closed surface", edge[0], edge[1])]
+    OpenEdge { edge: [u32; 2], face: usize },
+    #[error("the cage is not manifold: edge {}–{} is used by {uses} faces ({faces:?}); expected 2", edge[0], edge[1])]
+    NonManifoldEdge {
+        edge: [u32; 2],
+        faces: Vec<usize>,
+        uses: usize,
+    },
+    #[error("the cage is not manifold at vertex {vertex}: its faces form more than one fan")]
+    NonManifoldVertex { vertex: usize },
+    #[error("the cage is not consistently oriented: faces {} and {} both use edge {}–{} in the same direction (one of them is flipped)", faces[0], faces[1], edge[0], edge[1])]
+    InconsistentOrientation { edge: [u32; 2], faces: [usize; 2] },
+    #[error("the cage is inside out: its signed volume is {volume}; expected positive (faces counter-clockwise seen from outside)")]
+    InsideOut { volume: f64 },
+    #[error("the cage intersects itself: faces {} and {} cross", faces[0], faces[1])]
+    SelfIntersection { faces: [usize; 2] },
+    #[error(
+        "{count} model point(s) lie outside the cage, the first is point {first} at {point:?}"
+    )]
+    PointsOutside {
+        count: usize,
+        first: usize,
+        point: [f64; 3],
+    },
+    #[error("could not simplify the cage to {target} faces: stopped at {reached} faces (every further collapse would cut into the mesh, fold or intersect the cage); ask for at least {reached} faces or a smaller margin")]
+    FaceTargetUnreachable { target: usize, reached: usize },
     #[error("{0}")]
     Invalid(String),
 }
