@@ -239,7 +239,7 @@ mod tests {
         assert_eq!(validate(&c), Err(CageError::NonFinite { index: 5 }));
         let mut c = sphere();
         c.triangles[7][2] = 10_000;
-        assert!(message(&c).contains("face 7"), "{}", message(&c));
+        assert!(message(&c).contains("triangle 7"), "{}", message(&c));
         let mut c = sphere();
         c.triangles[3] = [1, 1, 2];
         assert!(matches!(
