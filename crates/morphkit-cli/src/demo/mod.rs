@@ -20,6 +20,7 @@ use morphkit::warp::{
 use std::fmt::Write;
 use std::path::PathBuf;
 
+mod cages;
 mod faces;
 mod ffd;
 mod scene;
@@ -226,7 +227,21 @@ pub fn run(args: Args) -> Result<()> {
         &encode_image(&AnyImage::U8(strip), file.as_ref())?,
     )?;
 
-    // 9. The morphable face model: sampled faces, attribute strips, poses and lights.
+    // 9. Deformation handles: a mesh in a box cage (mean value and Green coordinates), and
+    // an image cage warp.
+    for (file, (pictures, caption)) in [
+        ("cage_mesh.png", cages::mesh_cage()?),
+        ("cage_image.png", cages::image_cage(&grid_image)?),
+    ] {
+        let strip = side_by_side(&pictures.iter().collect::<Vec<_>>());
+        gallery.add(
+            file,
+            caption,
+            &encode_image(&AnyImage::U8(strip), file.as_ref())?,
+        )?;
+    }
+
+    // 10. The morphable face model: sampled faces, attribute strips, poses and lights.
     for picture in faces::faces()? {
         let rows: Vec<Image<u8>> = picture
             .rows
@@ -357,6 +372,21 @@ fn rgb(img: &Image<u8>) -> Image<u8> {
     let mut out = Image::<u8>::new(img.width, img.height, 3);
     for (o, i) in out.data.chunks_exact_mut(3).zip(img.data.chunks_exact(4)) {
         o.copy_from_slice(&i[..3]);
+    }
+    out
+}
+
+/// An RGBA image composited over white (an RGB image as it is).
+fn rgb_over_white(img: &Image<u8>) -> Image<u8> {
+    if img.channels == 3 {
+        return img.clone();
+    }
+    let mut out = Image::<u8>::new(img.width, img.height, 3);
+    for (o, i) in out.data.chunks_exact_mut(3).zip(img.data.chunks_exact(4)) {
+        let a = u32::from(i[3]);
+        for c in 0..3 {
+            o[c] = ((u32::from(i[c]) * a + 255 * (255 - a) + 127) / 255) as u8;
+        }
     }
     out
 }
