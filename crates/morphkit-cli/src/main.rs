@@ -13,6 +13,7 @@ macro_rules! say {
 }
 
 mod average;
+mod cage;
 mod compare;
 mod demo;
 mod face;
@@ -52,6 +53,7 @@ enum Command {
     Mesh(mesh::Args),
     Render(render::Args),
     Face(face::Args),
+    Cage(cage::Args),
 }
 
 fn main() -> ExitCode {
@@ -75,6 +77,7 @@ fn main() -> ExitCode {
         Command::Mesh(args) => mesh::run(args),
         Command::Render(args) => render::run(args),
         Command::Face(args) => face::run(args),
+        Command::Cage(args) => cage::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -68,6 +68,59 @@ fn perturbed_sign(a: Point2, b: Point2) -> f64 {
     }
 }
 
+/// What the upward ray from a point does at one triangle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Crossing {
+    /// The point lies on the closed triangle.
+    Boundary,
+    /// +1: the (perturbed) ray crosses a triangle facing up; −1: facing down; 0: misses.
+    Count(i32),
+}
+
+/// The contribution of triangle `corners` to the winding number of `p` along the
+/// perturbed upward ray (see the module docs); exact. Summed over a closed, consistently
+/// oriented surface, it is the surface's winding number around `p` (unless some
+/// triangle reports [`Crossing::Boundary`]).
+pub fn ray_crossing(p: [f64; 3], corners: [[f64; 3]; 3]) -> Crossing {
+    // Outside the triangle's xy bounding box: no crossing, not on it (the common case).
+    for k in 0..2 {
+        let (lo, hi) = (
+            corners[0][k].min(corners[1][k]).min(corners[2][k]),
+            corners[0][k].max(corners[1][k]).max(corners[2][k]),
+        );
+        if p[k] < lo || p[k] > hi {
+            return Crossing::Count(0);
+        }
+    }
+    let q = Point2::new(p[0], p[1]);
+    let [a, b, c] = corners.map(|v| Point2::new(v[0], v[1]));
+    let s = orient2d(a, b, c).signum();
+    if s == 0.0 {
+        return if point_on_triangle(p, corners) {
+            Crossing::Boundary
+        } else {
+            Crossing::Count(0)
+        };
+    }
+    let edges = [(a, b), (b, c), (c, a)];
+    let sides = edges.map(|(u, w)| orient2d(u, w, q) * s);
+    if sides.iter().any(|&d| d < 0.0) {
+        return Crossing::Count(0);
+    }
+    let height = orient3d(corners[0], corners[1], corners[2], p);
+    if height == 0.0 {
+        return Crossing::Boundary;
+    }
+    let inside_perturbed = (0..3).all(|k| {
+        sides[k] > 0.0 || (sides[k] == 0.0 && perturbed_sign(edges[k].0, edges[k].1) * s > 0.0)
+    });
+    Crossing::Count(if inside_perturbed && height * s > 0.0 {
+        s as i32
+    } else {
+        0
+    })
+}
+
 impl CageInterior {
     /// Prepares `cage` (assumed valid) for queries.
     pub fn new(cage: &Cage3) -> Self {
@@ -169,33 +222,12 @@ impl CageInterior {
             (i.max(0.0) as usize).min(self.dims[k] - 1)
         };
         let c = cell(1) * self.dims[0] + cell(0);
-        let q = Point2::new(p[0], p[1]);
         let mut winding = 0i32;
         for &t in &self.items[self.offsets[c] as usize..self.offsets[c + 1] as usize] {
             let corners = self.triangles[t as usize].map(|i| self.vertices[i as usize]);
-            let [a, bb, cc] = corners.map(|v| Point2::new(v[0], v[1]));
-            let s = orient2d(a, bb, cc).signum();
-            if s == 0.0 {
-                if point_on_triangle(p, corners) {
-                    return Location::Boundary;
-                }
-                continue;
-            }
-            let edges = [(a, bb), (bb, cc), (cc, a)];
-            let sides = edges.map(|(u, w)| orient2d(u, w, q) * s);
-            if sides.iter().any(|&d| d < 0.0) {
-                continue;
-            }
-            let height = orient3d(corners[0], corners[1], corners[2], p);
-            if height == 0.0 {
-                return Location::Boundary;
-            }
-            let inside_perturbed = (0..3).all(|k| {
-                sides[k] > 0.0
-                    || (sides[k] == 0.0 && perturbed_sign(edges[k].0, edges[k].1) * s > 0.0)
-            });
-            if inside_perturbed && height * s > 0.0 {
-                winding += s as i32;
+            match ray_crossing(p, corners) {
+                Crossing::Boundary => return Location::Boundary,
+                Crossing::Count(k) => winding += k,
             }
         }
         if winding != 0 {

@@ -17,15 +17,15 @@
 //!   and against the other moved faces;
 //! - **the points stay inside, with the margin**: the points in the box around the changed
 //!   faces (a grid of the points finds them) are each at least `margin` from every moved
-//!   face, and none lies in the region the collapse cuts away — the solid angles of the
-//!   old faces minus those of the new (a closed surface together) sum to −4π exactly there.
-//!   Those points are at least `margin` from every face involved, so the sum is far from
-//!   any rounding.
+//!   face, and none lies in the region the collapse cuts away: the winding number of the
+//!   closed surface made of the new faces and the reversed old ones, counted exactly along
+//!   a ray ([`ray_crossing`]), is −1 there.
 //!
 //! Cost: O(F log F) queue work plus, per tried collapse, the faces and points near it.
 //! Stops at `target` faces or when no edge can collapse; the result may have more faces.
 
 use super::distance::point_triangle_distance_squared;
+use super::inside::{ray_crossing, Crossing};
 use super::triangle_grid::{boxes_overlap, triangle_box, Aabb, TriangleGrid};
 use super::triangle_intersection::faces_intersect;
 use super::Cage3;
@@ -468,18 +468,37 @@ impl<'a> Decimator<'a> {
             region[1][k] = region[1][k].max(p[k]) + self.margin;
         }
         let margin2 = self.margin * self.margin;
+        let near: Vec<Aabb> = new_boxes
+            .iter()
+            .map(|b| [b[0].map(|c| c - self.margin), b[1].map(|c| c + self.margin)])
+            .collect();
         let points = self.points;
         self.point_grid.all_in(&region, |i| {
             let q = points[i as usize];
+            let inside_box = |b: &Aabb| (0..3).all(|k| b[0][k] <= q[k] && q[k] <= b[1][k]);
             if new_faces
                 .iter()
-                .any(|&t| point_triangle_distance_squared(q, t) < margin2)
+                .zip(&near)
+                .any(|(&t, b)| inside_box(b) && point_triangle_distance_squared(q, t) < margin2)
             {
                 return false;
             }
-            let change: f64 = new_faces.iter().map(|&t| solid_angle(q, t)).sum::<f64>()
-                - old_faces.iter().map(|&t| solid_angle(q, t)).sum::<f64>();
-            change > -2.0 * std::f64::consts::PI
+            // The winding number of the closed surface "new faces + reversed old faces"
+            // around q: −1 where the collapse cuts space away from the cage.
+            let mut change = 0;
+            for &t in new_faces.iter() {
+                match ray_crossing(q, t) {
+                    Crossing::Boundary => return false,
+                    Crossing::Count(k) => change += k,
+                }
+            }
+            for &t in old_faces {
+                match ray_crossing(q, t) {
+                    Crossing::Boundary => return false,
+                    Crossing::Count(k) => change -= k,
+                }
+            }
+            change >= 0
         })
     }
 
