@@ -9,9 +9,10 @@
 //! self-intersections, and every mesh vertex inside with the margin; (3) the result is
 //! checked again as a whole: [`validate`], every vertex inside ([`check_enclosed`], exact),
 //! and the smallest vertex-to-cage distance ([`min_distance`]) at least the margin. When
-//! no further collapse is allowed above N faces the result is
-//! [`CageError::FaceTargetUnreachable`], naming the count reached (a small N on a shape
-//! with handles, or a margin too large for N, can do that).
+//! no further collapse is allowed above N faces, coarser envelopes (resolution × 2/3 each
+//! time, down to 12) are tried; when none reaches N the result is
+//! [`CageError::FaceTargetUnreachable`], naming the fewest faces reached (a small N on a
+//! shape with handles, or a margin too large for N, can do that).
 //!
 //! **[`box_cage`]**: the bounding box enlarged by the margin on every side, each side
 //! divided into K × K squares of two triangles, vertices shared: 6K² + 2 vertices and 12K²
@@ -124,23 +125,30 @@ pub fn make_cage(
     } else {
         (4.0 * options.margin).max(1.0)
     };
-    let h = extent / resolution as f64;
-    let dilation = (options.margin / h).ceil() as usize + 1;
-    let envelope = voxel_envelope(positions, triangles, h, dilation, MAX_VOXELS)?;
-    validate(&envelope)?;
-    let cage = simplify(envelope, positions, options.faces, options.margin);
-    let cage = finish(cage, positions, options.margin)?;
-    if cage_faces(&cage) > options.faces {
-        return Err(CageError::FaceTargetUnreachable {
-            target: options.faces,
-            reached: cage_faces(&cage),
-        });
+    // A finer envelope follows the shape better but may get stuck above N faces (its
+    // collapses are more constrained); then coarser ones are tried, unless the resolution
+    // was given.
+    let mut reached = usize::MAX;
+    let mut r = resolution;
+    loop {
+        let h = extent / r as f64;
+        let dilation = (options.margin / h).ceil() as usize + 1;
+        let envelope = voxel_envelope(positions, triangles, h, dilation, MAX_VOXELS)?;
+        validate(&envelope)?;
+        let cage = simplify(envelope, positions, options.faces, options.margin);
+        if cage.triangles.len() <= options.faces {
+            return finish(cage, positions, options.margin);
+        }
+        reached = reached.min(cage.triangles.len());
+        let next = r * 2 / 3;
+        if options.resolution.is_some() || next < 12 {
+            return Err(CageError::FaceTargetUnreachable {
+                target: options.faces,
+                reached,
+            });
+        }
+        r = next;
     }
-    Ok(cage)
-}
-
-fn cage_faces(c: &Cage3) -> usize {
-    c.triangles.len()
 }
 
 /// The final checks: valid, every point inside, at least `margin` away.
@@ -309,7 +317,7 @@ mod tests {
         let options = MakeOptions {
             faces: 4,
             margin: 0.02,
-            resolution: None,
+            resolution: Some(16),
         };
         match make_cage(&s.positions, &triangles(&s), &options) {
             Err(CageError::FaceTargetUnreachable { target: 4, reached }) => assert!(reached > 4),

@@ -386,7 +386,10 @@ impl<'a> Decimator<'a> {
             .copied()
             .filter(|f| !shared.contains(f))
             .collect();
-        let involved: Vec<u32> = fa.iter().chain(fb.iter()).copied().collect();
+        // The faces around a or b, each once (the two shared ones are in both lists).
+        let mut involved: Vec<u32> = fa.iter().chain(fb.iter()).copied().collect();
+        involved.sort_unstable();
+        involved.dedup();
         let old_a = self.pos[a as usize];
         let old_faces: Vec<[[f64; 3]; 3]> = involved
             .iter()
