@@ -185,7 +185,7 @@ fn quadric_optimum(q: &Quadric) -> Option<[f64; 3]> {
     let m = [[q[0], q[1], q[2]], [q[1], q[4], q[5]], [q[2], q[5], q[7]]];
     let det = dot(m[0], cross(m[1], m[2]));
     let scale = (q[0] + q[4] + q[7]).powi(3);
-    if !(det.abs() > 1e-9 * scale) {
+    if det.is_nan() || det.abs() <= 1e-9 * scale {
         return None;
     }
     let rhs = [-q[3], -q[6], -q[8]];
@@ -323,8 +323,8 @@ impl<'a> Decimator<'a> {
     fn positions_for(&self, a: u32, b: u32) -> Vec<(f64, [f64; 3])> {
         let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
         let mut q = self.quadric[a as usize];
-        for k in 0..10 {
-            q[k] += self.quadric[b as usize][k];
+        for (x, y) in q.iter_mut().zip(&self.quadric[b as usize]) {
+            *x += y;
         }
         let mid = std::array::from_fn(|k| 0.5 * (pa[k] + pb[k]));
         let mut options = vec![pa, pb, mid];
@@ -535,8 +535,8 @@ impl<'a> Decimator<'a> {
         self.vf[a as usize] = changed.to_vec();
         self.vf[b as usize].clear();
         let qb = self.quadric[b as usize];
-        for k in 0..10 {
-            self.quadric[a as usize][k] += qb[k];
+        for (x, y) in self.quadric[a as usize].iter_mut().zip(&qb) {
+            *x += y;
         }
         self.version[a as usize] += 1;
         self.version[b as usize] += 1;

@@ -43,7 +43,7 @@ pub fn validate(cage: &Cage3) -> Result<(), CageError> {
     check_edges(&cage.triangles)?;
     check_vertex_fans(cage.vertices.len(), &cage.triangles)?;
     let volume = triangles_volume(&cage.vertices, cage.triangles.iter().copied());
-    if !(volume > 0.0) {
+    if volume.is_nan() || volume <= 0.0 {
         return Err(CageError::InsideOut { volume });
     }
     if let Some(faces) = first_self_intersection(&cage.vertices, &cage.triangles) {
