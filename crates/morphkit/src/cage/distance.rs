@@ -14,7 +14,8 @@ use crate::ffd::lattice::dot;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+/// a − b.
+pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 

@@ -24,7 +24,7 @@
 //! Cost: O(F log F) queue work plus, per tried collapse, the faces and points near it.
 //! Stops at `target` faces or when no edge can collapse; the result may have more faces.
 
-use super::distance::point_triangle_distance_squared;
+use super::distance::{point_triangle_distance_squared, sub};
 use super::inside::{ray_crossing, Crossing};
 use super::triangle_grid::{boxes_overlap, triangle_box, Aabb, TriangleGrid};
 use super::triangle_intersection::faces_intersect;
@@ -32,10 +32,6 @@ use super::Cage3;
 use crate::ffd::lattice::{cross, dot};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
 
 /// The signed solid angle of triangle (a, b, c) seen from `p` (Van Oosterom & Strackee
 /// 1983): positive when `p` lies on the side opposite the triangle's normal
