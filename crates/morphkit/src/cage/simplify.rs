@@ -17,25 +17,21 @@
 //!   and against the other moved faces;
 //! - **the points stay inside, with the margin**: the points in the box around the changed
 //!   faces (a grid of the points finds them) are each at least `margin` from every moved
-//!   face, and none lies in the region the collapse cuts away — the solid angles of the
-//!   old faces minus those of the new (a closed surface together) sum to −4π exactly there.
-//!   Those points are at least `margin` from every face involved, so the sum is far from
-//!   any rounding.
+//!   face, and none lies in the region the collapse cuts away: the winding number of the
+//!   closed surface made of the new faces and the reversed old ones, counted exactly along
+//!   a ray ([`ray_crossing`]), is −1 there.
 //!
 //! Cost: O(F log F) queue work plus, per tried collapse, the faces and points near it.
 //! Stops at `target` faces or when no edge can collapse; the result may have more faces.
 
-use super::distance::point_triangle_distance_squared;
+use super::distance::{point_triangle_distance_squared, sub};
+use super::inside::{ray_crossing, Crossing};
 use super::triangle_grid::{boxes_overlap, triangle_box, Aabb, TriangleGrid};
 use super::triangle_intersection::faces_intersect;
 use super::Cage3;
 use crate::ffd::lattice::{cross, dot};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
 
 /// The signed solid angle of triangle (a, b, c) seen from `p` (Van Oosterom & Strackee
 /// 1983): positive when `p` lies on the side opposite the triangle's normal
@@ -185,7 +181,7 @@ fn quadric_optimum(q: &Quadric) -> Option<[f64; 3]> {
     let m = [[q[0], q[1], q[2]], [q[1], q[4], q[5]], [q[2], q[5], q[7]]];
     let det = dot(m[0], cross(m[1], m[2]));
     let scale = (q[0] + q[4] + q[7]).powi(3);
-    if !(det.abs() > 1e-9 * scale) {
+    if det.is_nan() || det.abs() <= 1e-9 * scale {
         return None;
     }
     let rhs = [-q[3], -q[6], -q[8]];
@@ -323,8 +319,8 @@ impl<'a> Decimator<'a> {
     fn positions_for(&self, a: u32, b: u32) -> Vec<(f64, [f64; 3])> {
         let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
         let mut q = self.quadric[a as usize];
-        for k in 0..10 {
-            q[k] += self.quadric[b as usize][k];
+        for (x, y) in q.iter_mut().zip(&self.quadric[b as usize]) {
+            *x += y;
         }
         let mid = std::array::from_fn(|k| 0.5 * (pa[k] + pb[k]));
         let mut options = vec![pa, pb, mid];
@@ -386,7 +382,10 @@ impl<'a> Decimator<'a> {
             .copied()
             .filter(|f| !shared.contains(f))
             .collect();
-        let involved: Vec<u32> = fa.iter().chain(fb.iter()).copied().collect();
+        // The faces around a or b, each once (the two shared ones are in both lists).
+        let mut involved: Vec<u32> = fa.iter().chain(fb.iter()).copied().collect();
+        involved.sort_unstable();
+        involved.dedup();
         let old_a = self.pos[a as usize];
         let old_faces: Vec<[[f64; 3]; 3]> = involved
             .iter()
@@ -468,18 +467,37 @@ impl<'a> Decimator<'a> {
             region[1][k] = region[1][k].max(p[k]) + self.margin;
         }
         let margin2 = self.margin * self.margin;
+        let near: Vec<Aabb> = new_boxes
+            .iter()
+            .map(|b| [b[0].map(|c| c - self.margin), b[1].map(|c| c + self.margin)])
+            .collect();
         let points = self.points;
         self.point_grid.all_in(&region, |i| {
             let q = points[i as usize];
+            let inside_box = |b: &Aabb| (0..3).all(|k| b[0][k] <= q[k] && q[k] <= b[1][k]);
             if new_faces
                 .iter()
-                .any(|&t| point_triangle_distance_squared(q, t) < margin2)
+                .zip(&near)
+                .any(|(&t, b)| inside_box(b) && point_triangle_distance_squared(q, t) < margin2)
             {
                 return false;
             }
-            let change: f64 = new_faces.iter().map(|&t| solid_angle(q, t)).sum::<f64>()
-                - old_faces.iter().map(|&t| solid_angle(q, t)).sum::<f64>();
-            change > -2.0 * std::f64::consts::PI
+            // The winding number of the closed surface "new faces + reversed old faces"
+            // around q: −1 where the collapse cuts space away from the cage.
+            let mut change = 0;
+            for &t in new_faces.iter() {
+                match ray_crossing(q, t) {
+                    Crossing::Boundary => return false,
+                    Crossing::Count(k) => change += k,
+                }
+            }
+            for &t in old_faces {
+                match ray_crossing(q, t) {
+                    Crossing::Boundary => return false,
+                    Crossing::Count(k) => change -= k,
+                }
+            }
+            change >= 0
         })
     }
 
@@ -513,8 +531,8 @@ impl<'a> Decimator<'a> {
         self.vf[a as usize] = changed.to_vec();
         self.vf[b as usize].clear();
         let qb = self.quadric[b as usize];
-        for k in 0..10 {
-            self.quadric[a as usize][k] += qb[k];
+        for (x, y) in self.quadric[a as usize].iter_mut().zip(&qb) {
+            *x += y;
         }
         self.version[a as usize] += 1;
         self.version[b as usize] += 1;
