@@ -75,7 +75,10 @@ fn bumpy_slab() -> Result<Mesh> {
     let mut positions = Vec::with_capacity((nx + 1) * (ny + 1));
     for j in 0..=ny {
         for i in 0..=nx {
-            let (x, y) = (4.0 * i as f64 / nx as f64 - 2.0, 2.0 * j as f64 / ny as f64 - 1.0);
+            let (x, y) = (
+                4.0 * i as f64 / nx as f64 - 2.0,
+                2.0 * j as f64 / ny as f64 - 1.0,
+            );
             let wave = |t: f64| 0.5 - 0.5 * (std::f64::consts::TAU * t / 0.5).cos();
             let bump = (wave(x + 0.25) * wave(y + 0.25)).powi(2);
             positions.push([x, y, 0.12 * bump]);
@@ -99,7 +102,9 @@ fn edges(cage: &Cage3, at: &[[f64; 3]]) -> Vec<Segment> {
     let (lo, hi) = cage
         .vertices
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v[2]), h.max(v[2])));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(v[2]), h.max(v[2]))
+        });
     let mut seen = std::collections::BTreeSet::new();
     for t in &cage.triangles {
         for k in 0..3 {

@@ -5,6 +5,7 @@
 //!
 //! | file | what it computes |
 //! |---|---|
+//! | [`deform_mesh`] | a mesh moved by a binding, normals recomputed, everything else kept |
 //! | [`binding`] | bind once (the weights matrix of the model points), deform many times (a matrix product); sparsification; the binding file |
 //! | [`polygon`] | the 2D cage as a polygon: simple-polygon check, orientation, winding number, ear clipping |
 //! | [`mean_value_2d`] | 2D mean value coordinates (Floater 2003; Hormann & Floater 2006), any simple polygon, inside and out |
@@ -40,6 +41,7 @@ pub mod voxel_envelope;
 use crate::geom::Point2;
 
 pub mod binding;
+pub mod deform_mesh;
 pub mod green_2d;
 pub mod image_warp;
 pub mod mean_value_2d;
