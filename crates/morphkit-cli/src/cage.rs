@@ -1,11 +1,17 @@
-//! `morphkit cage`: cages (deformation handles) for meshes — make one around a mesh.
+//! `morphkit cage`: cages (deformation handles) for meshes — make one around a mesh, bind a
+//! mesh to a cage, deform the mesh by moving the cage.
 
 use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic};
+use crate::progress::vertex_bar;
 use anyhow::Result;
-use clap::Subcommand;
+use clap::{Subcommand, ValueEnum};
+use morphkit::cage::binding::{Binding, Coords};
+use morphkit::cage::deform_mesh::deform_mesh;
 use morphkit::cage::distance::min_distance;
+use morphkit::cage::inside::CageInterior;
 use morphkit::cage::make::{box_cage, make_cage, MakeOptions};
+use morphkit::cage::validate::validate;
 use morphkit::cage::{Cage3, CageError};
 use morphkit::mesh::{encode_mesh, read_mesh, Mesh, MeshFormat, WriteOptions};
 use std::path::{Path, PathBuf};
@@ -16,6 +22,9 @@ use std::time::Instant;
 #[command(after_help = "Examples:
   morphkit cage make dragon.ply --faces 500 -o cage.obj
   morphkit cage make part.stl --box 3 --margin 0.05 -o box.obj
+  morphkit cage bind dragon.ply --cage cage.obj -o dragon.binding
+  morphkit cage deform dragon.ply --binding dragon.binding --deformed cage_edited.obj -o out.ply
+  morphkit cage deform dragon.ply --cage cage.obj --deformed cage_edited.obj --coords green -o out.ply
 
 A cage is any closed mesh file (.obj, .ply, .stl, .off) of triangles, counter-clockwise
 seen from outside.")]
@@ -29,6 +38,75 @@ enum CageCommand {
     /// Make a cage around a mesh: a coarse envelope following its shape (--faces N) or its
     /// subdivided bounding box (--box K). Every vertex of the mesh is inside (checked).
     Make(MakeArgs),
+    /// Bind a mesh to a cage once: the weights of every vertex (mean value or Green
+    /// coordinates), written to a binding file for `cage deform --binding`.
+    Bind(BindArgs),
+    /// Move a mesh by a deformed copy of its cage (the same vertices and triangles, moved):
+    /// through a saved binding, or binding now. Every other attribute of the mesh is kept;
+    /// normals are recomputed.
+    Deform(DeformArgs),
+}
+
+/// The coordinates a cage drives its mesh by.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum CoordsArg {
+    /// Mean value coordinates (Ju, Schaefer & Warren 2005): smooth, exact for affine cage
+    /// motions, defined everywhere.
+    Mvc,
+    /// Green coordinates (Lipman, Levin & Cohen-Or 2008): conformal, detail-preserving;
+    /// every vertex must be inside the cage.
+    Green,
+}
+
+impl CoordsArg {
+    fn coords(self) -> Coords {
+        match self {
+            CoordsArg::Mvc => Coords::MeanValue,
+            CoordsArg::Green => Coords::Green,
+        }
+    }
+}
+
+#[derive(clap::Args)]
+struct BindArgs {
+    /// The mesh (.obj, .ply, .stl or .off).
+    mesh: PathBuf,
+    /// The cage: a closed, manifold, outward-oriented mesh file around the mesh.
+    #[arg(long, value_name = "CAGE")]
+    cage: PathBuf,
+    /// The coordinates.
+    #[arg(long, value_enum, default_value = "mvc")]
+    coords: CoordsArg,
+    /// Store the weights sparsely: per vertex, drop the smallest whose absolute sum stays
+    /// ≤ TOL (the deformed vertex then moves at most TOL × the deformed cage's size from
+    /// the dense result; `cage deform` prints the bound).
+    #[arg(long, value_name = "TOL")]
+    sparsify: Option<f64>,
+    /// Output binding file (safetensors; see the README).
+    #[arg(short, long = "output", value_name = "BINDING")]
+    output: PathBuf,
+}
+
+#[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["binding", "cage"])))]
+struct DeformArgs {
+    /// The mesh (.obj, .ply, .stl or .off): the one that was bound.
+    mesh: PathBuf,
+    /// A binding file from `cage bind`.
+    #[arg(long, value_name = "BINDING")]
+    binding: Option<PathBuf>,
+    /// Or the rest cage, to bind now.
+    #[arg(long, value_name = "CAGE")]
+    cage: Option<PathBuf>,
+    /// The deformed cage: the rest cage's vertices moved, the same triangles.
+    #[arg(long, value_name = "CAGE")]
+    deformed: PathBuf,
+    /// The coordinates, when binding now (with --cage).
+    #[arg(long, value_enum)]
+    coords: Option<CoordsArg>,
+    /// Output mesh; its extension chooses the format.
+    #[arg(short, long = "output", value_name = "OUT")]
+    output: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -59,6 +137,8 @@ struct MakeArgs {
 pub fn run(args: Args) -> Result<()> {
     match args.command {
         CageCommand::Make(a) => make(a),
+        CageCommand::Bind(a) => bind_command(a),
+        CageCommand::Deform(a) => deform(a),
     }
 }
 
@@ -132,6 +212,157 @@ fn write_cage(cage: &Cage3, path: &Path, format: MeshFormat) -> Result<()> {
         path.display(),
         cage.vertices.len(),
         cage.triangles.len()
+    );
+    Ok(())
+}
+
+/// Reads a cage file and checks it is a valid closed cage.
+fn read_cage(path: &Path) -> Result<Cage3> {
+    let mesh = read_mesh(path).map_err(morphkit::Error::from)?;
+    let cage = Cage3::from_mesh(&mesh);
+    validate(&cage).map_err(|e| explain(e, &path.display()))?;
+    Ok(cage)
+}
+
+/// Binds `mesh`'s vertices to `cage`: checks that they are inside (Green coordinates need
+/// it; for mean value coordinates a warning), with a progress bar on big meshes.
+fn bind(
+    mesh: &Mesh,
+    mesh_path: &Path,
+    cage: &Cage3,
+    cage_path: &Path,
+    coords: Coords,
+) -> Result<Binding> {
+    let (outside, first) = CageInterior::new(cage).outside(&mesh.positions);
+    if let Some(first) = first {
+        let what = format!(
+            "{outside} of the {} vertices of {} lie outside the cage {} (the first: vertex {first} at {:?})",
+            mesh.positions.len(),
+            mesh_path.display(),
+            cage_path.display(),
+            mesh.positions[first]
+        );
+        match coords {
+            Coords::Green => {
+                return Err(bad_input(format!(
+                    "{what}; Green coordinates are defined only inside the cage: enlarge the cage (`cage make --margin`) or use --coords mvc"
+                )))
+            }
+            Coords::MeanValue => eprintln!(
+                "warning: {what}; mean value coordinates extend outside it, but such vertices follow the cage less predictably"
+            ),
+        }
+    }
+    let bar = vertex_bar(mesh.positions.len());
+    let binding = Binding::with_coords(coords, cage, &mesh.positions, &|done| {
+        bar.set_position(done as u64)
+    })
+    .map_err(|e| explain(e, &cage_path.display()))?;
+    bar.finish_and_clear();
+    Ok(binding)
+}
+
+fn bind_command(args: BindArgs) -> Result<()> {
+    check_not_input(&args.output, &[&args.mesh, &args.cage])?;
+    if let Some(tol) = args.sparsify {
+        if !(tol.is_finite() && (0.0..1.0).contains(&tol)) {
+            return Err(bad_input(format!(
+                "--sparsify {tol}: expected a tolerance in [0, 1), e.g. 1e-3"
+            )));
+        }
+    }
+    let mesh = read_mesh(&args.mesh).map_err(morphkit::Error::from)?;
+    let cage = read_cage(&args.cage)?;
+    let start = Instant::now();
+    let mut binding = bind(&mesh, &args.mesh, &cage, &args.cage, args.coords.coords())?;
+    let seconds = start.elapsed().as_secs_f64();
+    if let Some(tol) = args.sparsify {
+        binding.sparsify(tol, cage.vertices.len());
+    }
+    let bytes = binding.encode();
+    write_atomic(&args.output, &bytes)?;
+    say!(
+        "wrote {}: {} vertices × {} weights ({}, {} stored{}), {:.1} MB; bound in {seconds:.2} s",
+        args.output.display(),
+        binding.points,
+        binding.columns,
+        binding.coordinates,
+        binding.stored_weights(),
+        if binding.is_sparse() { ", sparse" } else { "" },
+        bytes.len() as f64 / 1e6
+    );
+    Ok(())
+}
+
+fn deform(args: DeformArgs) -> Result<()> {
+    let mut inputs = vec![args.mesh.as_path(), args.deformed.as_path()];
+    inputs.extend(args.binding.as_deref());
+    inputs.extend(args.cage.as_deref());
+    check_not_input(&args.output, &inputs)?;
+    let format = MeshFormat::from_path(&args.output).ok_or_else(|| {
+        bad_input(format!(
+            "output '{}': unknown mesh extension; expected .obj, .ply, .stl or .off",
+            args.output.display()
+        ))
+    })?;
+    let mut mesh = read_mesh(&args.mesh).map_err(morphkit::Error::from)?;
+    let binding = match (&args.binding, &args.cage) {
+        (Some(path), _) => {
+            if args.coords.is_some() {
+                return Err(bad_input(
+                    "--coords: the binding file already says which coordinates it holds; --coords goes with --cage",
+                ));
+            }
+            let bytes = std::fs::read(path)
+                .map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))?;
+            let binding = Binding::parse(&bytes, &path.display().to_string())
+                .map_err(|e| bad_input(e.to_string()))?;
+            if binding.points != mesh.positions.len() {
+                return Err(bad_input(format!(
+                    "{}: the binding is for {} vertices but {} has {}; bind this mesh, or deform the mesh it was made for",
+                    path.display(),
+                    binding.points,
+                    args.mesh.display(),
+                    mesh.positions.len()
+                )));
+            }
+            binding
+        }
+        (None, Some(cage_path)) => {
+            let cage = read_cage(cage_path)?;
+            let coords = args.coords.unwrap_or(CoordsArg::Mvc).coords();
+            bind(&mesh, &args.mesh, &cage, cage_path, coords)?
+        }
+        (None, None) => unreachable!("clap requires --binding or --cage"),
+    };
+    let deformed = Cage3::from_mesh(&read_mesh(&args.deformed).map_err(morphkit::Error::from)?);
+    binding.cage.same_topology(&deformed).map_err(|m| {
+        bad_input(format!(
+            "{}: the deformed cage has {m}",
+            args.deformed.display()
+        ))
+    })?;
+    let start = Instant::now();
+    let bound = deform_mesh(&binding, &deformed.vertices, &mut mesh)
+        .map_err(|e| explain(e, &args.deformed.display()))?;
+    let seconds = start.elapsed().as_secs_f64();
+    let encoded =
+        encode_mesh(&mesh, format, &WriteOptions::default()).map_err(morphkit::Error::from)?;
+    for w in &encoded.warnings {
+        eprintln!("warning: {}: {w}", args.output.display());
+    }
+    write_atomic(&args.output, &encoded.bytes)?;
+    say!(
+        "wrote {}: {} vertices moved by {} coordinates in {:.1} ms{}",
+        args.output.display(),
+        mesh.positions.len(),
+        binding.coordinates,
+        seconds * 1e3,
+        if binding.is_sparse() {
+            format!(" (sparse binding: within {bound:.3e} of the dense result)")
+        } else {
+            String::new()
+        }
     );
     Ok(())
 }

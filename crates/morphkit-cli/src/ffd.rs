@@ -2,6 +2,7 @@
 
 use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic, write_atomic_with};
+use crate::progress::vertex_bar;
 use anyhow::{Context, Result};
 use clap::{Subcommand, ValueEnum};
 use morphkit::ffd::deform_mesh::{deform_mesh, jacobian_dets, transform_normals};
@@ -421,22 +422,6 @@ fn sequence(lattices: &[Lattice], paths: &[PathBuf]) -> Result<Sequence> {
         .map(|(l, p)| Ffd::new(l).with_context(|| p.display().to_string()))
         .collect::<Result<Vec<_>>>()?;
     Ok(Sequence::new(stages))
-}
-
-/// A progress bar over `total` vertices, shown for big meshes only.
-fn vertex_bar(total: usize) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(total as u64);
-    if total >= 2_000_000 {
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {human_pos}/{human_len} vertices, {elapsed} (eta {eta})",
-            )
-            .expect("a valid template"),
-        );
-    } else {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-    }
-    bar
 }
 
 fn apply_mesh(

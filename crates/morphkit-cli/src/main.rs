@@ -22,6 +22,7 @@ mod ffd;
 mod mesh;
 mod morph;
 mod output;
+mod progress;
 mod render;
 mod shape_method;
 mod triangulate;

@@ -1,6 +1,6 @@
-//! Integration tests of `morphkit cage make`: the real binary on generated meshes — a
-//! shape-following cage and a box cage read back and checked with the library, and bad
-//! input (exit code 2 with a message naming the problem).
+//! Integration tests of `morphkit cage make|bind|deform`: the real binary on generated meshes
+//! — a shape-following cage and a box cage read back and checked with the library, a mesh
+//! bound and moved by a cage, and bad input (exit code 2 with a message naming the problem).
 
 mod common;
 
@@ -11,11 +11,305 @@ use morphkit::cage::Cage3;
 use morphkit::mesh::read_mesh;
 
 fn read_cage(path: &std::path::Path) -> Cage3 {
-    let m = read_mesh(path).unwrap();
-    Cage3 {
-        triangles: m.triangles().collect(),
-        vertices: m.positions,
+    Cage3::from_mesh(&read_mesh(path).unwrap())
+}
+
+/// A sphere of radius 1 (642 vertices) and its 2 × 2 box cage, in `dir`.
+fn sphere_and_box(dir: &std::path::Path) {
+    let o = morphkit(
+        &[
+            "mesh",
+            "primitive",
+            "icosphere",
+            "--subdivisions",
+            "3",
+            "-o",
+            "s.ply",
+        ],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = morphkit(
+        &["cage", "make", "s.ply", "--box", "2", "-o", "box.obj"],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// Writes `box.obj`'s vertices moved by `f` to `name`.
+fn move_cage(dir: &std::path::Path, name: &str, f: impl Fn([f64; 3]) -> [f64; 3]) {
+    let mut m = read_mesh(&dir.join("box.obj")).unwrap();
+    m.positions.iter_mut().for_each(|p| *p = f(*p));
+    morphkit::mesh::write_mesh(&m, &dir.join(name)).unwrap();
+}
+
+fn affine(p: [f64; 3]) -> [f64; 3] {
+    [
+        1.5 * p[0] + 0.3 * p[1] + 2.0,
+        -0.2 * p[0] + 0.8 * p[1] + 0.1 * p[2],
+        0.4 * p[1] + 1.2 * p[2] - 1.0,
+    ]
+}
+
+fn similarity(p: [f64; 3]) -> [f64; 3] {
+    let (s, c) = 0.6f64.sin_cos();
+    [
+        1.3 * (c * p[0] - s * p[2]) + 0.5,
+        1.3 * p[1] - 2.0,
+        1.3 * (s * p[0] + c * p[2]),
+    ]
+}
+
+fn assert_moved_by(dir: &std::path::Path, out: &str, f: impl Fn([f64; 3]) -> [f64; 3]) {
+    let rest = read_mesh(&dir.join("s.ply")).unwrap();
+    let moved = read_mesh(&dir.join(out)).unwrap();
+    assert_eq!(moved.face_indices, rest.face_indices);
+    for (p, q) in rest.positions.iter().zip(&moved.positions) {
+        let want = f(*p);
+        let d = (0..3).map(|k| (q[k] - want[k]).powi(2)).sum::<f64>().sqrt();
+        assert!(d < 1e-4, "{out}: {q:?} vs {want:?}");
     }
+}
+
+#[test]
+fn bind_then_deform_follows_the_cage() {
+    let dir = scratch("cage-deform");
+    sphere_and_box(&dir);
+    move_cage(&dir, "affine.obj", affine);
+    move_cage(&dir, "similar.obj", similarity);
+    let o = morphkit(
+        &[
+            "cage",
+            "bind",
+            "s.ply",
+            "--cage",
+            "box.obj",
+            "-o",
+            "s.binding",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("642 vertices × 26 weights (mvc"),
+        "{}",
+        stdout(&o)
+    );
+    let o = morphkit(
+        &[
+            "cage",
+            "deform",
+            "s.ply",
+            "--binding",
+            "s.binding",
+            "--deformed",
+            "affine.obj",
+            "-o",
+            "a.ply",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Mean value coordinates reproduce affine motions; Green coordinates similarities.
+    assert_moved_by(&dir, "a.ply", affine);
+    let o = morphkit(
+        &[
+            "cage",
+            "deform",
+            "s.ply",
+            "--cage",
+            "box.obj",
+            "--coords",
+            "green",
+            "--deformed",
+            "similar.obj",
+            "-o",
+            "g.obj",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_moved_by(&dir, "g.obj", similarity);
+    // A sparse binding states its bound, and stays within it.
+    let o = morphkit(
+        &[
+            "cage",
+            "bind",
+            "s.ply",
+            "--cage",
+            "box.obj",
+            "--sparsify",
+            "0.01",
+            "-o",
+            "sparse.binding",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = morphkit(
+        &[
+            "cage",
+            "deform",
+            "s.ply",
+            "--binding",
+            "sparse.binding",
+            "--deformed",
+            "affine.obj",
+            "-o",
+            "sp.ply",
+        ],
+        &dir,
+    );
+    assert!(
+        stdout(&o).contains("sparse binding: within"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
+fn deform_rejects_what_does_not_fit() {
+    let dir = scratch("cage-deform-bad");
+    sphere_and_box(&dir);
+    let o = morphkit(
+        &[
+            "cage",
+            "bind",
+            "s.ply",
+            "--cage",
+            "box.obj",
+            "-o",
+            "s.binding",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A deformed cage with other triangles.
+    let mut m = read_mesh(&dir.join("box.obj")).unwrap();
+    let cage = Cage3::from_mesh(&m);
+    let tris: Vec<[u32; 3]> = cage.triangles.iter().rev().copied().collect();
+    m = morphkit::mesh::Mesh::from_triangles(cage.vertices.clone(), &tris);
+    morphkit::mesh::write_mesh(&m, &dir.join("reordered.obj")).unwrap();
+    let deform = |extra: &[&str]| {
+        let mut a = vec!["cage", "deform", "s.ply"];
+        a.extend_from_slice(extra);
+        a.extend_from_slice(&["-o", "out.ply"]);
+        morphkit(&a, &dir)
+    };
+    assert_input_error(
+        &deform(&["--binding", "s.binding", "--deformed", "reordered.obj"]),
+        "reordered.obj: the deformed cage has triangle 0 is",
+    );
+    // A binding of another mesh.
+    let o = morphkit(
+        &[
+            "mesh",
+            "primitive",
+            "icosphere",
+            "--subdivisions",
+            "2",
+            "-o",
+            "small.ply",
+        ],
+        &dir,
+    );
+    assert!(o.status.success());
+    let o = morphkit(
+        &[
+            "cage",
+            "deform",
+            "small.ply",
+            "--binding",
+            "s.binding",
+            "--deformed",
+            "box.obj",
+            "-o",
+            "x.ply",
+        ],
+        &dir,
+    );
+    assert_input_error(&o, "the binding is for 642 vertices but small.ply has 162");
+    assert_input_error(
+        &deform(&[
+            "--binding",
+            "s.binding",
+            "--coords",
+            "green",
+            "--deformed",
+            "box.obj",
+        ]),
+        "--coords goes with --cage",
+    );
+    std::fs::write(dir.join("junk.binding"), b"not a binding at all").unwrap();
+    assert_input_error(
+        &deform(&["--binding", "junk.binding", "--deformed", "box.obj"]),
+        "junk.binding: header length",
+    );
+    // Vertices outside the cage: an error for Green coordinates, a warning for MVC.
+    let o = morphkit(
+        &[
+            "mesh",
+            "primitive",
+            "icosphere",
+            "--radius",
+            "3",
+            "-o",
+            "big.ply",
+        ],
+        &dir,
+    );
+    assert!(o.status.success());
+    let o = morphkit(
+        &[
+            "cage",
+            "bind",
+            "big.ply",
+            "--cage",
+            "box.obj",
+            "--coords",
+            "green",
+            "-o",
+            "b.binding",
+        ],
+        &dir,
+    );
+    assert_input_error(&o, "Green coordinates are defined only inside the cage");
+    let o = morphkit(
+        &[
+            "cage",
+            "bind",
+            "big.ply",
+            "--cage",
+            "box.obj",
+            "-o",
+            "b.binding",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: 642 of the 642 vertices of big.ply lie outside"),
+        "{}",
+        stderr(&o)
+    );
+    // An open cage.
+    let mut open = read_mesh(&dir.join("box.obj")).unwrap();
+    let c = Cage3::from_mesh(&open);
+    open = morphkit::mesh::Mesh::from_triangles(c.vertices, &c.triangles[1..]);
+    morphkit::mesh::write_mesh(&open, &dir.join("open.obj")).unwrap();
+    let o = morphkit(
+        &[
+            "cage",
+            "bind",
+            "s.ply",
+            "--cage",
+            "open.obj",
+            "-o",
+            "o.binding",
+        ],
+        &dir,
+    );
+    assert_input_error(&o, "open.obj: the cage is open");
 }
 
 #[test]
