@@ -653,15 +653,7 @@ mod tests {
     }
 
     fn cage() -> Cage3 {
-        Cage3 {
-            vertices: vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [0.0, 1.0, 0.0],
-                [0.0, 0.0, 1.0],
-            ],
-            triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
-        }
+        crate::cage::triangle_cage::tests::tetrahedron()
     }
 
     fn points(n: usize) -> Vec<[f64; 3]> {

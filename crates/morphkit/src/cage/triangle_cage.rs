@@ -49,26 +49,8 @@ pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 impl RestTriangles {
     /// Checks `cage` and precomputes its edges, normals and areas.
     pub fn new(cage: &Cage3) -> Result<Self, CageError> {
-        let nv = cage.vertices.len();
-        if nv < 4 {
-            return Err(CageError::TooFewVertices {
-                count: nv,
-                needed: 4,
-            });
-        }
-        if cage.triangles.len() < 4 {
-            return Err(CageError::TooFewTriangles {
-                count: cage.triangles.len(),
-                needed: 4,
-            });
-        }
-        if let Some(index) = cage
-            .vertices
-            .iter()
-            .position(|p| !p.iter().all(|c| c.is_finite()))
-        {
-            return Err(CageError::NonFinite { index });
-        }
+        // Counts, finiteness, index range and exactly-zero areas; near-zero areas below.
+        super::validate::check_elements(cage)?;
         let mut lo = cage.vertices[0];
         let mut hi = lo;
         for p in &cage.vertices {
@@ -92,13 +74,6 @@ impl RestTriangles {
             scale,
         };
         for (face, tri) in cage.triangles.iter().enumerate() {
-            if let Some(&index) = tri.iter().find(|&&i| i as usize >= nv) {
-                return Err(CageError::IndexOutOfRange {
-                    face,
-                    index,
-                    count: nv,
-                });
-            }
             let p = tri.map(|i| cage.vertices[i as usize]);
             let c = cross(sub(p[1], p[0]), sub(p[2], p[0]));
             let double_area = dot(c, c).sqrt();
@@ -237,7 +212,8 @@ pub(crate) mod tests {
         w
     }
 
-    fn tetrahedron() -> Cage3 {
+    /// The unit tetrahedron, faces outward.
+    pub(crate) fn tetrahedron() -> Cage3 {
         Cage3 {
             vertices: vec![
                 [0.0, 0.0, 0.0],

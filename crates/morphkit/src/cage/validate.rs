@@ -53,7 +53,7 @@ pub fn validate(cage: &Cage3) -> Result<(), CageError> {
 }
 
 /// Counts, finiteness, index range and degenerate triangles.
-fn check_elements(cage: &Cage3) -> Result<(), CageError> {
+pub(crate) fn check_elements(cage: &Cage3) -> Result<(), CageError> {
     let n = cage.vertices.len();
     if n < 4 {
         return Err(CageError::TooFewVertices {
@@ -68,8 +68,11 @@ fn check_elements(cage: &Cage3) -> Result<(), CageError> {
     {
         return Err(CageError::NonFinite { index });
     }
-    if cage.triangles.is_empty() {
-        return Err(CageError::Invalid("the cage has no triangles".into()));
+    if cage.triangles.len() < 4 {
+        return Err(CageError::TooFewTriangles {
+            count: cage.triangles.len(),
+            needed: 4,
+        });
     }
     for (face, t) in cage.triangles.iter().enumerate() {
         if let Some(&index) = t.iter().find(|&&i| i as usize >= n) {
