@@ -127,6 +127,10 @@ pub struct AttributeDirection {
     pub shape_coefficients: Vec<f64>,
     /// δβ, one per colour component.
     pub color_coefficients: Vec<f64>,
+    /// δγ, one per expression component (empty for a model without an expression basis):
+    /// with one, (δα, δγ) are the joint least-squares coefficients of ΔS, as in
+    /// [`FaceModel::project`].
+    pub expression_coefficients: Vec<f64>,
     pub label_mean: f64,
     pub label_std: f64,
     pub faces: usize,
@@ -195,9 +199,24 @@ pub fn attribute_direction(
             })
             .collect()
     };
+    // With an expression basis, ΔS is shared between identity and expression: solve for both
+    // at once (the two bases are not orthogonal to each other).
+    let (shape_coefficients, expression_coefficients) = if model.has_expression() {
+        let moved: Vec<f64> = model
+            .shape
+            .mean
+            .iter()
+            .zip(&shape)
+            .map(|(&m, d)| m as f64 + d)
+            .collect();
+        model.project_with_expression(&moved, 0.0)
+    } else {
+        (coeffs(&model.shape, &shape), Vec::new())
+    };
     Ok(AttributeDirection {
         attribute: attribute.to_string(),
-        shape_coefficients: coeffs(&model.shape, &shape),
+        shape_coefficients,
+        expression_coefficients,
         color_coefficients: coeffs(&model.color, &color),
         shape,
         color,
@@ -220,6 +239,7 @@ impl AttributeDirection {
             "color": self.color,
             "shape_coefficients": self.shape_coefficients,
             "color_coefficients": self.color_coefficients,
+            "expression_coefficients": self.expression_coefficients,
         })
         .to_string()
     }
@@ -254,6 +274,11 @@ impl AttributeDirection {
             color: list("color")?,
             shape_coefficients: list("shape_coefficients")?,
             color_coefficients: list("color_coefficients")?,
+            // Absent in files written before expression bases existed.
+            expression_coefficients: match v.get("expression_coefficients") {
+                None => Vec::new(),
+                Some(_) => list("expression_coefficients")?,
+            },
             label_mean: num("label_mean"),
             label_std: num("label_std"),
             faces: v.get("faces").and_then(Value::as_u64).unwrap_or(0) as usize,
@@ -272,6 +297,7 @@ impl AttributeDirection {
         }
         if self.shape_coefficients.len() > model.shape.num_components()
             || self.color_coefficients.len() > model.color.num_components()
+            || self.expression_coefficients.len() > model.expression.num_components()
         {
             return Err(FaceError::file(
                 file,
@@ -284,7 +310,7 @@ impl AttributeDirection {
     /// Applies the direction with `amount` (label units) to the face of `coefficients`: the
     /// mesh is S(α, γ) + amount·ΔS, T(β) + amount·ΔT (in vertex space, so nothing outside the
     /// model's span is lost); the returned coefficients are α + amount·δα, β + amount·δβ and
-    /// the expression coefficients γ unchanged.
+    /// γ + amount·δγ.
     pub fn apply(
         &self,
         model: &FaceModel,
@@ -313,7 +339,11 @@ impl AttributeDirection {
         let out = Coefficients {
             shape: add(&coefficients.shape, &self.shape_coefficients),
             color: add(&coefficients.color, &self.color_coefficients),
-            expression: coefficients.expression.clone(),
+            expression: if self.expression_coefficients.is_empty() {
+                coefficients.expression.clone()
+            } else {
+                add(&coefficients.expression, &self.expression_coefficients)
+            },
         };
         Ok((model.mesh_from(&s, &t), out))
     }

@@ -417,7 +417,7 @@ impl FaceModel {
 
     /// The joint regularised least squares of identity and expression coefficients (see the
     /// module docs): (BᵀB + λI)c = Bᵀ(s − S̄) with B = [σᵢsᵢ | τⱼeⱼ].
-    fn project_with_expression(&self, s: &[f64], prior: f64) -> (Vec<f64>, Vec<f64>) {
+    pub(crate) fn project_with_expression(&self, s: &[f64], prior: f64) -> (Vec<f64>, Vec<f64>) {
         use faer::linalg::solvers::Solve;
         use faer::Mat;
         let (k, ke, d) = (

@@ -234,3 +234,67 @@ fn the_prior_shrinks_projections() {
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>();
     assert!(norm(&tight.shape) < 0.1 * norm(&free.shape));
 }
+
+#[test]
+fn attributes_reach_the_expression_basis() {
+    // Identity from the faces with their smile taken out, plus a one-component expression
+    // basis: the generator's smile (as a Basel Face Model keeps neutral identity apart).
+    let (g, faces) = population();
+    let smile3 = g.shape_direction(2);
+    let neutral: Vec<Mesh> = faces
+        .iter()
+        .map(|f| {
+            let mut m = f.mesh.clone();
+            for (p, d) in m.positions.iter_mut().zip(smile3) {
+                for k in 0..3 {
+                    p[k] -= f.labels[2] * d[k];
+                }
+            }
+            m
+        })
+        .collect();
+    let options = BuildOptions {
+        align: false,
+        ..Default::default()
+    };
+    let mut m = build_model(&neutral, &options).unwrap();
+    let alone = m.clone();
+    let smile: Vec<f64> = smile3.iter().flatten().copied().collect();
+    let norm = smile.iter().map(|x| x * x).sum::<f64>().sqrt();
+    m.expression = Pca {
+        mean: vec![0.0; smile.len()],
+        basis: smile.iter().map(|x| (x / norm) as f32).collect(),
+        sigma: vec![0.3 * norm],
+        total_variance: (0.3 * norm).powi(2),
+    };
+    let meshes = meshes();
+    let labels: Vec<f64> = population().1.iter().map(|f| f.labels[2]).collect();
+    let dir = attribute_direction(&m, &meshes, &labels, "smile").unwrap();
+    assert_eq!(dir.expression_coefficients.len(), 1);
+    // ΔS ≈ the smile direction D (label units), so δγ ≈ 1 / 0.3 standard deviations.
+    assert!(
+        (dir.expression_coefficients[0] - 1.0 / 0.3).abs() < 0.5,
+        "{:?}",
+        dir.expression_coefficients
+    );
+    // The joint least squares fits ΔS at least as well as identity alone.
+    let residual = |alpha: &[f64], gamma: &[f64]| {
+        let fit = m.shape_vector(alpha, gamma);
+        let mean = m.shape_vector(&[], &[]);
+        fit.iter()
+            .zip(&mean)
+            .zip(&dir.shape)
+            .map(|((f, m0), d)| (f - m0 - d).powi(2))
+            .sum::<f64>()
+    };
+    let identity_only = attribute_direction(&alone, &meshes, &labels, "smile").unwrap();
+    assert!(
+        residual(&dir.shape_coefficients, &dir.expression_coefficients)
+            <= residual(&identity_only.shape_coefficients, &[]) * (1.0 + 1e-9)
+    );
+    // The file keeps δγ; applying moves γ by amount · δγ.
+    let back = super::attributes::AttributeDirection::from_json(&dir.to_json(), "d.json").unwrap();
+    assert_eq!(back.expression_coefficients, dir.expression_coefficients);
+    let (_, c) = dir.apply(&m, &m.mean_coefficients(), 2.0).unwrap();
+    assert!((c.expression[0] - 2.0 * dir.expression_coefficients[0]).abs() < 1e-12);
+}
