@@ -60,7 +60,15 @@ fn write(path: &Path, groups: &[(&str, BfmGroup)]) {
     write_bfm_layout(path, &refs).unwrap();
 }
 
+/// One test, not two: the HDF5 library opens files without close-on-exec, so a `morphkit`
+/// spawned by one test thread while another thread has its HDF5 file open would inherit
+/// that file, with its lock, and make the other test's import fail to open it.
 #[test]
+fn import_bfm() {
+    import_then_info_and_sample();
+    bad_bfm_files_exit_2_with_the_dataset_named();
+}
+
 fn import_then_info_and_sample() {
     let dir = scratch("bfm-import");
     write(&dir.join("bfm.h5"), &groups());
@@ -131,7 +139,6 @@ fn import_then_info_and_sample() {
     assert!((face.colors[1][0] as f64 - red.clamp(0.0, 1.0)).abs() < 2e-3);
 }
 
-#[test]
 fn bad_bfm_files_exit_2_with_the_dataset_named() {
     let dir = scratch("bfm-bad");
     std::fs::write(dir.join("text.h5"), "not hdf5\n").unwrap();

@@ -432,7 +432,10 @@ pub fn write_bfm_layout(path: &Path, groups: &[(&str, &BfmGroup)]) -> Result<(),
                 .map_err(err)?;
         }
     }
-    Ok(())
+    drop(version);
+    // Closed explicitly (not at drop), so that the file is complete and unlocked for other
+    // processes when this returns.
+    h5.close().map_err(err)
 }
 
 #[cfg(test)]
