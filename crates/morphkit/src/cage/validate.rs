@@ -20,10 +20,8 @@
 //!
 //! ```
 //! use morphkit::cage::{validate::validate, Cage3, CageError};
-//! let mut cage = Cage3 {
-//!     vertices: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-//!     triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
-//! };
+//! use morphkit::mesh::primitives::cuboid;
+//! let mut cage = Cage3::from_mesh(&cuboid([0.0; 3], [1.0; 3]).unwrap());
 //! validate(&cage).unwrap();
 //! cage.triangles.pop();
 //! assert!(matches!(validate(&cage), Err(CageError::OpenEdge { .. })));
