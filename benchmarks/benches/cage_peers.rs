@@ -23,8 +23,9 @@
 //! deformation best of 10 after a warm-up, both as `Binding::deform_cage` (the public call:
 //! basis + product into a new Vec) and as `deform_into` a reused buffer. Every number is
 //! printed with the 1-minute load average at the time (`/proc/loadavg`), since this machine
-//! is shared. Peak memory is the process's VmHWM, reset before each case through
-//! `/proc/self/clear_refs` (Linux).
+//! is shared. Each case runs in a child process of its own; its peak memory is the child's
+//! VmHWM, reset through `/proc/self/clear_refs` (Linux) once the mesh is read and subdivided
+//! (the RSS at that point is reported as the base), and reset again before sparsifying.
 //!
 //! Checks: an affine motion of the cage moves every dragon vertex by the same affine map
 //! (mean value coordinates reproduce linear functions) to within 1e-4 of the bounding box's
@@ -235,7 +236,7 @@ fn run_case(
 
     // Sparsified (not for the large cases: sparsify builds per-point rows beside the dense
     // weights, about 3× their size at the peak).
-    let mut sparse_cols = String::from(",,,");
+    let mut sparse_cols = String::from(",,");
     if sparsify {
         reset_peak();
         let start = Instant::now();
@@ -298,67 +299,90 @@ fn main() {
         })
         .collect();
 
-    let start = Instant::now();
-    let mesh = read_mesh(Path::new(&dragon)).unwrap_or_else(|e| panic!("{e}"));
-    let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
-    let points = mesh.positions;
+    // Each case runs in a child process of its own (this binary with MORPHKIT_CAGE_CASE set),
+    // so that its peak memory is its own, not what an earlier case left in the allocator.
+    if let Ok(case) = std::env::var("MORPHKIT_CAGE_CASE") {
+        let (level, coords) = case
+            .split_once(':')
+            .and_then(|(l, c)| Some((l.parse().ok()?, Coords::from_name(c)?)))
+            .expect("MORPHKIT_CAGE_CASE: LEVEL:mvc or LEVEL:green");
+        child(&dragon, &out_dir, level, coords);
+        return;
+    }
+    let (points, triangles, cage) = dragon_and_cage(&dragon, 0);
     println!(
-        "dragon: {} vertices, {} triangles, read in {:.2} s",
+        "dragon: {} vertices, {} triangles; cage: {} vertices, {} triangles",
         points.len(),
         triangles.len(),
-        start.elapsed().as_secs_f64()
+        cage.vertices.len(),
+        cage.triangles.len()
     );
+    write_cage(&cage, &cage.vertices, &out_dir.join("cage_rest.obj"));
+    write_cage(&cage, &twist(&cage), &out_dir.join("cage_deformed.obj"));
+    drop((points, triangles));
+    let csv = out_dir.join("morphkit.csv");
+    std::fs::write(&csv, format!("{CSV_HEADER}\n")).unwrap();
+    let cases = [(0, Coords::MeanValue), (0, Coords::Green)]
+        .into_iter()
+        .chain(levels.iter().map(|&l| (l, Coords::MeanValue)));
+    for (level, coords) in cases {
+        let status = std::process::Command::new(std::env::current_exe().unwrap())
+            .env("MORPHKIT_CAGE_CASE", format!("{level}:{}", coords.name()))
+            .env("MORPHKIT_CAGE_OUT", &out_dir)
+            .status()
+            .unwrap();
+        assert!(
+            status.success(),
+            "the case {level}:{} failed: {status}",
+            coords.name()
+        );
+    }
+    println!("wrote {}", csv.display());
+}
 
+/// The dragon subdivided `level` times (positions, triangles) and the benchmark's cage,
+/// which is the same at every level: subdivision keeps the vertices inside the coarse
+/// dragon's bounding box.
+fn dragon_and_cage(path: &str, level: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Cage3) {
+    let mesh = read_mesh(Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
+    let mut triangles: Vec<[u32; 3]> = mesh.triangles().collect();
+    let mut points = mesh.positions;
     let b = bbox(&points);
     let side = (0..3).map(|k| b[1][k] - b[0][k]).fold(0.0, f64::max);
     let cage = box_cage(b, 4, 0.05 * side).unwrap();
     assert_eq!((cage.vertices.len(), cage.triangles.len()), (98, 192));
-    let deformed = twist(&cage);
-    write_cage(&cage, &cage.vertices, &out_dir.join("cage_rest.obj"));
-    write_cage(&cage, &deformed, &out_dir.join("cage_deformed.obj"));
-    check_enclosed(&cage, &points).unwrap();
-
-    let mut csv = String::from(CSV_HEADER);
-    csv.push('\n');
-    let save = |csv: &str| std::fs::write(out_dir.join("morphkit.csv"), csv).unwrap();
-    for coords in [Coords::MeanValue, Coords::Green] {
-        let (row, out) = run_case("dragon", coords, &cage, &deformed, &points, true);
-        if coords == Coords::MeanValue {
-            write_f32(&out, &out_dir.join("dragon_mvc.bin"));
-        }
-        csv += &row;
-        csv.push('\n');
-        save(&csv);
-    }
-
-    // The large cases: the dragon subdivided (each level: V + E vertices, 4× the triangles).
-    let (mut pts, mut tris) = (points, triangles);
-    let mut level = 0;
-    for &want in &levels {
-        while level < want {
-            let start = Instant::now();
-            (pts, tris) = subdivide(&pts, &tris);
-            level += 1;
-            println!(
-                "dragon subdivided {level}×: {} vertices, {} triangles ({:.1} s)",
-                pts.len(),
-                tris.len(),
-                start.elapsed().as_secs_f64()
-            );
-        }
-        let (row, _) = run_case(
-            &format!("dragon-sub{level}"),
-            Coords::MeanValue,
-            &cage,
-            &deformed,
-            &pts,
-            false,
+    for l in 1..=level {
+        let start = Instant::now();
+        (points, triangles) = subdivide(&points, &triangles);
+        println!(
+            "dragon subdivided {l}×: {} vertices, {} triangles ({:.1} s)",
+            points.len(),
+            triangles.len(),
+            start.elapsed().as_secs_f64()
         );
-        csv += &row;
-        csv.push('\n');
-        save(&csv);
     }
-    println!("wrote {}", out_dir.join("morphkit.csv").display());
+    (points, triangles, cage)
+}
+
+/// One case, in its own process: appends its row to `morphkit.csv`.
+fn child(dragon: &str, out_dir: &Path, level: usize, coords: Coords) {
+    let (points, triangles, cage) = dragon_and_cage(dragon, level);
+    drop(triangles);
+    check_enclosed(&cage, &points).unwrap();
+    let name = match level {
+        0 => "dragon".to_string(),
+        l => format!("dragon-sub{l}"),
+    };
+    let (row, out) = run_case(&name, coords, &cage, &twist(&cage), &points, level == 0);
+    if (level, coords) == (0, Coords::MeanValue) {
+        write_f32(&out, &out_dir.join("dragon_mvc.bin"));
+    }
+    use std::io::Write;
+    let mut csv = std::fs::OpenOptions::new()
+        .append(true)
+        .open(out_dir.join("morphkit.csv"))
+        .unwrap();
+    writeln!(csv, "{row}").unwrap();
 }
 
 fn threads() -> usize {
