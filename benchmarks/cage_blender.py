@@ -30,6 +30,9 @@ import time
 
 import bpy
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_timing import time_evaluations  # noqa: E402
+
 RUNS = 5
 # The reference measurement in issue 6 (same dragon, 98-vertex box cage, this machine).
 REFERENCE = {"blender_bind_s": 21.7, "blender_eval_s": 0.40, "numpy_bind_s": 62.7, "numpy_apply_s": 0.16}
@@ -106,25 +109,8 @@ def blender_run(dragon, cage, rest, verts, moved, mvc_path, precision):
     flat = array.array("f", [c for v in moved for c in v])
     cage_mesh.vertices.foreach_set("co", flat)
     cage_mesh.update()
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    out = array.array("f", bytes(12 * n))
-    best = best_eval = best_get = float("inf")
-    times = []
     eval_load = load()
-    for run in range(RUNS + 1):
-        dragon.update_tag(refresh={"DATA"})
-        t0 = time.perf_counter()
-        depsgraph.update()
-        evaluated = dragon.evaluated_get(depsgraph).data
-        t1 = time.perf_counter()
-        evaluated.vertices.foreach_get("co", out)
-        t2 = time.perf_counter()
-        if run > 0:  # run 0 is the warm-up
-            times.append(t2 - t0)
-            best = min(best, t2 - t0)
-            best_eval = min(best_eval, t1 - t0)
-            best_get = min(best_get, t2 - t1)
-    assert len(evaluated.vertices) == n
+    out, best, best_eval, best_get, times = time_evaluations(dragon, n, RUNS)
 
     diag = math.sqrt(sum((max(rest[c::3]) - min(rest[c::3])) ** 2 for c in range(3)))
     moved_by = max(

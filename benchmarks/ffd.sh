@@ -8,15 +8,8 @@
 #   BLENDER=none benchmarks/ffd.sh    # without Blender
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if [ "${BLENDER:-}" != none ] && ! command -v "${BLENDER:-blender}" >/dev/null; then
-  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
-    echo "(installing Debian's blender package: large, a few minutes)"
-    apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends blender >/dev/null
-  else
-    echo "(blender not found: 'sudo apt-get install blender' to add Blender's Lattice modifier to the table)"
-  fi
-fi
+. benchmarks/blender.sh
+ensure_blender "Blender's Lattice modifier"
 echo "== $(date -u '+%Y-%m-%d %H:%M UTC') on $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
 echo "== load average:$(uptime | sed 's/.*load average://')"
 if command -v "${BLENDER:-blender}" >/dev/null; then

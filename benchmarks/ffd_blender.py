@@ -23,11 +23,14 @@ deformed coordinates of the last run to OUT.bin (n*3 f32).
 """
 
 import array
+import os
 import struct
 import sys
-import time
 
 import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_timing import time_evaluations  # noqa: E402
 
 RUNS = 3
 
@@ -97,25 +100,7 @@ def main():
     mod = obj.modifiers.new("lattice", "LATTICE")
     mod.object = lat_obj
 
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    depsgraph.update()
-    out = array.array("f", bytes(12 * n))
-    best = best_eval = best_get = float("inf")
-    times = []
-    for run in range(RUNS + 1):
-        obj.update_tag(refresh={"DATA"})
-        t0 = time.perf_counter()
-        depsgraph.update()
-        evaluated = obj.evaluated_get(depsgraph).data
-        t1 = time.perf_counter()
-        evaluated.vertices.foreach_get("co", out)
-        t2 = time.perf_counter()
-        if run > 0:  # run 0 is the warm-up
-            times.append(t2 - t0)
-            best = min(best, t2 - t0)
-            best_eval = min(best_eval, t1 - t0)
-            best_get = min(best_get, t2 - t1)
-    assert len(evaluated.vertices) == n
+    out, best, best_eval, best_get, times = time_evaluations(obj, n, RUNS)
     moved = max(abs(a - b) for a, b in zip(out[: 3 * 10000], coords[: 3 * 10000]))
     if moved == 0.0:
         raise SystemExit("the evaluated mesh is not deformed: the modifier did not run")
