@@ -447,34 +447,13 @@ mod avx2 {
                 _mm256_mullo_epi32(y0, _mm256_set1_epi32(self.stride as i32)),
                 _mm256_add_epi32(x0, _mm256_add_epi32(x0, x0)),
             );
-            // Each 8-byte gather fetches a pixel and its right neighbour: 16 loads per 8 pixels
-            // instead of 32. The gathers take pixels (0, 1, 4, 5) and (2, 3, 6, 7), so that the
-            // in-lane shuffles and unpacks below bring every corner out in pixel order.
-            let index = _mm256_permute4x64_epi64::<0b11_01_10_00>(index);
-            let (lo, hi) = (
-                _mm256_castsi256_si128(index),
-                _mm256_extracti128_si256::<1>(index),
-            );
-            let split = _mm256_setr_epi8(
-                0, 1, 2, -1, 8, 9, 10, -1, 3, 4, 5, -1, 11, 12, 13, -1, 0, 1, 2, -1, 8, 9, 10, -1,
-                3, 4, 5, -1, 11, 12, 13, -1,
-            );
-            let row = |base: *const i64| {
-                // SAFETY (both): the caller guarantees every corner plus one byte — the 8 bytes
-                // from each pixel's offset in this row — is inside `data`.
-                let (a, b) = unsafe {
-                    (
-                        _mm256_i32gather_epi64::<1>(base, lo),
-                        _mm256_i32gather_epi64::<1>(base, hi),
-                    )
-                };
-                let (a, b) = (_mm256_shuffle_epi8(a, split), _mm256_shuffle_epi8(b, split));
-                (_mm256_unpacklo_epi64(a, b), _mm256_unpackhi_epi64(a, b))
-            };
-            let base = data.as_ptr() as *const i64;
-            let (p00, p01) = row(base);
-            // SAFETY: the caller guarantees the row below is inside `data`.
-            let (p10, p11) = row(unsafe { base.byte_add(self.stride) });
+            let stride = self.stride;
+            let base = data.as_ptr() as *const i32;
+            // SAFETY (all four): the caller guarantees every corner plus one byte is inside `data`.
+            let p00 = unsafe { _mm256_i32gather_epi32::<1>(base, index) };
+            let p01 = unsafe { _mm256_i32gather_epi32::<1>(base.byte_add(3), index) };
+            let p10 = unsafe { _mm256_i32gather_epi32::<1>(base.byte_add(stride), index) };
+            let p11 = unsafe { _mm256_i32gather_epi32::<1>(base.byte_add(stride + 3), index) };
             let (wx0, wx1) = weights(fx);
             let (wy0, wy1) = weights(fy);
             let rb = |p: __m256i| _mm256_and_si256(p, mask);
