@@ -259,23 +259,50 @@ impl Binding {
     /// `vertex_columns` on are face terms (Green coordinates); pass `self.columns` when every
     /// column is a vertex weight.
     pub fn sparsify(&mut self, tol: f64, vertex_columns: usize) {
-        let rows: Vec<SparseRow> = (0..self.points)
+        // Packed chunk by chunk (not a Vec per point), so the peak is the dense weights plus
+        // about twice the sparse ones.
+        struct Packed {
+            counts: Vec<u32>,
+            columns: Vec<u32>,
+            values: Vec<f32>,
+            dropped: [f64; 2],
+        }
+        let chunks: Vec<Packed> = (0..self.points.div_ceil(CHUNK))
             .into_par_iter()
-            .map(|p| sparse_row(&self.row(p), tol, vertex_columns))
+            .map(|c| {
+                let rows = c * CHUNK..((c + 1) * CHUNK).min(self.points);
+                let mut out = Packed {
+                    counts: Vec::with_capacity(rows.len()),
+                    columns: Vec::new(),
+                    values: Vec::new(),
+                    dropped: [0.0; 2],
+                };
+                for p in rows {
+                    let (kept, d) = sparse_row(&self.row(p), tol, vertex_columns);
+                    out.counts.push(kept.len() as u32);
+                    out.columns.extend(kept.iter().map(|k| k.0));
+                    out.values.extend(kept.iter().map(|k| k.1));
+                    out.dropped = [out.dropped[0].max(d[0]), out.dropped[1].max(d[1])];
+                }
+                out
+            })
             .collect();
+        let stored: usize = chunks.iter().map(|c| c.values.len()).sum();
         let mut offsets = Vec::with_capacity(self.points + 1);
-        let mut columns = Vec::new();
-        let mut values = Vec::new();
+        let mut columns = Vec::with_capacity(stored);
+        let mut values = Vec::with_capacity(stored);
         let mut dropped = self.dropped;
         offsets.push(0u64);
-        for (row, d) in rows {
-            for (c, v) in row {
-                columns.push(c);
-                values.push(v);
+        for chunk in chunks {
+            for &n in &chunk.counts {
+                offsets.push(offsets.last().expect("starts with 0") + u64::from(n));
             }
-            offsets.push(columns.len() as u64);
-            dropped[0] = dropped[0].max(d[0]);
-            dropped[1] = dropped[1].max(d[1]);
+            columns.extend_from_slice(&chunk.columns);
+            values.extend_from_slice(&chunk.values);
+            dropped = [
+                dropped[0].max(chunk.dropped[0]),
+                dropped[1].max(chunk.dropped[1]),
+            ];
         }
         self.weights = Weights::Sparse {
             offsets,
@@ -564,11 +591,7 @@ type SparseRow = (Vec<(u32, f32)>, [f64; 2]);
 
 /// One point's sparse weights: drop the smallest while their absolute sum stays ≤ `tol`,
 /// and give the dropped vertex weight to the largest kept vertex weight.
-fn sparse_row(
-    row: &[(usize, f32)],
-    tol: f64,
-    vertex_columns: usize,
-) -> (Vec<(u32, f32)>, [f64; 2]) {
+fn sparse_row(row: &[(usize, f32)], tol: f64, vertex_columns: usize) -> SparseRow {
     let mut order: Vec<usize> = (0..row.len()).collect();
     order.sort_by(|&a, &b| row[a].1.abs().total_cmp(&row[b].1.abs()));
     let mut keep = vec![true; row.len()];
