@@ -186,12 +186,14 @@ fn footprint_inside<T>(img: &Image<T>, span: [i64; 4], n: usize) -> bool {
 }
 
 /// Whether the AVX2 RGB kernel may run on a span whose footprint is inside the image: at
-/// least one group of 8, 4-byte gathers within rows (x0 < w − 2), 32-bit offsets.
+/// least one group of 8, 4-byte gathers within rows (x0 < w − 2), positions that fit 16.16
+/// fixed point in 32 bits (both sides below 32,768 px), 32-bit offsets.
 #[cfg(target_arch = "x86_64")]
 fn vector_ok(img: &Image<u8>, span: [i64; 4], n: usize) -> bool {
     n >= 8
         && img.channels == 3
         && img.width < 32_768
+        && img.height < 32_768
         && img.data.len() < (1 << 31) - 64
         && (span[0].max(span_end(span, n).0) >> FRAC) < img.width as i64 - 2
         && std::is_x86_feature_detected!("avx2")

@@ -170,6 +170,15 @@ mod tests {
     }
 
     #[test]
+    fn tall_images_keep_their_rows() {
+        // Rows beyond 32,767 do not fit the vector kernel's 16.16 positions in 32 bits: the
+        // span must still sample the right rows.
+        let img = noise(24, 33_000, 5);
+        assert_span_matches_sampler(&img, [2.2, 32_990.4], [0.9, 0.05], 16);
+        assert_span_matches_sampler(&img, [1.5, 20.7], [0.8, 0.0], 16);
+    }
+
+    #[test]
     fn clamped_path_matches_the_general_sampler() {
         // A span that leaves the image: the clamping scalar loop.
         assert_span_matches_sampler(&noise(17, 11, 3), [-1.3, 2.7], [0.437, 0.211], 40);
