@@ -30,7 +30,8 @@ use crate::geom::Point2;
 
 /// Fractional bits of the snapped vertex coordinates.
 pub const SUBPIXEL_BITS: u32 = 8;
-const ONE: i64 = 1 << SUBPIXEL_BITS;
+/// One pixel in snapped coordinates.
+pub(crate) const ONE: i64 = 1 << SUBPIXEL_BITS;
 /// Largest coordinate magnitude (pixels) the scan accepts.
 pub const MAX_COORDINATE: f64 = (1u64 << 22) as f64;
 
@@ -61,26 +62,27 @@ fn floor_div(a: i64, b: i64) -> i64 {
     }
 }
 
-#[inline]
-fn ceil_div(a: i64, b: i64) -> i64 {
-    -floor_div(-a, b)
+/// A triangle snapped to the fixed-point grid and positively oriented, with its edge
+/// functions E(X, Y) = a·X + b·Y + c (X, Y snapped) and whether it owns each edge under the
+/// top-left rule: the one definition of coverage, shared by [`ScanTriangle`] and the
+/// renderer.
+pub(crate) struct Snapped {
+    pub corners: [(i64, i64); 3],
+    /// (a, b, c, owns) of the edges corner 0→1, 1→2, 2→0.
+    pub edges: [(i64, i64, i64, bool); 3],
 }
 
-impl ScanTriangle {
-    /// Prepares triangle `v` (either orientation). `None` when it is degenerate after
-    /// snapping, or a coordinate is not finite or beyond [`MAX_COORDINATE`].
-    pub fn new(v: [Point2; 3]) -> Option<Self> {
+impl Snapped {
+    /// `None` when degenerate after snapping, or a coordinate is not finite or beyond
+    /// [`MAX_COORDINATE`].
+    #[inline]
+    pub fn new(v: [(f64, f64); 3]) -> Option<Snapped> {
         if v.iter()
-            .any(|p| !p.is_finite() || p.x.abs() > MAX_COORDINATE || p.y.abs() > MAX_COORDINATE)
+            .any(|p| !(p.0.abs() <= MAX_COORDINATE && p.1.abs() <= MAX_COORDINATE))
         {
             return None;
         }
-        let snap = |p: Point2| {
-            (
-                (p.x * ONE as f64).round() as i64,
-                (p.y * ONE as f64).round() as i64,
-            )
-        };
+        let snap = |p: (f64, f64)| (round(p.0 * ONE as f64), round(p.1 * ONE as f64));
         let mut s = v.map(snap);
         let area = (s[1].0 - s[0].0) * (s[2].1 - s[0].1) - (s[1].1 - s[0].1) * (s[2].0 - s[0].0);
         if area == 0 {
@@ -93,16 +95,40 @@ impl ScanTriangle {
             // orient(p, q, X) = (q.x − p.x)(Y − p.y) − (q.y − p.y)(X − p.x)
             let a = p.1 - q.1;
             let b = q.0 - p.0;
-            let c = -a * p.0 - b * p.1;
-            let owns = a > 0 || (a == 0 && b > 0);
-            Edge {
-                a,
-                b,
-                c,
-                threshold: if owns { 0 } else { 1 },
-            }
+            (a, b, -a * p.0 - b * p.1, a > 0 || (a == 0 && b > 0))
         };
-        let edges = [edge(s[0], s[1]), edge(s[1], s[2]), edge(s[2], s[0])];
+        Some(Snapped {
+            corners: s,
+            edges: [edge(s[0], s[1]), edge(s[1], s[2]), edge(s[2], s[0])],
+        })
+    }
+}
+
+/// `v.round() as i64` (half away from zero) without the libm call that `f64::round`
+/// becomes on baseline x86-64; exact for |v| < 2⁵².
+#[inline(always)]
+pub(crate) fn round(v: f64) -> i64 {
+    let t = v as i64;
+    let frac = v - t as f64;
+    t + i64::from(frac >= 0.5) - i64::from(frac <= -0.5)
+}
+
+#[inline]
+fn ceil_div(a: i64, b: i64) -> i64 {
+    -floor_div(-a, b)
+}
+
+impl ScanTriangle {
+    /// Prepares triangle `v` (either orientation). `None` when it is degenerate after
+    /// snapping, or a coordinate is not finite or beyond [`MAX_COORDINATE`].
+    pub fn new(v: [Point2; 3]) -> Option<Self> {
+        let Snapped { corners: s, edges } = Snapped::new(v.map(|p| (p.x, p.y)))?;
+        let edges = edges.map(|(a, b, c, owns)| Edge {
+            a,
+            b,
+            c,
+            threshold: if owns { 0 } else { 1 },
+        });
         let (lo, hi) = (
             s.iter().map(|p| p.1).min().unwrap(),
             s.iter().map(|p| p.1).max().unwrap(),
@@ -142,6 +168,25 @@ impl ScanTriangle {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rounding_matches_f64_round() {
+        for v in [
+            0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.4999999,
+            -2.5000001,
+            1e9 + 0.5,
+            -7.49,
+            3.0,
+        ] {
+            assert_eq!(round(v), v.round() as i64, "{v}");
+        }
+    }
+
     use crate::sample;
     use crate::triangulation::delaunay;
 

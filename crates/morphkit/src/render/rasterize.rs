@@ -152,9 +152,7 @@ pub fn barycentric(v: [ScreenVertex; 3], mode: DepthInterpolation, x: f64, y: f6
     }
 }
 
-/// Fractional bits of snapped vertex coordinates, as in [`ScanTriangle`].
-const SUBPIXEL_BITS: u32 = crate::raster::triangle_scan::SUBPIXEL_BITS;
-const ONE: i64 = 1 << SUBPIXEL_BITS;
+use crate::raster::triangle_scan::{Snapped, ONE, SUBPIXEL_BITS};
 /// Triangles whose pixel bounding box has at most this many pixels are covered by testing
 /// the edge functions at each pixel of the box.
 pub const SMALL_TRIANGLE_PIXELS: i64 = 48;
@@ -172,32 +170,12 @@ struct Edge {
 /// snapping, orientation and top-left rule), and its candidate rows and columns
 /// `[first, end)`. `None` when degenerate after snapping or beyond the coordinate range.
 fn snapped_edges(v: [ScreenVertex; 3]) -> Option<([Edge; 3], Range, Range)> {
-    use crate::raster::triangle_scan::MAX_COORDINATE;
-    if v.iter()
-        .any(|p| !(p.x.abs() <= MAX_COORDINATE && p.y.abs() <= MAX_COORDINATE))
-    {
-        return None;
-    }
-    let snap = |p: ScreenVertex| (round(p.x * ONE as f64), round(p.y * ONE as f64));
-    let mut s = v.map(snap);
-    let area = (s[1].0 - s[0].0) * (s[2].1 - s[0].1) - (s[1].1 - s[0].1) * (s[2].0 - s[0].0);
-    if area == 0 {
-        return None;
-    }
-    if area < 0 {
-        s.swap(1, 2);
-    }
-    let edge = |p: (i64, i64), q: (i64, i64)| {
-        let a = p.1 - q.1;
-        let b = q.0 - p.0;
-        let owns = a > 0 || (a == 0 && b > 0);
-        Edge {
-            a,
-            b,
-            c: -a * p.0 - b * p.1 - i64::from(!owns),
-        }
-    };
-    let edges = [edge(s[0], s[1]), edge(s[1], s[2]), edge(s[2], s[0])];
+    let Snapped { corners: s, edges } = Snapped::new(v.map(|p| (p.x, p.y)))?;
+    let edges = edges.map(|(a, b, c, owns)| Edge {
+        a,
+        b,
+        c: c - i64::from(!owns),
+    });
     // ⌈lo / ONE⌉ and ⌊hi / ONE⌋ + 1 by arithmetic shifts.
     let range = |lo: i64, hi: i64| (-((-lo) >> SUBPIXEL_BITS), (hi >> SUBPIXEL_BITS) + 1);
     let rows = range(
@@ -209,15 +187,6 @@ fn snapped_edges(v: [ScreenVertex; 3]) -> Option<([Edge; 3], Range, Range)> {
         s.iter().map(|p| p.0).max().unwrap(),
     );
     Some((edges, rows, cols))
-}
-
-/// `v.round() as i64` (half away from zero, as [`ScanTriangle`] snaps) without the libm call
-/// that `f64::round` becomes on baseline x86-64; exact for |v| < 2⁵².
-#[inline(always)]
-fn round(v: f64) -> i64 {
-    let t = v as i64;
-    let frac = v - t as f64;
-    t + i64::from(frac >= 0.5) - i64::from(frac <= -0.5)
 }
 
 /// A half-open range of pixel rows or columns.
@@ -632,24 +601,6 @@ mod tests {
                 depth_keys(&verts, &tris, 33, 41, mode, Culling::None),
                 vis.key
             );
-        }
-    }
-
-    #[test]
-    fn rounding_matches_f64_round() {
-        for v in [
-            0.0,
-            0.5,
-            -0.5,
-            1.5,
-            -1.5,
-            2.4999999,
-            -2.5000001,
-            1e9 + 0.5,
-            -7.49,
-            3.0,
-        ] {
-            assert_eq!(round(v), v.round() as i64, "{v}");
         }
     }
 
