@@ -73,7 +73,7 @@ pub fn encode(tensors: &[(&str, Vec<usize>, Data)], metadata: &[(&str, &str)]) -
         offset += bytes;
     }
     let mut text = Value::Object(header).to_string().into_bytes();
-    while text.len() % 8 != 0 {
+    while !text.len().is_multiple_of(8) {
         text.push(b' ');
     }
     let mut out = Vec::with_capacity(8 + text.len() + offset);

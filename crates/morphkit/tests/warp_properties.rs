@@ -360,10 +360,13 @@ fn a_40000_pixel_wide_image_warps() {
 /// A one-pixel grey checkerboard, 0 and 255.
 fn checkerboard(w: usize, h: usize) -> Image<u8> {
     let mut img = Image::<u8>::new(w, h, 1);
-    img.data
-        .iter_mut()
-        .enumerate()
-        .for_each(|(i, v)| *v = if (i % w + i / w) % 2 == 0 { 0 } else { 255 });
+    img.data.iter_mut().enumerate().for_each(|(i, v)| {
+        *v = if (i % w + i / w).is_multiple_of(2) {
+            0
+        } else {
+            255
+        }
+    });
     img
 }
 

@@ -161,7 +161,7 @@ impl FaceModel {
     pub fn validate(&self) -> Result<(), FaceError> {
         let bad = |m: String| Err(FaceError::Invalid(format!("invalid face model: {m}")));
         let n = self.num_vertices();
-        if self.shape.dim() % 3 != 0 || n == 0 {
+        if !self.shape.dim().is_multiple_of(3) || n == 0 {
             return bad(format!(
                 "shape mean has {} values; expected 3 per vertex",
                 self.shape.dim()

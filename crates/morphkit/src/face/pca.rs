@@ -171,7 +171,7 @@ const BLOCK: usize = 4096;
 /// Errors: fewer than 2 samples, `data.len()` not a multiple of `dim`, non-finite values, or a
 /// [`ComponentCount`] that cannot be met.
 pub fn pca(mut data: Vec<f64>, dim: usize, count: ComponentCount) -> Result<Pca, FaceError> {
-    if dim == 0 || data.len() % dim != 0 {
+    if dim == 0 || !data.len().is_multiple_of(dim) {
         return Err(FaceError::Invalid(format!(
             "PCA: {} values are not a whole number of samples of dimension {dim}",
             data.len()

@@ -29,7 +29,7 @@ pub trait Sample: Copy + Default + Send + Sync + 'static {
     }
     /// A fast fused kernel for morph frames: `out` = blend of A and B (t = `t8` / 256), each
     /// sampled bilinearly along its own affine span (start, step), images without alpha;
-    /// returns how many leading pixels it wrote (0 when this sample type has none).
+    /// returns the run of pixels it wrote (empty when this sample type has none).
     #[doc(hidden)]
     fn bilinear_blend_span(
         _a: &Image<Self>,
@@ -37,8 +37,8 @@ pub trait Sample: Copy + Default + Send + Sync + 'static {
         _out: &mut [Self],
         _spans: [([f64; 2], [f64; 2]); 2],
         _t8: u32,
-    ) -> usize {
-        0
+    ) -> std::ops::Range<usize> {
+        0..0
     }
 }
 
@@ -72,7 +72,7 @@ impl Sample for u8 {
         out: &mut [u8],
         spans: [([f64; 2], [f64; 2]); 2],
         t8: u32,
-    ) -> usize {
+    ) -> std::ops::Range<usize> {
         super::sample::bilinear_blend_span_u8(a, b, out, spans, t8)
     }
 }

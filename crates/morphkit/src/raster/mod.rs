@@ -3,6 +3,7 @@
 //!
 //! | file | what it computes |
 //! |---|---|
+//! | `bilinear_avx512` | the 8-bit RGB bilinear span kernel with AVX-512: corners by byte permutes, not gathers |
 //! | [`draw`] | anti-aliased lines for debugging overlays |
 //! | [`image`] | [`Image`]: an interleaved 8- or 16-bit buffer with 1–4 channels |
 //! | [`io`] | decoding and encoding PNG, JPEG, TIFF, WebP, GIF through the `image` crate |
@@ -14,6 +15,8 @@
 //! Pixel convention: pixel (i, j) is the unit square centred at (i, j); the image covers
 //! [−0.5, w − 0.5] × [−0.5, h − 0.5], y down.
 
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod bilinear_avx512;
 pub mod draw;
 pub mod image;
 pub mod io;

@@ -14,7 +14,10 @@
 //! contributing pixel is fully transparent the colour is interpolated with the plain weights,
 //! so that sampling exactly at a pixel centre always returns that pixel unchanged.
 
+#[cfg(target_arch = "x86_64")]
+use super::bilinear_avx512;
 use super::image::{Image, Sample};
+use std::ops::Range;
 
 /// Interpolation method. Default value: bilinear.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -130,8 +133,9 @@ pub fn sample<T: Sample>(
 
 /// Bilinear interpolation of an 8-bit image without alpha along an affine span, in fixed
 /// point: positions advance by integer steps with 24 fractional bits (drift below 1e-4 px
-/// over 4096 px), weights have 8 bits (positions rounded to 1/256 px). Spans whose 2 × 2
-/// footprint stays inside the image run without clamping.
+/// over 4096 px), weights have 8 bits (positions rounded to 1/256 px). The pixels whose
+/// 2 × 2 footprint is inside the image (a contiguous run, as positions move linearly) run
+/// without clamping, most of them in the vector kernel; only the others are clamped.
 pub(crate) fn bilinear_span_u8(
     img: &Image<u8>,
     out: &mut [u8],
@@ -155,7 +159,7 @@ fn fixed_span(start: [f64; 2], step: [f64; 2]) -> [i64; 4] {
     let one = (1i64 << FRAC) as f64;
     // Round positions to the nearest 1/256 px by adding half of that once.
     let half = 1i64 << (FRAC - 9);
-    let fixed = |v: f64| (v * one).clamp(-9e18, 9e18) as i64;
+    let fixed = |v: f64| (v * one).clamp(-1.6e16, 1.6e16) as i64;
     [
         fixed(start[0]) + half,
         fixed(start[1]) + half,
@@ -164,82 +168,126 @@ fn fixed_span(start: [f64; 2], step: [f64; 2]) -> [i64; 4] {
     ]
 }
 
-/// The last position of an n-pixel fixed-point span.
-fn span_end([sx, sy, dx, dy]: [i64; 4], n: usize) -> (i64, i64) {
-    let last = (n - 1) as i64;
-    (
-        sx.saturating_add(dx.saturating_mul(last)),
-        sy.saturating_add(dy.saturating_mul(last)),
-    )
+/// The span from its pixel `k` on.
+fn advance([sx, sy, dx, dy]: [i64; 4], k: usize) -> [i64; 4] {
+    let k = k as i64;
+    [
+        sx.saturating_add(dx.saturating_mul(k)),
+        sy.saturating_add(dy.saturating_mul(k)),
+        dx,
+        dy,
+    ]
 }
 
-/// Whether every position of the span has its 2 × 2 footprint inside the image (the
-/// position moves linearly, so checking both ends suffices).
-fn footprint_inside<T>(img: &Image<T>, span: [i64; 4], n: usize) -> bool {
-    let (w, h) = (img.width as i64, img.height as i64);
-    let inside = |x: i64, y: i64| {
-        let (x0, y0) = (x >> FRAC, y >> FRAC);
-        x0 >= 0 && y0 >= 0 && x0 < w - 1 && y0 < h - 1
-    };
-    let end = span_end(span, n);
-    inside(span[0], span[1]) && inside(end.0, end.1)
+/// The pixels k of an n-pixel span whose position s + k·d has `lo` ≤ ⌊position⌋ ≤ `hi` on
+/// both axes: a contiguous run, since positions move linearly. (Positions are below 2⁵⁴ in
+/// magnitude, `fixed_span` clamps them, so nothing here overflows.)
+fn inside_range(span: [i64; 4], n: usize, lo: [i64; 2], hi: [i64; 2]) -> Range<usize> {
+    if n == 0 {
+        return 0..0;
+    }
+    let last = advance(span, n - 1);
+    let inside = |p: [i64; 4], axis: usize| (lo[axis]..=hi[axis]).contains(&(p[axis] >> FRAC));
+    if (0..2).all(|axis| inside(span, axis) && inside(last, axis)) {
+        return 0..n;
+    }
+    let mut range = (0i64, n as i64);
+    for axis in 0..2 {
+        let (s, d) = (span[axis], span[axis + 2]);
+        // lo·ONE ≤ s + k·d ≤ (hi + 1)·ONE − 1
+        let (a, b) = (lo[axis] << FRAC, ((hi[axis] + 1) << FRAC) - 1);
+        let (first, last) = match d.signum() {
+            0 if (a..=b).contains(&s) => (0, n as i64),
+            0 => (0, -1),
+            1 => (ceil_div(a - s, d), (b - s).div_euclid(d)),
+            _ => (ceil_div(s - b, -d), (s - a).div_euclid(-d)),
+        };
+        range = (range.0.max(first), range.1.min(last.saturating_add(1)));
+    }
+    let (first, end) = (range.0.clamp(0, n as i64), range.1.clamp(0, n as i64));
+    first as usize..end.max(first) as usize
 }
 
-/// Whether the AVX2 RGB kernel may run on a span whose footprint is inside the image: at
-/// least one group of 8, 4-byte gathers within rows (x0 < w − 2), positions that fit 16.16
-/// fixed point in 32 bits (both sides below 32,768 px), 32-bit offsets.
-#[cfg(target_arch = "x86_64")]
-fn vector_ok(img: &Image<u8>, span: [i64; 4], n: usize) -> bool {
-    n >= 8
-        && img.channels == 3
+/// ⌈a / b⌉ for b > 0.
+fn ceil_div(a: i64, b: i64) -> i64 {
+    -((-a).div_euclid(b))
+}
+
+/// The pixels of `inner` (whose footprints are inside the image) that the vector RGB kernels
+/// take: positions whose lanes' 16.16 values (up to 16·2⁻¹⁶ px below the exact ones) are at
+/// least 0, 4-byte reads within rows (x0 < w − 2), positions that fit 16.16 in 32 bits (both
+/// sides below 32,768 px) and 32-bit offsets; whole groups of 8 for the AVX2 kernel, any
+/// run for the AVX-512 one. Empty (at the end of `inner`) when none.
+fn vector_range(img: &Image<u8>, span: [i64; 4], inner: &Range<usize>) -> Range<usize> {
+    let none = inner.end..inner.end;
+    #[cfg(target_arch = "x86_64")]
+    if img.channels == 3
         && img.width < 32_768
         && img.height < 32_768
         && img.data.len() < (1 << 31) - 64
-        && (span[0].max(span_end(span, n).0) >> FRAC) < img.width as i64 - 2
         && std::is_x86_feature_detected!("avx2")
+    {
+        let (w, h) = (img.width as i64, img.height as i64);
+        let r = inside_range(span, inner.end, [1, 1], [w - 3, h - 2]);
+        let r = r.start.max(inner.start)..r.end;
+        let len = if bilinear_avx512::available() {
+            r.len()
+        } else {
+            r.len() / 8 * 8
+        };
+        return if len == 0 {
+            none
+        } else {
+            r.start..r.start + len
+        };
+    }
+    let _ = (img, span);
+    none
 }
 
 /// The fused morph kernel: `out` (8-bit RGB) = (1 − t)·A + t·B with A and B sampled
-/// bilinearly along their own affine spans, t = `t8` / 256, for as many whole groups of 8
-/// pixels as the AVX2 kernel can take; returns the pixels written (a prefix of `out`, 0
-/// when the spans leave their images or the CPU lacks AVX2). The rest is the caller's.
+/// bilinearly along their own affine spans, t = `t8` / 256, for the run of pixels that the
+/// vector kernels can take in both images; returns that run (empty when the CPU lacks
+/// AVX2). The other pixels are the caller's.
 pub(crate) fn bilinear_blend_span_u8(
     a: &Image<u8>,
     b: &Image<u8>,
     out: &mut [u8],
     spans: [([f64; 2], [f64; 2]); 2],
     t8: u32,
-) -> usize {
+) -> Range<usize> {
     let n = out.len() / 3;
-    if n < 8 || a.channels != 3 || b.channels != 3 || a.width != b.width {
-        return 0;
+    if a.channels != 3 || b.channels != 3 || (a.width, a.height) != (b.width, b.height) {
+        return 0..0;
     }
     let (fa, fb) = (
         fixed_span(spans[0].0, spans[0].1),
         fixed_span(spans[1].0, spans[1].1),
     );
+    let (ra, rb) = (vector_range(a, fa, &(0..n)), vector_range(b, fb, &(0..n)));
+    let start = ra.start.max(rb.start);
+    let len = ra.end.min(rb.end).saturating_sub(start);
     #[cfg(target_arch = "x86_64")]
-    if footprint_inside(a, fa, n)
-        && footprint_inside(b, fb, n)
-        && vector_ok(a, fa, n)
-        && vector_ok(b, fb, n)
-    {
-        let groups = n / 8;
-        // SAFETY: AVX2 is available and both spans satisfy the kernel's footprint conditions
-        // (checked above); the output slice holds `groups` × 24 bytes.
+    if len > 0 {
+        let wide = bilinear_avx512::available();
+        let run = start..start + if wide { len } else { len / 8 * 8 };
+        let (data, stride) = ([&a.data[..], &b.data[..]], a.width * 3);
+        let spans = [advance(fa, run.start), advance(fb, run.start)];
+        let out = &mut out[run.start * 3..run.end * 3];
+        // SAFETY: both vector ranges hold `run`, so the kernel's CPU features are there and
+        // every position of both spans in it satisfies its footprint conditions; for AVX2
+        // the run is whole groups of 8.
         unsafe {
-            avx2::rgb8_blend_groups(
-                [&a.data, &b.data],
-                a.width * 3,
-                &mut out[..groups * 24],
-                [fa, fb],
-                t8.min(256),
-            )
+            if wide {
+                bilinear_avx512::rgb8_blend(data, stride, out, spans, t8.min(256))
+            } else {
+                avx2::rgb8_blend_groups(data, stride, out, spans, t8.min(256))
+            }
         };
-        return groups * 8;
+        return run;
     }
-    let _ = (fa, fb, t8);
-    0
+    let _ = (t8, len);
+    start..start
 }
 
 fn bilinear_span<const C: usize, const OC: usize>(
@@ -249,51 +297,87 @@ fn bilinear_span<const C: usize, const OC: usize>(
     step: [f64; 2],
 ) {
     let n = out.len() / OC;
-    if n == 0 {
-        return;
+    let span = fixed_span(start, step);
+    let (w, h) = (img.width as i64, img.height as i64);
+    let inner = inside_range(span, n, [0, 0], [w - 2, h - 2]);
+    let vector = if C == 3 && OC == 3 {
+        vector_range(img, span, &inner)
+    } else {
+        inner.end..inner.end
+    };
+    let px = |r: Range<usize>| r.start * OC..r.end * OC;
+    clamped_span::<C, OC>(img, &mut out[px(0..inner.start)], span);
+    unclamped_span::<C, OC>(
+        img,
+        &mut out[px(inner.start..vector.start)],
+        advance(span, inner.start),
+    );
+    #[cfg(target_arch = "x86_64")]
+    if !vector.is_empty() {
+        // SAFETY: the kernel's CPU features are there, and every position of the run has its
+        // 2 × 2 footprint inside the image with the kernels' conditions (`vector_range`); for
+        // AVX2 the run is whole groups of 8.
+        let (data, stride) = (&img.data[..], img.width * C);
+        let (out, span) = (&mut out[px(vector.clone())], advance(span, vector.start));
+        unsafe {
+            if bilinear_avx512::available() {
+                bilinear_avx512::rgb8_bilinear(data, stride, out, span)
+            } else {
+                avx2::rgb8_bilinear_groups(data, stride, out, span)
+            }
+        };
     }
-    let [mut sx, mut sy, dx, dy] = fixed_span(start, step);
+    unclamped_span::<C, OC>(
+        img,
+        &mut out[px(vector.end..inner.end)],
+        advance(span, vector.end),
+    );
+    clamped_span::<C, OC>(img, &mut out[px(inner.end..n)], advance(span, inner.end));
+}
+
+/// Bilinear weights (1/256) of a fixed-point position.
+fn weights(x: i64, y: i64) -> (u32, u32) {
+    (
+        ((x >> (FRAC - 8)) & 255) as u32,
+        ((y >> (FRAC - 8)) & 255) as u32,
+    )
+}
+
+/// The fixed-point span kernel for pixels whose 2 × 2 footprints are all inside the image.
+fn unclamped_span<const C: usize, const OC: usize>(
+    img: &Image<u8>,
+    out: &mut [u8],
+    [mut sx, mut sy, dx, dy]: [i64; 4],
+) {
+    let stride = img.width * C;
+    let data = &img.data[..];
+    for px in out.chunks_exact_mut(OC) {
+        let i = (sy >> FRAC) as usize * stride + (sx >> FRAC) as usize * C;
+        let (fx, fy) = weights(sx, sy);
+        // The caller's range guarantees 0 ≤ x0 < w − 1 and 0 ≤ y0 < h − 1 here.
+        let (top, bottom) = (&data[i..i + 2 * C], &data[i + stride..i + stride + 2 * C]);
+        for (ch, o) in px[..C].iter_mut().enumerate() {
+            let t = u32::from(top[ch]) * (256 - fx) + u32::from(top[C + ch]) * fx;
+            let b = u32::from(bottom[ch]) * (256 - fx) + u32::from(bottom[C + ch]) * fx;
+            *o = ((t * (256 - fy) + b * fy + 32768) >> 16) as u8;
+        }
+        if OC > C {
+            px[C] = 255;
+        }
+        sx += dx;
+        sy += dy;
+    }
+}
+
+/// The fixed-point span kernel with clamp-to-edge, for any position.
+fn clamped_span<const C: usize, const OC: usize>(
+    img: &Image<u8>,
+    out: &mut [u8],
+    [mut sx, mut sy, dx, dy]: [i64; 4],
+) {
     let (w, h) = (img.width as i64, img.height as i64);
     let stride = img.width * C;
     let data = &img.data[..];
-    let weights = |x: i64, y: i64| {
-        (
-            ((x >> (FRAC - 8)) & 255) as u32,
-            ((y >> (FRAC - 8)) & 255) as u32,
-        )
-    };
-    if footprint_inside(img, [sx, sy, dx, dy], n) {
-        let mut done = 0;
-        #[cfg(target_arch = "x86_64")]
-        if C == 3 && OC == 3 && vector_ok(img, [sx, sy, dx, dy], n) {
-            let groups = n / 8;
-            // SAFETY: AVX2 is available (checked above); every position of the span has its
-            // 2 × 2 footprint inside the image with x0 < w − 2, so each 4-byte gather at a
-            // corner stays inside its row; the output slice holds `groups` × 24 bytes.
-            (sx, sy) = unsafe {
-                avx2::rgb8_bilinear_groups(data, stride, &mut out[..groups * 24], [sx, sy, dx, dy])
-            };
-            done = groups * 8;
-        }
-        for px in out[done * OC..].chunks_exact_mut(OC) {
-            let i = (sy >> FRAC) as usize * stride + (sx >> FRAC) as usize * C;
-            let (fx, fy) = weights(sx, sy);
-            // The position moves linearly along the span and both ends have 0 ≤ x0 < w − 1 and
-            // 0 ≤ y0 < h − 1, so the 2 × 2 footprint of every pixel is inside the image.
-            let (top, bottom) = (&data[i..i + 2 * C], &data[i + stride..i + stride + 2 * C]);
-            for (ch, o) in px[..C].iter_mut().enumerate() {
-                let t = u32::from(top[ch]) * (256 - fx) + u32::from(top[C + ch]) * fx;
-                let b = u32::from(bottom[ch]) * (256 - fx) + u32::from(bottom[C + ch]) * fx;
-                *o = ((t * (256 - fy) + b * fy + 32768) >> 16) as u8;
-            }
-            if OC > C {
-                px[C] = 255;
-            }
-            sx += dx;
-            sy += dy;
-        }
-        return;
-    }
     for px in out.chunks_exact_mut(OC) {
         let (x0, y0) = (sx >> FRAC, sy >> FRAC);
         let (fx, fy) = weights(sx, sy);
@@ -352,25 +436,25 @@ mod avx2 {
     }
 
     /// Fills `out` (a multiple of 24 bytes: groups of 8 RGB pixels) from positions
-    /// (sx, sy) + k·(dx, dy) in 40.24 fixed point; returns the position after the last pixel.
+    /// (sx, sy) + k·(dx, dy) in 40.24 fixed point.
     ///
     /// # Safety
     /// AVX2 must be available, every position's 2 × 2 footprint must lie inside the image
-    /// with x0 < width − 2, and `data` must be shorter than 2³¹ bytes.
+    /// with 1 ≤ x0 < width − 2 and y0 ≥ 1 (the lanes' 16.16 positions may be slightly
+    /// lower), and `data` must be shorter than 2³¹ bytes.
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn rgb8_bilinear_groups(
         data: &[u8],
         stride: usize,
         out: &mut [u8],
         span: [i64; 4],
-    ) -> (i64, i64) {
+    ) {
         let mut k = Kernel::new(stride, span);
         for group in out.chunks_exact_mut(24) {
             // SAFETY: the caller's footprint guarantee, passed on.
             let (rb, g) = unsafe { k.next(data) };
             store(group, rb, g);
         }
-        k.position()
     }
 
     /// `out` = (1 − t)·A + t·B, t = `t8` / 256, each image sampled along its own span
@@ -423,10 +507,6 @@ mod avx2 {
                 ),
                 stride,
             }
-        }
-
-        fn position(&self) -> (i64, i64) {
-            (self.x, self.y)
         }
 
         /// The next 8 pixels as (red|blue, green) in 16-bit halves of each 32-bit lane.
@@ -550,38 +630,64 @@ mod tests {
             }
         };
         let (a, b) = (noise(1), noise(2));
-        let spans = [([2.3, 3.7], [0.61, 0.13]), ([40.9, 30.2], [-0.47, 0.21])];
-        let mut out = vec![0u8; 37 * 3];
-        let done = bilinear_blend_span_u8(&a, &b, &mut out, spans, 77);
+        let t = 77.0 / 256.0;
+        let check = |spans: [([f64; 2], [f64; 2]); 2], n: usize| {
+            let mut out = vec![0u8; n * 3];
+            let run = bilinear_blend_span_u8(&a, &b, &mut out, spans, 77);
+            let (mut va, mut vb) = ([0.0f32; 4], [0.0f32; 4]);
+            for k in run.clone() {
+                let at = |(s, d): ([f64; 2], [f64; 2])| {
+                    (
+                        (s[0] + d[0] * k as f64) as f32,
+                        (s[1] + d[1] * k as f64) as f32,
+                    )
+                };
+                let ((xa, ya), (xb, yb)) = (at(spans[0]), at(spans[1]));
+                sample(&a, xa, ya, Interpolation::Bilinear, &mut va);
+                sample(&b, xb, yb, Interpolation::Bilinear, &mut vb);
+                for ch in 0..3 {
+                    let want = (1.0 - t) * va[ch] + t * vb[ch];
+                    let got = f32::from(out[3 * k + ch]);
+                    assert!(
+                        (got - want).abs() <= 2.0,
+                        "pixel {k} channel {ch}: {got} vs {want}"
+                    );
+                }
+            }
+            run
+        };
+        let first = [([2.3, 3.7], [0.61, 0.13]), ([40.9, 30.2], [-0.47, 0.21])];
+        let run = check(first, 37);
         if !std::is_x86_feature_detected!("avx2") {
-            assert_eq!(done, 0);
+            assert!(run.is_empty());
             return;
         }
-        assert_eq!(done, 32, "whole groups of 8");
-        let (mut va, mut vb) = ([0.0f32; 4], [0.0f32; 4]);
-        let t = 77.0 / 256.0;
-        for k in 0..done {
-            let at = |(s, d): ([f64; 2], [f64; 2])| {
-                (
-                    (s[0] + d[0] * k as f64) as f32,
-                    (s[1] + d[1] * k as f64) as f32,
-                )
-            };
-            let ((xa, ya), (xb, yb)) = (at(spans[0]), at(spans[1]));
-            sample(&a, xa, ya, Interpolation::Bilinear, &mut va);
-            sample(&b, xb, yb, Interpolation::Bilinear, &mut vb);
-            for ch in 0..3 {
-                let want = (1.0 - t) * va[ch] + t * vb[ch];
-                let got = f32::from(out[3 * k + ch]);
-                assert!(
-                    (got - want).abs() <= 2.0,
-                    "pixel {k} channel {ch}: {got} vs {want}"
-                );
+        assert!(run.start == 0 && run.end >= 32, "{run:?}");
+        // A span leaving image B: the run stops where its reads leave the row (x0 < 62 up
+        // to pixel 23; AVX2 rounds down to whole groups of 8).
+        let run = check([first[0], ([50.0, 30.2], [0.5, 0.0])], 37);
+        assert!(run.start == 0 && (16..=24).contains(&run.end), "{run:?}");
+    }
+
+    #[test]
+    fn inside_range_is_exactly_the_pixels_inside() {
+        let mut r = crate::sample::Rng::new(11);
+        for _ in 0..2000 {
+            let mut v = |scale: f64| (r.uniform() * 2.0 - 1.0) * scale;
+            let span = fixed_span([v(40.0) + 20.0, v(40.0) + 20.0], [v(3.0), v(3.0)]);
+            let n = 1 + (r.next_u64() % 60) as usize;
+            let (lo, hi) = ([1, 0], [33, 17]);
+            let range = inside_range(span, n, lo, hi);
+            for k in 0..n {
+                let p = advance(span, k);
+                let inside = (0..2).all(|a| (lo[a]..=hi[a]).contains(&(p[a] >> FRAC)));
+                assert_eq!(range.contains(&k), inside, "{span:?} n {n} pixel {k}");
             }
         }
-        // A span leaving image B is not taken.
-        let outside = [spans[0], ([60.0, 30.2], [0.5, 0.0])];
-        assert_eq!(bilinear_blend_span_u8(&a, &b, &mut out, outside, 77), 0);
+        // Steps of zero: all or nothing.
+        let flat = fixed_span([5.0, 5.0], [0.0, 0.0]);
+        assert_eq!(inside_range(flat, 9, [0, 0], [10, 10]), 0..9);
+        assert!(inside_range(flat, 9, [6, 0], [10, 10]).is_empty());
     }
 
     #[test]

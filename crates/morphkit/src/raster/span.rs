@@ -170,6 +170,29 @@ mod tests {
     }
 
     #[test]
+    fn every_kind_of_span_matches_the_general_sampler() {
+        // Spans of every length (the vector kernels' masked tails), steps that keep 16 pixels
+        // within two source rows (byte permutes) or spread them wider (gathers), backwards
+        // and steep, and spans that start or end outside the image (clamped ends).
+        let img = noise(97, 61, 4);
+        let spans = |seed: u64| {
+            let mut r = crate::sample::Rng::new(seed);
+            for n in 1..70 {
+                for _ in 0..6 {
+                    let mut v = |lo: f64, hi: f64| lo + (hi - lo) * r.uniform();
+                    let step = [v(-2.5, 2.5), v(-0.4, 0.4)];
+                    let start = [v(-3.0, 100.0), v(-3.0, 64.0)];
+                    assert_span_matches_sampler(&img, start, step, n);
+                }
+            }
+        };
+        spans(21);
+        // The AVX2 kernel too, where the CPU would take AVX-512.
+        #[cfg(target_arch = "x86_64")]
+        crate::raster::bilinear_avx512::without(|| spans(22));
+    }
+
+    #[test]
     fn tall_images_keep_their_rows() {
         // Rows beyond 32,767 do not fit the vector kernel's 16.16 positions in 32 bits: the
         // span must still sample the right rows.

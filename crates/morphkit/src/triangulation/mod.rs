@@ -61,7 +61,7 @@ pub fn next_halfedge(e: usize) -> usize {
 /// The previous half-edge inside the same triangle.
 #[inline(always)]
 pub fn prev_halfedge(e: usize) -> usize {
-    if e % 3 == 0 {
+    if e.is_multiple_of(3) {
         e + 2
     } else {
         e - 1

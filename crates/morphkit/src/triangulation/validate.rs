@@ -20,7 +20,7 @@ use std::collections::HashMap;
 pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
     let points = &super::scaled_for_predicates(points)[..];
     let n = points.len();
-    if t.triangles.len() % 3 != 0 || t.halfedges.len() != t.triangles.len() {
+    if !t.triangles.len().is_multiple_of(3) || t.halfedges.len() != t.triangles.len() {
         return Err("triangles and halfedges must have the same length, a multiple of 3".into());
     }
     if let Some(&v) = t

@@ -228,49 +228,51 @@ impl PiecewiseAffine {
         let fused = interpolation == Interpolation::Bilinear && !img_a.has_alpha();
         triangles.for_each_span(&mut out.data, w, h, c, |tri, y, x0, pixels| {
             let (ma, mb) = (&triangles.maps[tri], &maps_b[tri]);
-            // 8-bit RGB: both samplings and the blend in one vector loop, for whole groups of 8.
-            let done = if fused {
-                T::bilinear_blend_span(
-                    img_a,
-                    img_b,
-                    pixels,
-                    [
-                        (start_of(ma, x0, y), [ma[0], ma[3]]),
-                        (start_of(mb, x0, y), [mb[0], mb[3]]),
-                    ],
-                    t8,
-                )
+            let spans = [
+                (start_of(ma, x0, y), [ma[0], ma[3]]),
+                (start_of(mb, x0, y), [mb[0], mb[3]]),
+            ];
+            // 8-bit RGB: both samplings and the blend in one vector loop over a run of whole
+            // groups of 8; the pixels before and after it sample into scratch and blend.
+            let fused = if fused {
+                T::bilinear_blend_span(img_a, img_b, pixels, spans, t8)
             } else {
-                0
+                0..0
             };
-            let (x0, pixels) = (x0 + done, &mut pixels[done * c..]);
-            let mut a = [T::default(); CHUNK];
-            let mut b = [T::default(); CHUNK];
-            for (k, part) in pixels.chunks_mut(chunk_pixels * c).enumerate() {
-                let x = x0 + k * chunk_pixels;
-                let n = part.len();
-                affine_span(
-                    img_a,
-                    Span {
-                        out: &mut a[..n],
-                        out_channels: c,
-                        start: start_of(ma, x, y),
-                        step: [ma[0], ma[3]],
-                    },
-                    interpolation,
-                );
-                affine_span(
-                    img_b,
-                    Span {
-                        out: &mut b[..n],
-                        out_channels: c,
-                        start: start_of(mb, x, y),
-                        step: [mb[0], mb[3]],
-                    },
-                    interpolation,
-                );
-                for ((o, u), v) in part.iter_mut().zip(&a[..n]).zip(&b[..n]) {
-                    *o = T::blend(*u, *v, tb);
+            let (head, rest) = pixels.split_at_mut(fused.start * c);
+            let tail = &mut rest[fused.len() * c..];
+            for (first, part) in [(0, head), (fused.end, tail)] {
+                if part.is_empty() {
+                    continue;
+                }
+                let mut a = [T::default(); CHUNK];
+                let mut b = [T::default(); CHUNK];
+                for (k, part) in part.chunks_mut(chunk_pixels * c).enumerate() {
+                    let x = x0 + first + k * chunk_pixels;
+                    let len = part.len();
+                    affine_span(
+                        img_a,
+                        Span {
+                            out: &mut a[..len],
+                            out_channels: c,
+                            start: start_of(ma, x, y),
+                            step: [ma[0], ma[3]],
+                        },
+                        interpolation,
+                    );
+                    affine_span(
+                        img_b,
+                        Span {
+                            out: &mut b[..len],
+                            out_channels: c,
+                            start: start_of(mb, x, y),
+                            step: [mb[0], mb[3]],
+                        },
+                        interpolation,
+                    );
+                    for ((o, u), v) in part.iter_mut().zip(&a[..len]).zip(&b[..len]) {
+                        *o = T::blend(*u, *v, tb);
+                    }
                 }
             }
         });
