@@ -29,6 +29,7 @@ pub enum Data<'a> {
     F32(&'a [f32]),
     F64(&'a [f64]),
     U32(&'a [u32]),
+    I8(&'a [i8]),
 }
 
 impl Data<'_> {
@@ -37,6 +38,7 @@ impl Data<'_> {
             Data::F32(d) => ("F32", 4 * d.len()),
             Data::F64(d) => ("F64", 8 * d.len()),
             Data::U32(d) => ("U32", 4 * d.len()),
+            Data::I8(d) => ("I8", d.len()),
         }
     }
 
@@ -51,6 +53,7 @@ impl Data<'_> {
             Data::U32(d) => d
                 .iter()
                 .for_each(|v| out.extend_from_slice(&v.to_le_bytes())),
+            Data::I8(d) => out.extend(d.iter().map(|&v| v as u8)),
         }
     }
 }
@@ -177,9 +180,10 @@ pub fn parse(bytes: &[u8]) -> Result<File<'_>, String> {
         let size = match dtype.as_str() {
             "F32" | "U32" | "I32" => 4,
             "F64" => 8,
+            "I8" => 1,
             other => {
                 return Err(terr(&format!(
-                    "dtype {other} is not supported (F32, F64, U32, I32)"
+                    "dtype {other} is not supported (F32, F64, U32, I32, I8)"
                 )))
             }
         };
@@ -287,6 +291,18 @@ impl Tensor<'_> {
             return Err(format!("tensor {}: value {i} is not finite", self.name));
         }
         Ok(v)
+    }
+
+    /// The values as i8 (from I8), shape checked.
+    pub fn i8s(&self, shape: &[Option<usize>]) -> Result<Vec<i8>, String> {
+        self.check_shape(shape)?;
+        if self.dtype != "I8" {
+            return Err(format!(
+                "tensor {}: dtype {}, expected I8",
+                self.name, self.dtype
+            ));
+        }
+        Ok(self.bytes.iter().map(|&b| b as i8).collect())
     }
 
     /// The values as u32 (from U32 or non-negative I32), shape checked, each below `below`.

@@ -17,6 +17,13 @@
 //!   diameter and S the largest face-normal scale sⱼ; [`Deformed::error_bound`] reports
 //!   that bound for each deformation.
 //!
+//! - **Compress** ([`Binding::bind_compressed`], [`Binding::compress`]): block-affine
+//!   prediction of the weights over Morton-ordered blocks of points plus 8-bit residuals
+//!   ([`compressed_weights`](super::compressed_weights)): about K + 20 bytes per point
+//!   instead of 4·K, bound without holding the dense matrix. A moved point is within
+//!   (s/2)·Σₖ‖bₖ‖ of the dense product (s the largest residual scale, bₖ the basis vectors
+//!   relative to the deformed cage's centre); [`Deformed::error_bound`] reports it.
+//!
 //! The binding file ([`Binding::encode`], [`Binding::parse`]) is a [safetensors](crate::safetensors)
 //! file; see the README's "Cage binding file" section for its tensors.
 //!
@@ -42,6 +49,7 @@
 //! assert!((out.positions[0][0] - 0.5).abs() < 1e-6);
 //! ```
 
+use super::compressed_weights::{CompressedWeights, DEFAULT_BLOCK};
 use super::{Cage3, CageError, Coordinates3, Green3, MeanValue3};
 use crate::safetensors::{self, Data};
 use rayon::prelude::*;
@@ -113,6 +121,30 @@ enum Weights {
         columns: Vec<u32>,
         values: Vec<f32>,
     },
+    /// Block-affine fits and 8-bit residuals in Morton order.
+    Compressed(CompressedWeights),
+}
+
+/// How a binding stores its weights.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Storage {
+    /// Every weight, f32, N × K.
+    Dense,
+    /// The weights [`Binding::sparsify`] kept.
+    Sparse,
+    /// Block-affine fits plus 8-bit residuals ([`Binding::bind_compressed`]).
+    Compressed,
+}
+
+impl Storage {
+    /// The name in files: `dense`, `sparse` or `compressed`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Storage::Dense => "dense",
+            Storage::Sparse => "sparse",
+            Storage::Compressed => "compressed",
+        }
+    }
 }
 
 /// A deformed point set and how far it may be from the dense product.
@@ -120,7 +152,8 @@ enum Weights {
 pub struct Deformed {
     pub positions: Vec<[f64; 3]>,
     /// An upper bound on the distance of each position from the dense product (0 for a
-    /// dense binding; the sparsification bound otherwise).
+    /// dense binding; the sparsification and/or compression bound otherwise; f32 rounding,
+    /// about 1e-7 of the cage's size, is not counted).
     pub error_bound: f64,
 }
 
@@ -180,6 +213,82 @@ impl Binding {
         ))
     }
 
+    /// [`Binding::bind`], compressed as the weights are computed (see
+    /// [`compressed_weights`](super::compressed_weights)): points in Morton order, blocks of
+    /// [`DEFAULT_BLOCK`]; the dense N × K matrix is never held, so the peak memory is about
+    /// the compressed size.
+    pub fn bind_compressed(
+        coords: &dyn Coordinates3,
+        name: &str,
+        cage: &Cage3,
+        points: &[[f64; 3]],
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Binding {
+        let k = coords.len();
+        let compressed = CompressedWeights::build(
+            points,
+            k,
+            DEFAULT_BLOCK,
+            &|p, w| coords.weights(points[p], w),
+            progress,
+        );
+        Binding {
+            coordinates: name.to_string(),
+            cage: cage.clone(),
+            points: points.len(),
+            columns: k,
+            weights: Weights::Compressed(compressed),
+            dropped: [0.0; 2],
+        }
+    }
+
+    /// [`Binding::with_coords`], compressed ([`Binding::bind_compressed`]).
+    pub fn with_coords_compressed(
+        coords: Coords,
+        cage: &Cage3,
+        points: &[[f64; 3]],
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<Binding, CageError> {
+        let c = coords.of(cage)?;
+        Ok(Binding::bind_compressed(
+            c.as_ref(),
+            coords.name(),
+            cage,
+            points,
+            progress,
+        ))
+    }
+
+    /// Compresses the stored weights (dense or sparse; a no-op if already compressed);
+    /// `points` are the rest positions the binding was made for, in order. A sparse
+    /// binding's bound carries over: the two add.
+    ///
+    /// # Panics
+    /// If `points.len() != self.points`.
+    pub fn compress(&mut self, points: &[[f64; 3]]) {
+        assert_eq!(
+            points.len(),
+            self.points,
+            "the points the binding was made for"
+        );
+        if self.is_compressed() {
+            return;
+        }
+        let compressed = CompressedWeights::build(
+            points,
+            self.columns,
+            DEFAULT_BLOCK,
+            &|p, w| {
+                w.fill(0.0);
+                for (c, v) in self.row(p) {
+                    w[c] = v as f64;
+                }
+            },
+            &|_| {},
+        );
+        self.weights = Weights::Compressed(compressed);
+    }
+
     /// The coordinates the binding carries, if they are ones this library knows.
     pub fn coords(&self) -> Option<Coords> {
         Coords::from_name(&self.coordinates)
@@ -218,22 +327,49 @@ impl Binding {
         Ok(self.deform(&basis, nv))
     }
 
-    /// Whether the weights are stored sparsely.
-    pub fn is_sparse(&self) -> bool {
-        matches!(self.weights, Weights::Sparse { .. })
+    /// How the weights are stored.
+    pub fn storage(&self) -> Storage {
+        match self.weights {
+            Weights::Dense(_) => Storage::Dense,
+            Weights::Sparse { .. } => Storage::Sparse,
+            Weights::Compressed(_) => Storage::Compressed,
+        }
     }
 
-    /// Stored weights (N·K when dense).
+    /// Whether the weights are stored sparsely.
+    pub fn is_sparse(&self) -> bool {
+        self.storage() == Storage::Sparse
+    }
+
+    /// Whether the weights are stored compressed.
+    pub fn is_compressed(&self) -> bool {
+        self.storage() == Storage::Compressed
+    }
+
+    /// Stored weights (N·K when dense or compressed: one residual per weight).
     pub fn stored_weights(&self) -> usize {
         match &self.weights {
             Weights::Dense(w) => w.len(),
             Weights::Sparse { values, .. } => values.len(),
+            Weights::Compressed(_) => self.points * self.columns,
         }
     }
 
-    /// The weights of point `p`, as (column, weight) pairs.
+    /// Bytes the weights take in memory (about what a deformation reads).
+    pub fn stored_bytes(&self) -> usize {
+        match &self.weights {
+            Weights::Dense(w) => 4 * w.len(),
+            Weights::Sparse {
+                offsets, values, ..
+            } => 8 * offsets.len() + 8 * values.len(),
+            Weights::Compressed(c) => c.stored_bytes(),
+        }
+    }
+
+    /// The weights of point `p`, as (column, weight) pairs (reconstructed when compressed).
     pub fn row(&self, p: usize) -> Vec<(usize, f32)> {
         match &self.weights {
+            Weights::Compressed(c) => c.row(p).into_iter().enumerate().collect(),
             Weights::Dense(w) => w[p * self.columns..(p + 1) * self.columns]
                 .iter()
                 .copied()
@@ -258,7 +394,15 @@ impl Binding {
     /// Σ vertex weights (see the module doc for the error bound). Columns from
     /// `vertex_columns` on are face terms (Green coordinates); pass `self.columns` when every
     /// column is a vertex weight.
+    ///
+    /// # Panics
+    /// If the binding is compressed (its bound would be lost; sparsify first, then
+    /// [`Binding::compress`]).
     pub fn sparsify(&mut self, tol: f64, vertex_columns: usize) {
+        assert!(
+            !self.is_compressed(),
+            "sparsify a dense binding, not a compressed one"
+        );
         // Packed chunk by chunk (not a Vec per point), so the peak is the dense weights plus
         // about twice the sparse ones.
         struct Packed {
@@ -325,9 +469,22 @@ impl Binding {
             .iter()
             .map(|n| norm(*n))
             .fold(0.0, f64::max);
+        let mut error_bound = self.dropped[0] * diameter + self.dropped[1] * scale;
+        if let Weights::Compressed(c) = &self.weights {
+            // (s/2)·Σₖ‖bₖ‖ over the basis vectors exactly as the product uses them.
+            let shifted = ShiftedBasis::new(basis, vertex_columns);
+            let sum: f64 = (0..self.columns)
+                .map(|j| {
+                    norm(std::array::from_fn(|c| {
+                        shifted.rows[c * shifted.padded + j] as f64
+                    }))
+                })
+                .sum();
+            error_bound += 0.5 * c.max_scale() as f64 * sum;
+        }
         Deformed {
             positions,
-            error_bound: self.dropped[0] * diameter + self.dropped[1] * scale,
+            error_bound,
         }
     }
 
@@ -335,24 +492,11 @@ impl Binding {
     pub fn deform_into(&self, basis: &[[f64; 3]], vertex_columns: usize, out: &mut [[f64; 3]]) {
         assert_eq!(out.len(), self.points);
         let k = self.columns;
-        // Vertex columns relative to their centroid; the weights of a point's vertex columns
-        // sum to 1, so the centre is added back once.
-        let verts = vertex_columns.min(k);
-        let mut centre = [0.0; 3];
-        for b in &basis[..verts] {
-            for c in 0..3 {
-                centre[c] += b[c] / verts.max(1) as f64;
-            }
-        }
-        // Basis as three f32 rows (x, y, z), padded to a multiple of the lane count.
-        let padded = k.div_ceil(LANES) * LANES;
-        let mut rows = vec![0f32; 3 * padded];
-        for (j, b) in basis.iter().enumerate() {
-            let shift = if j < verts { centre } else { [0.0; 3] };
-            for c in 0..3 {
-                rows[c * padded + j] = (b[c] - shift[c]) as f32;
-            }
-        }
+        let ShiftedBasis {
+            centre,
+            rows,
+            padded,
+        } = ShiftedBasis::new(basis, vertex_columns);
         let apply = |x: [f32; 3]| {
             [
                 centre[0] + x[0] as f64,
@@ -391,6 +535,7 @@ impl Binding {
                         }
                     });
             }
+            Weights::Compressed(c) => c.deform_into(&rows, padded, centre, out),
         }
     }
 
@@ -421,22 +566,28 @@ impl Binding {
                 tensors.push(("weights_columns", vec![columns.len()], Data::U32(columns)));
                 tensors.push(("weights_values", vec![values.len()], Data::F32(values)));
             }
+            Weights::Compressed(c) => tensors.extend(c.tensors()),
         }
         let points = self.points.to_string();
         let columns = self.columns.to_string();
-        safetensors::encode(
-            &tensors,
-            &[
-                ("format", FORMAT),
-                ("format_version", FORMAT_VERSION),
-                ("coordinates", &self.coordinates),
-                ("points", &points),
-                ("columns", &columns),
-                ("storage", if self.is_sparse() { "sparse" } else { "dense" }),
-                ("dropped_vertex_weight", &dropped[0]),
-                ("dropped_face_weight", &dropped[1]),
-            ],
-        )
+        let block;
+        let mut metadata = vec![
+            ("format", FORMAT),
+            ("format_version", FORMAT_VERSION),
+            ("coordinates", &self.coordinates),
+            ("points", &points),
+            ("columns", &columns),
+            ("storage", self.storage().name()),
+            ("dropped_vertex_weight", &dropped[0]),
+            ("dropped_face_weight", &dropped[1]),
+        ];
+        if let Weights::Compressed(c) = &self.weights {
+            // Version 1 readers do not know this storage; dense and sparse files stay "1".
+            metadata[1].1 = FORMAT_VERSION_COMPRESSED;
+            block = c.block().to_string();
+            metadata.push(("block_size", &block));
+        }
+        safetensors::encode(&tensors, &metadata)
     }
 
     /// Parses a binding file's bytes; `file` names it in errors.
@@ -451,10 +602,10 @@ impl Binding {
                 "not a morphkit cage binding (__metadata__.format is not \"{FORMAT}\")"
             )));
         }
-        if f.meta("format_version") != Some(FORMAT_VERSION) {
+        let version = f.meta("format_version");
+        if version != Some(FORMAT_VERSION) && version != Some(FORMAT_VERSION_COMPRESSED) {
             return Err(err(format!(
-                "format_version {:?} is not supported (expected {FORMAT_VERSION})",
-                f.meta("format_version")
+                "format_version {version:?} is not supported (expected {FORMAT_VERSION} or {FORMAT_VERSION_COMPRESSED})",
             )));
         }
         let number = |key: &str| -> Result<f64, CageError> {
@@ -515,9 +666,20 @@ impl Binding {
                     values,
                 }
             }
+            Some("compressed") => {
+                if version != Some(FORMAT_VERSION_COMPRESSED) {
+                    return Err(err(format!(
+                        "__metadata__.storage is \"compressed\", which needs format_version {FORMAT_VERSION_COMPRESSED}, not {version:?}"
+                    )));
+                }
+                let block = number("block_size")? as usize;
+                Weights::Compressed(
+                    CompressedWeights::parse(&f, points, columns, block).map_err(err)?,
+                )
+            }
             other => {
                 return Err(err(format!(
-                    "__metadata__.storage is {other:?}, expected \"dense\" or \"sparse\""
+                    "__metadata__.storage is {other:?}, expected \"dense\", \"sparse\" or \"compressed\""
                 )))
             }
         };
@@ -541,13 +703,51 @@ impl Binding {
 
 /// The `format` metadata of a binding file.
 pub const FORMAT: &str = "morphkit-cage-binding";
-/// The `format_version` this code writes and reads.
+/// The `format_version` of dense and sparse binding files.
 pub const FORMAT_VERSION: &str = "1";
+/// The `format_version` of compressed binding files (this code reads both).
+pub const FORMAT_VERSION_COMPRESSED: &str = "2";
 
 const LANES: usize = 8;
 
-/// Σₖ wₖ·bₖ for one point: `rows` holds the basis as x, y, z rows of `padded` entries.
-fn dense_row(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
+/// The basis as a product uses it: vertex columns relative to their centroid (the weights
+/// of a point's vertex columns sum to 1, so the centre is added back once), as three f32
+/// rows (x, y, z) padded to a multiple of the lane count.
+struct ShiftedBasis {
+    centre: [f64; 3],
+    rows: Vec<f32>,
+    padded: usize,
+}
+
+impl ShiftedBasis {
+    fn new(basis: &[[f64; 3]], vertex_columns: usize) -> ShiftedBasis {
+        let k = basis.len();
+        let verts = vertex_columns.min(k);
+        let mut centre = [0.0; 3];
+        for b in &basis[..verts] {
+            for c in 0..3 {
+                centre[c] += b[c] / verts.max(1) as f64;
+            }
+        }
+        let padded = k.div_ceil(LANES) * LANES;
+        let mut rows = vec![0f32; 3 * padded];
+        for (j, b) in basis.iter().enumerate() {
+            let shift = if j < verts { centre } else { [0.0; 3] };
+            for c in 0..3 {
+                rows[c * padded + j] = (b[c] - shift[c]) as f32;
+            }
+        }
+        ShiftedBasis {
+            centre,
+            rows,
+            padded,
+        }
+    }
+}
+
+/// Σₖ wₖ·bₖ for one point: `rows` holds the basis as x, y, z rows of `padded` entries;
+/// the weights are f32, or i8 residuals ([`compressed_weights`](super::compressed_weights)).
+pub(super) fn dense_row<T: Copy + Into<f32>>(w: &[T], rows: &[f32], padded: usize) -> [f32; 3] {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has AVX2 and FMA (checked just above).
@@ -558,13 +758,13 @@ fn dense_row(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn dense_row_avx2(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
+unsafe fn dense_row_avx2<T: Copy + Into<f32>>(w: &[T], rows: &[f32], padded: usize) -> [f32; 3] {
     dense_row_portable(w, rows, padded)
 }
 
 /// Eight independent accumulators per coordinate, so the compiler vectorises the sum.
 #[inline(always)]
-fn dense_row_portable(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
+fn dense_row_portable<T: Copy + Into<f32>>(w: &[T], rows: &[f32], padded: usize) -> [f32; 3] {
     let (bx, rest) = rows.split_at(padded);
     let (by, bz) = rest.split_at(padded);
     let mut acc = [[0f32; LANES]; 3];
@@ -572,16 +772,18 @@ fn dense_row_portable(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
     for (i, ws) in w[..full].chunks_exact(LANES).enumerate() {
         let o = i * LANES;
         for l in 0..LANES {
-            acc[0][l] += ws[l] * bx[o + l];
-            acc[1][l] += ws[l] * by[o + l];
-            acc[2][l] += ws[l] * bz[o + l];
+            let v: f32 = ws[l].into();
+            acc[0][l] += v * bx[o + l];
+            acc[1][l] += v * by[o + l];
+            acc[2][l] += v * bz[o + l];
         }
     }
     let mut out = acc.map(|a| a.iter().sum::<f32>());
     for j in full..w.len() {
-        out[0] += w[j] * bx[j];
-        out[1] += w[j] * by[j];
-        out[2] += w[j] * bz[j];
+        let v: f32 = w[j].into();
+        out[0] += v * bx[j];
+        out[1] += v * by[j];
+        out[2] += v * bz[j];
     }
     out
 }
@@ -816,6 +1018,112 @@ mod tests {
             b.deform_cage(&moved[1..]),
             Err(CageError::VertexCountMismatch { .. })
         ));
+    }
+
+    /// A smooth model: 16000 points on an ellipsoid, in a 2 × 2 box cage
+    /// of [0, 1]³ enlarged by 0.1 (26 vertices, 48 faces).
+    fn model_in_box() -> (Cage3, Vec<[f64; 3]>) {
+        let cage = crate::cage::make::box_cage([[0.0; 3], [1.0; 3]], 2, 0.1).unwrap();
+        let mut rng = crate::sample::Rng::new(7);
+        let pts = (0..16000)
+            .map(|i| {
+                let v = [rng.normal(), rng.normal(), rng.normal()];
+                let r = 1.0 / norm(v);
+                [
+                    0.5 + 0.45 * r * v[0],
+                    0.5 + 0.3 * r * v[1],
+                    0.5 + 0.4 * r * v[2],
+                ]
+            })
+            .collect();
+        (cage, pts)
+    }
+
+    #[test]
+    fn compressed_stays_within_its_bound_of_dense_for_random_cage_motions() {
+        let (cage, pts) = model_in_box();
+        let mut rng = crate::sample::Rng::new(11);
+        for coords in [Coords::MeanValue, Coords::Green] {
+            let dense = Binding::with_coords(coords, &cage, &pts, &|_| {}).unwrap();
+            let packed = Binding::with_coords_compressed(coords, &cage, &pts, &|_| {}).unwrap();
+            assert!(packed.is_compressed());
+            // K + 20 bytes per point and 16·K per block of 64.
+            let k = packed.columns;
+            assert_eq!(
+                packed.stored_bytes(),
+                16000 * (k + 20) + 16000usize.div_ceil(64) * 16 * k
+            );
+            let mut from_dense = dense.clone();
+            from_dense.compress(&pts);
+            assert_eq!(from_dense, packed);
+            for _ in 0..3 {
+                let moved: Vec<[f64; 3]> = cage
+                    .vertices
+                    .iter()
+                    .map(|v| v.map(|c| c + 0.15 * rng.normal()))
+                    .collect();
+                let a = dense.deform_cage(&moved).unwrap();
+                let b = packed.deform_cage(&moved).unwrap();
+                let d = diameter(&moved);
+                // Measured: about 1e-3 of the cage's size with 64-point blocks over 16000
+                // points (the dragon's 437,645 give far smaller blocks).
+                assert!(
+                    b.error_bound > 0.0 && b.error_bound < 2e-3 * d,
+                    "{coords:?}: {}",
+                    b.error_bound / d
+                );
+                let worst = a
+                    .positions
+                    .iter()
+                    .zip(&b.positions)
+                    .map(|(p, q)| norm([p[0] - q[0], p[1] - q[1], p[2] - q[2]]))
+                    .fold(0.0, f64::max);
+                // Slack for f32 rounding: both products accumulate K terms of size about
+                // |wₖ|·‖bₖ‖ ≤ d in f32 (2^-24 ≈ 6e-8 relative each), observed ≈ 1e-7·d;
+                // 1e-6·d is well below the bound (≈ 1e-3·d) it is added to.
+                assert!(
+                    worst > 0.0 && worst <= b.error_bound + 1e-6 * d,
+                    "{coords:?}: {worst} > {}",
+                    b.error_bound
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn compressed_file_round_trip_and_errors() {
+        let (cage, pts) = model_in_box();
+        let dense = Binding::with_coords(Coords::MeanValue, &cage, &pts[..500], &|_| {}).unwrap();
+        let mut b = dense.clone();
+        b.compress(&pts[..500]);
+        let bytes = b.encode();
+        assert_eq!(Binding::parse(&bytes, "b.safetensors").unwrap(), b);
+        // Dense files stay format_version 1; compressed ones are 2.
+        let text = String::from_utf8_lossy(&bytes[..400]).into_owned();
+        assert!(text.contains("\"format_version\":\"2\""), "{text}");
+        assert!(String::from_utf8_lossy(&dense.encode()).contains("\"format_version\":\"1\""));
+        let mut bad = bytes.clone();
+        let key = b"\"format_version\":\"2\"";
+        let at = bad.windows(key.len()).position(|w| w == key).unwrap();
+        bad[at + key.len() - 2] = b'1';
+        let e = Binding::parse(&bad, "b.safetensors")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("b.safetensors: ") && e.contains("format_version 2"),
+            "{e}"
+        );
+        // A repeated point in the permutation.
+        let f = safetensors::parse(&bytes).unwrap();
+        let order = f.get("order").unwrap();
+        let start = order.bytes.as_ptr() as usize - bytes.as_ptr() as usize;
+        let mut bad = bytes.clone();
+        let first: [u8; 4] = bad[start..start + 4].try_into().unwrap();
+        bad[start + 4..start + 8].copy_from_slice(&first);
+        let e = Binding::parse(&bad, "b.safetensors")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("b.safetensors: tensor order: point"), "{e}");
     }
 
     #[test]

@@ -7,6 +7,7 @@
 //! |---|---|
 //! | [`deform_mesh`] | a mesh moved by a binding, normals recomputed, everything else kept |
 //! | [`binding`] | bind once (the weights matrix of the model points), deform many times (a matrix product); sparsification; the binding file |
+//! | [`compressed_weights`] | the weights as block-affine fits over Morton-ordered blocks plus 8-bit residuals, with an error bound |
 //! | [`polygon`] | the 2D cage as a polygon: simple-polygon check, orientation, winding number, ear clipping |
 //! | [`mean_value_2d`] | 2D mean value coordinates (Floater 2003; Hormann & Floater 2006), any simple polygon, inside and out |
 //! | [`green_2d`] | 2D Green coordinates (Lipman, Levin & Cohen-Or 2008): vertex and edge-normal terms, inside the cage |
@@ -41,6 +42,7 @@ pub mod voxel_envelope;
 use crate::geom::Point2;
 
 pub mod binding;
+pub mod compressed_weights;
 pub mod deform_mesh;
 pub mod green_2d;
 pub mod image_warp;

@@ -1,0 +1,536 @@
+//! Cage weights compressed by spatial coherence: block-affine prediction plus 8-bit
+//! residuals, for deformations that read about a quarter of the dense weights' bytes.
+//!
+//! Cage coordinates are smooth functions of the rest position inside the cage, so over a
+//! small cluster of nearby points each weight column is nearly affine. The points are
+//! ordered along a Morton (Z-order) curve of their rest positions over the bounding box
+//! (21 bits per axis) and cut into blocks of B consecutive points. Per block and column k,
+//! the least-squares affine fit wₖ(x) ≈ aₖ + Gₖ·(x − c) over the block's points (c the
+//! block's centroid; the 3 × 3 normal matrix regularised by 10⁻⁹ of its mean eigenvalue, so
+//! flat or degenerate blocks still get a fit) is stored as f32. Per point: x − c (3 f32),
+//! and the residual r = w − fit quantised to i8 with a per-point scale s = max|r|/127
+//! (f32, rounded up), i.e. q = round(r/s) ∈ [−127, 127].
+//!
+//! A deformation with basis vectors bₖ (as rows of x, y, z) is, per block, α = Σₖ aₖbₖ
+//! (a 3-vector) and Γ = Σₖ bₖGₖᵀ (3 × 3), then per point y = α + Γ(x − c) + s·Σₖ qₖbₖ:
+//! K·3 multiply-adds on i8 residuals per point plus 12·K per block.
+//!
+//! - **Storage** per point: K bytes of residuals + 16 (scale and x − c) + 4 (the
+//!   permutation) + 16·K/B (the block's fit); with K = 290 (Green coordinates of a
+//!   98-vertex, 192-face cage) and B = 64 that is about 383 bytes instead of 1160 dense.
+//! - **Build**: the weights are computed block by block in Morton order (one chunk of
+//!   blocks per parallel task) and compressed at once: the N × K matrix is never held.
+//!   O(N·K) on top of the weights themselves.
+//! - **Bound**: each reconstructed weight ŵₖ = aₖ + Gₖ·(x − c) + s·qₖ is within s/2 of the
+//!   f32 weight the dense storage holds, so a moved point is within (s/2)·Σₖ‖bₖ‖ of the dense
+//!   product (bₖ the basis vectors as the product uses them: vertex positions relative to the
+//!   deformed cage's centre). [`CompressedWeights::max_scale`] is the largest s.
+//! - **Failure mode**: where the weights vary fast on the scale of a block — points close
+//!   to the cage's surface, or a block straddling a thin gap between two parts of the model
+//!   — the affine fit is poor, the residual scale s grows and so does the bound (it is the
+//!   largest over all points); the result is never worse than the bound says.
+
+use crate::safetensors::{self, Data};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Points per block (B) by default: 64 keeps the block fits at a quarter of the residuals'
+/// size for any K, and the fit good near the model's surface (measured on the Stanford
+/// dragon; see BENCHMARKS.md).
+pub const DEFAULT_BLOCK: usize = 64;
+
+/// Blocks per parallel task.
+const BLOCKS_PER_TASK: usize = 16;
+
+/// The weights of N points on K columns, compressed (see the module doc).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CompressedWeights {
+    columns: usize,
+    block: usize,
+    /// `order[i]`: the model point stored i-th (Morton order of the rest positions).
+    order: Vec<u32>,
+    /// `rank[p]`: where model point p is stored (the inverse of `order`).
+    rank: Vec<u32>,
+    /// Per block, 4 rows of K: the fit's constant a, then its gradient's x, y, z parts.
+    fits: Vec<f32>,
+    /// Per stored point: its rest position minus its block's centroid.
+    offsets: Vec<[f32; 3]>,
+    /// Per stored point: the residual scale s.
+    scales: Vec<f32>,
+    /// Per stored point, K: the residuals r/s, rounded.
+    residuals: Vec<i8>,
+    max_scale: f32,
+}
+
+/// The tensors of a compressed binding, borrowed for encoding.
+pub type Tensors<'a> = Vec<(&'static str, Vec<usize>, Data<'a>)>;
+
+impl CompressedWeights {
+    /// Compresses the weights of the model points at rest positions `points` (K =
+    /// `columns` per point), in blocks of `block` points; `weights(p, out)` writes the K
+    /// weights of model point p. Calls `progress(points done)` as tasks finish.
+    ///
+    /// # Panics
+    /// If `block` is 0.
+    pub fn build(
+        points: &[[f64; 3]],
+        columns: usize,
+        block: usize,
+        weights: &(dyn Fn(usize, &mut [f64]) + Sync),
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> CompressedWeights {
+        assert!(block > 0, "a block holds at least one point");
+        let n = points.len();
+        let k = columns;
+        let order = morton_order(points);
+        let blocks = n.div_ceil(block);
+        let mut fits = vec![0f32; blocks * 4 * k];
+        let mut offsets = vec![[0f32; 3]; n];
+        let mut scales = vec![0f32; n];
+        let mut residuals = vec![0i8; n * k];
+        let task = BLOCKS_PER_TASK * block;
+        let done = AtomicUsize::new(0);
+        residuals
+            .par_chunks_mut((task * k).max(1))
+            .zip(scales.par_chunks_mut(task))
+            .zip(offsets.par_chunks_mut(task))
+            .zip(fits.par_chunks_mut((BLOCKS_PER_TASK * 4 * k).max(1)))
+            .zip(order.par_chunks(task))
+            .for_each(|((((res, sc), off), fit), ids)| {
+                let mut w = vec![0f64; block * k];
+                let mut one = vec![0f64; k];
+                for (b, ids) in ids.chunks(block).enumerate() {
+                    let m = ids.len();
+                    for (row, &p) in w.chunks_exact_mut(k.max(1)).zip(ids) {
+                        weights(p as usize, &mut one);
+                        // The dense storage's f32 weights: the bound is relative to them.
+                        for (r, &v) in row.iter_mut().zip(&one) {
+                            *r = v as f32 as f64;
+                        }
+                    }
+                    let pts: Vec<[f64; 3]> = ids.iter().map(|&p| points[p as usize]).collect();
+                    compress_block(
+                        &pts,
+                        &w[..m * k],
+                        k,
+                        &mut fit[b * 4 * k..(b + 1) * 4 * k],
+                        &mut off[b * block..b * block + m],
+                        &mut sc[b * block..b * block + m],
+                        &mut res[b * block * k..(b * block + m) * k],
+                    );
+                }
+                progress(done.fetch_add(ids.len(), Ordering::Relaxed) + ids.len());
+            });
+        let rank = inverse(&order);
+        let max_scale = scales.iter().copied().fold(0.0, f32::max);
+        CompressedWeights {
+            columns,
+            block,
+            order,
+            rank,
+            fits,
+            offsets,
+            scales,
+            residuals,
+            max_scale,
+        }
+    }
+
+    /// Points per block (B).
+    pub fn block(&self) -> usize {
+        self.block
+    }
+
+    /// The largest residual scale s over all points: every reconstructed weight is within
+    /// s/2 of the f32 weight it stands for.
+    pub fn max_scale(&self) -> f32 {
+        self.max_scale
+    }
+
+    /// Bytes held: residuals, scales, offsets, block fits and the permutation (not its
+    /// inverse, which is derived).
+    pub fn stored_bytes(&self) -> usize {
+        self.residuals.len()
+            + 4 * self.scales.len()
+            + 12 * self.offsets.len()
+            + 4 * self.fits.len()
+            + 4 * self.order.len()
+    }
+
+    /// The reconstructed weights of model point `p`.
+    pub fn row(&self, p: usize) -> Vec<f32> {
+        let k = self.columns;
+        let i = self.rank[p] as usize;
+        let fit = &self.fits[i / self.block * 4 * k..][..4 * k];
+        let d = self.offsets[i];
+        let s = self.scales[i] as f64;
+        (0..k)
+            .map(|j| {
+                let f = fit[j] as f64
+                    + (0..3)
+                        .map(|c| fit[(c + 1) * k + j] as f64 * d[c] as f64)
+                        .sum::<f64>();
+                (f + s * self.residuals[i * k + j] as f64) as f32
+            })
+            .collect()
+    }
+
+    /// The moved points, `out[p]` for model point p: `rows` holds the K basis vectors as
+    /// x, y, z rows of `padded` f32 entries each, relative to `centre`, which is added back.
+    pub fn deform_into(&self, rows: &[f32], padded: usize, centre: [f64; 3], out: &mut [[f64; 3]]) {
+        assert_eq!(out.len(), self.order.len());
+        let k = self.columns;
+        let out = Scatter(out.as_mut_ptr());
+        let blocks = self.order.len().div_ceil(self.block);
+        (0..blocks)
+            .into_par_iter()
+            .with_min_len(BLOCKS_PER_TASK)
+            .for_each(|b| {
+                let fit = &self.fits[b * 4 * k..(b + 1) * 4 * k];
+                let alpha = super::binding::dense_row(&fit[..k], rows, padded);
+                let g: [[f32; 3]; 3] = std::array::from_fn(|c| {
+                    super::binding::dense_row(&fit[(c + 1) * k..(c + 2) * k], rows, padded)
+                });
+                let range = b * self.block..((b + 1) * self.block).min(self.order.len());
+                for i in range {
+                    let d = self.offsets[i];
+                    let q = super::binding::dense_row(
+                        &self.residuals[i * k..(i + 1) * k],
+                        rows,
+                        padded,
+                    );
+                    let s = self.scales[i];
+                    let y: [f64; 3] = std::array::from_fn(|c| {
+                        let v =
+                            alpha[c] + g[0][c] * d[0] + g[1][c] * d[1] + g[2][c] * d[2] + s * q[c];
+                        centre[c] + v as f64
+                    });
+                    // SAFETY: `order` is a permutation of 0..N (checked when built or
+                    // parsed) and `out` has N entries, so each entry is written once, by
+                    // one task.
+                    unsafe { out.write(self.order[i] as usize, y) };
+                }
+            });
+    }
+
+    /// The tensors of the binding file (see the README's "Cage binding file").
+    pub fn tensors(&self) -> Tensors<'_> {
+        let n = self.order.len();
+        let k = self.columns;
+        vec![
+            ("order", vec![n], Data::U32(&self.order)),
+            (
+                "block_fits",
+                vec![self.fits.len() / (4 * k).max(1), 4, k],
+                Data::F32(&self.fits),
+            ),
+            (
+                "point_offsets",
+                vec![n, 3],
+                Data::F32(self.offsets.as_flattened()),
+            ),
+            ("point_scales", vec![n], Data::F32(&self.scales)),
+            ("residuals", vec![n, k], Data::I8(&self.residuals)),
+        ]
+    }
+
+    /// Reads the tensors of [`CompressedWeights::tensors`] for `points` × `columns` weights in
+    /// blocks of `block`; the message names the offending tensor.
+    pub fn parse(
+        f: &safetensors::File,
+        points: usize,
+        columns: usize,
+        block: usize,
+    ) -> Result<CompressedWeights, String> {
+        if block == 0 {
+            return Err("__metadata__.block_size is 0, expected ≥ 1".into());
+        }
+        let n = points;
+        let k = columns;
+        let order = f.get("order").and_then(|t| t.u32s(&[Some(n)], n))?;
+        let rank = inverse(&order);
+        if let Some(p) = rank.iter().position(|&r| r == u32::MAX) {
+            return Err(format!(
+                "tensor order: point {p} is missing (expected a permutation of 0..{n})"
+            ));
+        }
+        let blocks = n.div_ceil(block);
+        let fits = f
+            .get("block_fits")
+            .and_then(|t| t.f32s(&[Some(blocks), Some(4), Some(k)]))?;
+        let offsets = f
+            .get("point_offsets")
+            .and_then(|t| t.f32s(&[Some(n), Some(3)]))?;
+        let scales = f.get("point_scales").and_then(|t| t.f32s(&[Some(n)]))?;
+        if let Some(i) = scales.iter().position(|&s| s < 0.0) {
+            return Err(format!(
+                "tensor point_scales: value {i} is {}, expected ≥ 0",
+                scales[i]
+            ));
+        }
+        let residuals = f
+            .get("residuals")
+            .and_then(|t| t.i8s(&[Some(n), Some(k)]))?;
+        let max_scale = scales.iter().copied().fold(0.0, f32::max);
+        Ok(CompressedWeights {
+            columns,
+            block,
+            order,
+            rank,
+            fits,
+            offsets: offsets
+                .chunks_exact(3)
+                .map(|d| [d[0], d[1], d[2]])
+                .collect(),
+            scales,
+            residuals,
+            max_scale,
+        })
+    }
+}
+
+/// The output of [`CompressedWeights::deform_into`], written by index from several tasks.
+struct Scatter(*mut [f64; 3]);
+
+// SAFETY: the tasks write disjoint entries (see the one use).
+unsafe impl Sync for Scatter {}
+
+impl Scatter {
+    /// # Safety
+    /// `i` is in bounds and no other task writes entry `i`.
+    unsafe fn write(&self, i: usize, v: [f64; 3]) {
+        unsafe { *self.0.add(i) = v };
+    }
+}
+
+/// The inverse of a permutation of 0..n; `u32::MAX` for an index `order` misses (repeats
+/// then exist, since `order` has n entries, each below n).
+fn inverse(order: &[u32]) -> Vec<u32> {
+    let mut rank = vec![u32::MAX; order.len()];
+    for (i, &p) in order.iter().enumerate() {
+        rank[p as usize] = i as u32;
+    }
+    rank
+}
+
+/// The points' indices sorted by the Morton code of their positions over the bounding box
+/// (21 bits per axis; ties by index).
+pub fn morton_order(points: &[[f64; 3]]) -> Vec<u32> {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for c in 0..3 {
+            lo[c] = lo[c].min(p[c]);
+            hi[c] = hi[c].max(p[c]);
+        }
+    }
+    let cells = ((1u64 << 21) - 1) as f64;
+    let scale: [f64; 3] = std::array::from_fn(|c| {
+        if hi[c] > lo[c] {
+            cells / (hi[c] - lo[c])
+        } else {
+            0.0
+        }
+    });
+    let mut keyed: Vec<(u64, u32)> = points
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let cell = |c: usize| ((p[c] - lo[c]) * scale[c]).clamp(0.0, cells) as u64;
+            (
+                spread(cell(0)) | spread(cell(1)) << 1 | spread(cell(2)) << 2,
+                i as u32,
+            )
+        })
+        .collect();
+    keyed.par_sort_unstable();
+    keyed.into_iter().map(|(_, i)| i).collect()
+}
+
+/// The low 21 bits of `v` moved to every third bit.
+fn spread(v: u64) -> u64 {
+    let mut x = v & 0x1f_ffff;
+    x = (x | x << 32) & 0x001f_0000_0000_ffff;
+    x = (x | x << 16) & 0x001f_0000_ff00_00ff;
+    x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+    x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+    x = (x | x << 2) & 0x1249_2492_4924_9249;
+    x
+}
+
+/// One block: `w` holds the m × k (f32-exact) weights of its m points `pts`; writes the fit
+/// (4 rows of k), the points' offsets from the centroid, scales and residuals.
+fn compress_block(
+    pts: &[[f64; 3]],
+    w: &[f64],
+    k: usize,
+    fit: &mut [f32],
+    offsets: &mut [[f32; 3]],
+    scales: &mut [f32],
+    residuals: &mut [i8],
+) {
+    let m = pts.len() as f64;
+    let c: [f64; 3] = std::array::from_fn(|a| pts.iter().map(|p| p[a]).sum::<f64>() / m);
+    for (o, p) in offsets.iter_mut().zip(pts) {
+        *o = std::array::from_fn(|a| (p[a] - c[a]) as f32);
+    }
+    // Least squares over [1, d] with d the stored (f32) offsets: centred on their mean.
+    let d: Vec<[f64; 3]> = offsets.iter().map(|o| o.map(f64::from)).collect();
+    let mean: [f64; 3] = std::array::from_fn(|a| d.iter().map(|v| v[a]).sum::<f64>() / m);
+    let mut s = [[0.0; 3]; 3];
+    for v in &d {
+        for a in 0..3 {
+            for b in 0..3 {
+                s[a][b] += (v[a] - mean[a]) * (v[b] - mean[b]);
+            }
+        }
+    }
+    let inv = regularised_inverse(s);
+    for j in 0..k {
+        let col = w[j..].iter().step_by(k);
+        let avg = col.clone().sum::<f64>() / m;
+        let mut t = [0.0; 3];
+        for (v, &wj) in d.iter().zip(col) {
+            for a in 0..3 {
+                t[a] += (v[a] - mean[a]) * (wj - avg);
+            }
+        }
+        let g: [f64; 3] = std::array::from_fn(|a| (0..3).map(|b| inv[a][b] * t[b]).sum());
+        let a0 = avg - (0..3).map(|a| g[a] * mean[a]).sum::<f64>();
+        fit[j] = a0 as f32;
+        for a in 0..3 {
+            fit[(a + 1) * k + j] = g[a] as f32;
+        }
+    }
+    let mut r = vec![0.0; k];
+    for (i, v) in d.iter().enumerate() {
+        let mut big = 0f64;
+        for j in 0..k {
+            let f = fit[j] as f64
+                + (0..3)
+                    .map(|a| fit[(a + 1) * k + j] as f64 * v[a])
+                    .sum::<f64>();
+            r[j] = w[i * k + j] - f;
+            big = big.max(r[j].abs());
+        }
+        let scale = residual_scale(big);
+        scales[i] = scale;
+        for (q, &rj) in residuals[i * k..(i + 1) * k].iter_mut().zip(&r) {
+            *q = if scale > 0.0 {
+                (rj / scale as f64).round().clamp(-127.0, 127.0) as i8
+            } else {
+                0
+            };
+        }
+    }
+}
+
+/// The smallest f32 s with 127·s ≥ `big`, so that every |r| ≤ `big` rounds to an i8 in
+/// [−127, 127] with an error ≤ s/2.
+fn residual_scale(big: f64) -> f32 {
+    let mut s = (big / 127.0) as f32;
+    while (s as f64) * 127.0 < big {
+        s = s.next_up();
+    }
+    s
+}
+
+/// (S + λI)⁻¹ for a symmetric positive semi-definite 3 × 3 S, λ = 10⁻⁹ of its mean
+/// eigenvalue (0 for S = 0: the fit is then constant).
+fn regularised_inverse(mut s: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let trace = s[0][0] + s[1][1] + s[2][2];
+    if !(trace > 0.0) {
+        return [[0.0; 3]; 3];
+    }
+    for (a, row) in s.iter_mut().enumerate() {
+        row[a] += 1e-9 * trace / 3.0;
+    }
+    let cof = |a: usize, b: usize| {
+        let (r0, r1) = ((a + 1) % 3, (a + 2) % 3);
+        let (c0, c1) = ((b + 1) % 3, (b + 2) % 3);
+        s[r0][c0] * s[r1][c1] - s[r0][c1] * s[r1][c0]
+    };
+    let det = (0..3).map(|b| s[0][b] * cof(0, b)).sum::<f64>();
+    std::array::from_fn(|a| std::array::from_fn(|b| cof(b, a) / det))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn morton_order_is_a_permutation_that_keeps_neighbours_together() {
+        let pts: Vec<[f64; 3]> = (0..512)
+            .map(|i| [(i % 8) as f64, (i / 8 % 8) as f64, (i / 64) as f64])
+            .collect();
+        let order = morton_order(&pts);
+        let rank = inverse(&order);
+        assert!(rank.iter().all(|&r| r != u32::MAX));
+        // Each run of 8 in Morton order is a 2 × 2 × 2 cube of the grid.
+        for run in order.chunks(8) {
+            for c in 0..3 {
+                let lo = run
+                    .iter()
+                    .map(|&i| pts[i as usize][c])
+                    .fold(f64::MAX, f64::min);
+                let hi = run
+                    .iter()
+                    .map(|&i| pts[i as usize][c])
+                    .fold(f64::MIN, f64::max);
+                assert_eq!(hi - lo, 1.0, "{run:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn affine_weights_compress_exactly_and_others_within_half_a_step() {
+        let pts: Vec<[f64; 3]> = (0..1000)
+            .map(|i| {
+                let t = i as f64 * 0.618;
+                [t.sin(), (1.3 * t).cos(), (0.7 * t).sin() * 0.5]
+            })
+            .collect();
+        // Column 0 affine, column 1 smooth, column 2 rough.
+        let f = |p: usize, w: &mut [f64]| {
+            let x = pts[p];
+            w[0] = 0.5 + 2.0 * x[0] - x[2];
+            w[1] = (x[0] * x[1]).exp();
+            w[2] = (40.0 * x[2]).sin();
+        };
+        let c = CompressedWeights::build(&pts, 3, 32, &f, &|_| {});
+        assert_eq!(c.stored_bytes(), 1000 * (3 + 20) + 32 * 3 * 4 * 4);
+        let mut w = [0.0; 3];
+        for p in 0..pts.len() {
+            f(p, &mut w);
+            let i = c.rank[p] as usize;
+            let got = c.row(p);
+            for j in 0..3 {
+                let want = w[j] as f32;
+                let err = (got[j] - want).abs();
+                assert!(
+                    err <= c.scales[i] / 2.0 + 2e-7 * want.abs().max(1.0),
+                    "{p} {j}"
+                );
+            }
+        }
+        assert!(c.max_scale() > 0.0);
+        // Affine columns alone: the fit leaves only the regularisation's shrinkage
+        // (≈ 1e-9 of the gradient's contribution) and f32 rounding.
+        let affine = |p: usize, w: &mut [f64]| {
+            let x = pts[p];
+            w[0] = 0.5 + 2.0 * x[0] - x[2];
+            w[1] = -1.0 + x[1] + 0.3 * x[2];
+        };
+        let c = CompressedWeights::build(&pts, 2, 32, &affine, &|_| {});
+        assert!(c.max_scale() * 127.0 < 1e-5, "{}", c.max_scale());
+    }
+
+    #[test]
+    fn residual_scale_covers_its_range() {
+        for big in [0.0, 1e-30, 1e-7, 0.3, 1.0, 123.456] {
+            let s = residual_scale(big);
+            assert!(s as f64 * 127.0 >= big);
+            assert!(s as f64 * 127.0 <= big * (1.0 + 1e-6) + 1e-40);
+        }
+    }
+}
