@@ -27,6 +27,13 @@
 //! VmHWM, reset through `/proc/self/clear_refs` (Linux) once the mesh is read and subdivided
 //! (the RSS at that point is reported as the base), and reset again before sparsifying.
 //!
+//! Compressed bindings (`Binding::with_coords_compressed`: block-affine fits and 8-bit
+//! residuals) of the dragon are bound and timed after the dense ones, with their error bound
+//! and the measured largest deviation from the dense deformation (both relative to the
+//! diagonal). `MORPHKIT_CAGE_LARGE=compressed` binds the subdivided dragons compressed
+//! instead of dense (their rows then have no dense columns; the peak is the compressed
+//! binding's).
+//!
 //! Checks: an affine motion of the cage moves every dragon vertex by the same affine map
 //! (mean value coordinates reproduce linear functions) to within 1e-4 of the bounding box's
 //! diagonal (f32 weights), and a similarity moves it by the same similarity for Green
@@ -44,7 +51,9 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 const CSV_HEADER: &str = "case,vertices,coords,bind_s,bind_load,deform_ms,deform_load,\
-deform_into_ms,sparse_ms,sparse_weights,sparse_bound,check,base_mib,peak_mib";
+deform_into_ms,sparse_ms,sparse_weights,sparse_bound,check,base_mib,peak_mib,\
+compressed_bind_s,compressed_ms,compressed_load,compressed_mb,compressed_bound,compressed_dev,\
+compressed_peak_mib";
 /// Deformations timed per case (best of).
 const RUNS: usize = 10;
 /// The sparsification tolerance (sum of dropped |weights| per point).
@@ -179,6 +188,14 @@ fn run_case(
     points: &[[f64; 3]],
     sparsify: bool,
 ) -> (String, Vec<[f64; 3]>) {
+    if std::env::var("MORPHKIT_CAGE_LARGE").as_deref() == Ok("compressed") && !sparsify {
+        let (cols, out) = run_compressed(name, coords, cage, deformed, points, None);
+        let n = points.len();
+        return (
+            format!("{name},{n},{},,,,,,,,,,,,{cols}", coords.name()),
+            out,
+        );
+    }
     let n = points.len();
     let tag = format!("{name} {n} vertices, {}", coords.name());
     let diag = diagonal(&bbox(points));
@@ -259,17 +276,77 @@ fn run_case(
         sparse_cols = format!("{:.3},{per_point:.2},{sparse_bound:.2e}", ms(t_sparse));
     }
     drop(binding);
+    let compressed_cols = if sparsify {
+        run_compressed(name, coords, cage, deformed, points, Some(&out.positions)).0
+    } else {
+        ",,,,,,".into()
+    };
 
     let mut row = String::new();
     write!(
         row,
-        "{name},{n},{},{bind:.4},{load_bind:.2},{:.3},{load_deform:.2},{:.3},{sparse_cols},{err:.2e},{base:.0},{peak_dense:.0}",
+        "{name},{n},{},{bind:.4},{load_bind:.2},{:.3},{load_deform:.2},{:.3},{sparse_cols},{err:.2e},{base:.0},{peak_dense:.0},{compressed_cols}",
         coords.name(),
         ms(t_dense),
         ms(t_into),
     )
     .unwrap();
     (row, out.positions)
+}
+
+/// The compressed binding of one case: bind (peak memory reset first), the exact motion's
+/// reproduction (to within the bound), the twist timed; its deviation from `dense` (the dense
+/// deformation of the twist) if given. Returns the CSV columns from `compressed_bind_s` on and
+/// the twisted points.
+fn run_compressed(
+    name: &str,
+    coords: Coords,
+    cage: &Cage3,
+    deformed: &[[f64; 3]],
+    points: &[[f64; 3]],
+    dense: Option<&[[f64; 3]]>,
+) -> (String, Vec<[f64; 3]>) {
+    let n = points.len();
+    let tag = format!("{name} {n} vertices, {} compressed", coords.name());
+    let diag = diagonal(&bbox(points));
+    let peak_ok = reset_peak();
+    let load_bind = load();
+    let start = Instant::now();
+    let binding = Binding::with_coords_compressed(coords, cage, points, &|_| {}).unwrap();
+    let bind = start.elapsed().as_secs_f64();
+    let mb = binding.stored_bytes() as f64 / 1e6;
+    println!(
+        "{tag}: bind {bind:.2} s, {mb:.0} MB stored ({:.1} bytes per point; load {load_bind:.2})",
+        binding.stored_bytes() as f64 / n as f64
+    );
+    let motion = exact_motion(coords, diag);
+    let moved_cage: Vec<[f64; 3]> = cage.vertices.iter().map(&motion).collect();
+    let moved = binding.deform_cage(&moved_cage).unwrap();
+    let err = max_error(points, &moved.positions, &motion) / diag;
+    let allowed = CHECK_TOL + moved.error_bound / diag;
+    drop(moved);
+    println!("{tag}: the exact motion reproduced to {err:.1e} of the diagonal");
+    assert!(
+        err < allowed,
+        "{tag}: the exact motion is reproduced only to {err:.1e} of the diagonal (expected < {allowed:.1e})"
+    );
+    let load_deform = load();
+    let (t, out) = best_of(RUNS, || binding.deform_cage(deformed).unwrap());
+    let bound = out.error_bound / diag;
+    let dev = dense.map_or(f64::NAN, |d| max_error(d, &out.positions, &|p| *p) / diag);
+    let peak = if peak_ok { peak_mib() } else { f64::NAN };
+    println!(
+        "{tag}: deformation {:.1} ms (load {load_deform:.2}); bound {bound:.1e} of the diagonal, \
+         max |Δ| from dense {dev:.1e}; peak resident memory {peak:.0} MiB since the bind began",
+        ms(t)
+    );
+    (
+        format!(
+            "{bind:.4},{:.3},{load_deform:.2},{mb:.1},{bound:.2e},{dev:.2e},{peak:.0}",
+            ms(t)
+        ),
+        out.positions,
+    )
 }
 
 fn main() {
