@@ -462,34 +462,26 @@ impl Binding {
     pub fn deform(&self, basis: &[[f64; 3]], vertex_columns: usize) -> Deformed {
         assert_eq!(basis.len(), self.columns, "one basis vector per column");
         let mut positions = vec![[0.0; 3]; self.points];
-        self.deform_into(basis, vertex_columns, &mut positions);
+        let quantisation = self.product(basis, vertex_columns, &mut positions);
         let verts = &basis[..vertex_columns.min(basis.len())];
         let diameter = diameter(verts);
         let scale = basis[vertex_columns.min(basis.len())..]
             .iter()
             .map(|n| norm(*n))
             .fold(0.0, f64::max);
-        let mut error_bound = self.dropped[0] * diameter + self.dropped[1] * scale;
-        if let Weights::Compressed(c) = &self.weights {
-            // (s/2)·Σₖ‖bₖ‖ over the basis vectors exactly as the product uses them.
-            let shifted = ShiftedBasis::new(basis, vertex_columns);
-            let sum: f64 = (0..self.columns)
-                .map(|j| {
-                    norm(std::array::from_fn(|c| {
-                        shifted.rows[c * shifted.padded + j] as f64
-                    }))
-                })
-                .sum();
-            error_bound += 0.5 * c.max_scale() as f64 * sum;
-        }
         Deformed {
             positions,
-            error_bound,
+            error_bound: self.dropped[0] * diameter + self.dropped[1] * scale + quantisation,
         }
     }
 
     /// [`Binding::deform`] into a given buffer of `self.points` positions.
     pub fn deform_into(&self, basis: &[[f64; 3]], vertex_columns: usize, out: &mut [[f64; 3]]) {
+        self.product(basis, vertex_columns, out);
+    }
+
+    /// The product into `out`; returns the compression's error bound (0 unless compressed).
+    fn product(&self, basis: &[[f64; 3]], vertex_columns: usize, out: &mut [[f64; 3]]) -> f64 {
         assert_eq!(out.len(), self.points);
         let k = self.columns;
         let ShiftedBasis {
@@ -535,8 +527,9 @@ impl Binding {
                         }
                     });
             }
-            Weights::Compressed(c) => c.deform_into(&rows, padded, centre, out),
+            Weights::Compressed(c) => return c.deform_into(&rows, padded, centre, out),
         }
+        0.0
     }
 
     /// The binding as a safetensors file (see the README's "Cage binding file").
@@ -1047,11 +1040,11 @@ mod tests {
             let dense = Binding::with_coords(coords, &cage, &pts, &|_| {}).unwrap();
             let packed = Binding::with_coords_compressed(coords, &cage, &pts, &|_| {}).unwrap();
             assert!(packed.is_compressed());
-            // K + 20 bytes per point and 16·K per block of 64.
+            // K + 16 bytes per point and 20·K per block of 64.
             let k = packed.columns;
             assert_eq!(
                 packed.stored_bytes(),
-                16000 * (k + 20) + 16000usize.div_ceil(64) * 16 * k
+                16000 * (k + 16) + 16000usize.div_ceil(64) * 20 * k
             );
             let mut from_dense = dense.clone();
             from_dense.compress(&pts);
@@ -1065,10 +1058,10 @@ mod tests {
                 let a = dense.deform_cage(&moved).unwrap();
                 let b = packed.deform_cage(&moved).unwrap();
                 let d = diameter(&moved);
-                // Measured: about 1e-3 of the cage's size with 64-point blocks over 16000
+                // Measured: about 1.5e-4 of the cage's size with 64-point blocks over 16000
                 // points (the dragon's 437,645 give far smaller blocks).
                 assert!(
-                    b.error_bound > 0.0 && b.error_bound < 2e-3 * d,
+                    b.error_bound > 0.0 && b.error_bound < 1e-3 * d,
                     "{coords:?}: {}",
                     b.error_bound / d
                 );

@@ -24,12 +24,13 @@
 //! - **Bound**: each reconstructed weight ŵₖ = aₖ + Gₖ·(x − c) + s·qₖ is within s/2 of the
 //!   f32 weight the dense storage holds, so a moved point is within (s/2)·Σₖ‖bₖ‖ of the dense
 //!   product (bₖ the basis vectors as the product uses them: vertex positions relative to the
-//!   deformed cage's centre). [`CompressedWeights::max_scale`] is the largest s.
+//!   deformed cage's centre).
 //! - **Failure mode**: where the weights vary fast on the scale of a block — points close
 //!   to the cage's surface, or a block straddling a thin gap between two parts of the model
 //!   — the affine fit is poor, the residual scale s grows and so does the bound (it is the
 //!   largest over all points); the result is never worse than the bound says.
 
+use super::binding::dense_row;
 use crate::safetensors::{self, Data};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -53,13 +54,12 @@ pub struct CompressedWeights {
     rank: Vec<u32>,
     /// Per block, 4 rows of K: the fit's constant a, then its gradient's x, y, z parts.
     fits: Vec<f32>,
+    /// Per block, K: each column's residual scale s.
+    scales: Vec<f32>,
     /// Per stored point: its rest position minus its block's centroid.
     offsets: Vec<[f32; 3]>,
-    /// Per stored point: the residual scale s.
-    scales: Vec<f32>,
     /// Per stored point, K: the residuals r/s, rounded.
     residuals: Vec<i8>,
-    max_scale: f32,
 }
 
 /// The tensors of a compressed binding, borrowed for encoding.
@@ -85,14 +85,14 @@ impl CompressedWeights {
         let order = morton_order(points);
         let blocks = n.div_ceil(block);
         let mut fits = vec![0f32; blocks * 4 * k];
+        let mut scales = vec![0f32; blocks * k];
         let mut offsets = vec![[0f32; 3]; n];
-        let mut scales = vec![0f32; n];
         let mut residuals = vec![0i8; n * k];
         let task = BLOCKS_PER_TASK * block;
         let done = AtomicUsize::new(0);
         residuals
             .par_chunks_mut((task * k).max(1))
-            .zip(scales.par_chunks_mut(task))
+            .zip(scales.par_chunks_mut((BLOCKS_PER_TASK * k).max(1)))
             .zip(offsets.par_chunks_mut(task))
             .zip(fits.par_chunks_mut((BLOCKS_PER_TASK * 4 * k).max(1)))
             .zip(order.par_chunks(task))
@@ -114,25 +114,23 @@ impl CompressedWeights {
                         &w[..m * k],
                         k,
                         &mut fit[b * 4 * k..(b + 1) * 4 * k],
+                        &mut sc[b * k..(b + 1) * k],
                         &mut off[b * block..b * block + m],
-                        &mut sc[b * block..b * block + m],
                         &mut res[b * block * k..(b * block + m) * k],
                     );
                 }
                 progress(done.fetch_add(ids.len(), Ordering::Relaxed) + ids.len());
             });
         let rank = inverse(&order);
-        let max_scale = scales.iter().copied().fold(0.0, f32::max);
         CompressedWeights {
             columns,
             block,
             order,
             rank,
             fits,
-            offsets,
             scales,
+            offsets,
             residuals,
-            max_scale,
         }
     }
 
@@ -141,20 +139,19 @@ impl CompressedWeights {
         self.block
     }
 
-    /// The largest residual scale s over all points: every reconstructed weight is within
-    /// s/2 of the f32 weight it stands for.
-    pub fn max_scale(&self) -> f32 {
-        self.max_scale
+    /// The residual scales sₖ of the block model point `p` is in: each reconstructed weight
+    /// ŵₖ of the point is within sₖ/2 of the f32 weight it stands for.
+    pub fn scales(&self, p: usize) -> &[f32] {
+        let b = self.rank[p] as usize / self.block;
+        &self.scales[b * self.columns..(b + 1) * self.columns]
     }
 
-    /// Bytes held: residuals, scales, offsets, block fits and the permutation (not its
+    /// Bytes held: residuals, offsets, block fits and scales, and the permutation (not its
     /// inverse, which is derived).
     pub fn stored_bytes(&self) -> usize {
         self.residuals.len()
-            + 4 * self.scales.len()
             + 12 * self.offsets.len()
-            + 4 * self.fits.len()
-            + 4 * self.order.len()
+            + 4 * (self.fits.len() + self.scales.len() + self.order.len())
     }
 
     /// The reconstructed weights of model point `p`.
@@ -162,55 +159,80 @@ impl CompressedWeights {
         let k = self.columns;
         let i = self.rank[p] as usize;
         let fit = &self.fits[i / self.block * 4 * k..][..4 * k];
+        let s = self.scales(p);
         let d = self.offsets[i];
-        let s = self.scales[i] as f64;
         (0..k)
             .map(|j| {
                 let f = fit[j] as f64
                     + (0..3)
                         .map(|c| fit[(c + 1) * k + j] as f64 * d[c] as f64)
                         .sum::<f64>();
-                (f + s * self.residuals[i * k + j] as f64) as f32
+                (f + s[j] as f64 * self.residuals[i * k + j] as f64) as f32
             })
             .collect()
     }
 
     /// The moved points, `out[p]` for model point p: `rows` holds the K basis vectors as
     /// x, y, z rows of `padded` f32 entries each, relative to `centre`, which is added back.
-    pub fn deform_into(&self, rows: &[f32], padded: usize, centre: [f64; 3], out: &mut [[f64; 3]]) {
+    /// Returns the bound on their distance from the dense product: the largest over blocks
+    /// of ½·Σₖ sₖ‖bₖ‖.
+    pub fn deform_into(
+        &self,
+        rows: &[f32],
+        padded: usize,
+        centre: [f64; 3],
+        out: &mut [[f64; 3]],
+    ) -> f64 {
         assert_eq!(out.len(), self.order.len());
         let k = self.columns;
+        let norms: Vec<f32> = (0..k)
+            .map(|j| {
+                let v = [rows[j], rows[padded + j], rows[2 * padded + j]];
+                (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+            })
+            .collect();
         let out = Scatter(out.as_mut_ptr());
         let blocks = self.order.len().div_ceil(self.block);
         (0..blocks)
             .into_par_iter()
             .with_min_len(BLOCKS_PER_TASK)
-            .for_each(|b| {
-                let fit = &self.fits[b * 4 * k..(b + 1) * 4 * k];
-                let alpha = super::binding::dense_row(&fit[..k], rows, padded);
-                let g: [[f32; 3]; 3] = std::array::from_fn(|c| {
-                    super::binding::dense_row(&fit[(c + 1) * k..(c + 2) * k], rows, padded)
-                });
-                let range = b * self.block..((b + 1) * self.block).min(self.order.len());
-                for i in range {
-                    let d = self.offsets[i];
-                    let q = super::binding::dense_row(
-                        &self.residuals[i * k..(i + 1) * k],
-                        rows,
-                        padded,
-                    );
-                    let s = self.scales[i];
-                    let y: [f64; 3] = std::array::from_fn(|c| {
-                        let v =
-                            alpha[c] + g[0][c] * d[0] + g[1][c] * d[1] + g[2][c] * d[2] + s * q[c];
-                        centre[c] + v as f64
+            .map_init(
+                || vec![0f32; 3 * padded],
+                |scaled, b| {
+                    let fit = &self.fits[b * 4 * k..(b + 1) * 4 * k];
+                    let s = &self.scales[b * k..(b + 1) * k];
+                    let alpha = dense_row(&fit[..k], rows, padded);
+                    let g: [[f32; 3]; 3] = std::array::from_fn(|c| {
+                        dense_row(&fit[(c + 1) * k..(c + 2) * k], rows, padded)
                     });
-                    // SAFETY: `order` is a permutation of 0..N (checked when built or
-                    // parsed) and `out` has N entries, so each entry is written once, by
-                    // one task.
-                    unsafe { out.write(self.order[i] as usize, y) };
-                }
-            });
+                    // The basis scaled by the block's residual scales: Σₖ qₖ(sₖbₖ).
+                    for c in 0..3 {
+                        for j in 0..k {
+                            scaled[c * padded + j] = s[j] * rows[c * padded + j];
+                        }
+                    }
+                    let range = b * self.block..((b + 1) * self.block).min(self.order.len());
+                    for i in range {
+                        let d = self.offsets[i];
+                        let q = residual_row(&self.residuals[i * k..(i + 1) * k], scaled, padded);
+                        let y: [f64; 3] = std::array::from_fn(|c| {
+                            let v =
+                                alpha[c] + g[0][c] * d[0] + g[1][c] * d[1] + g[2][c] * d[2] + q[c];
+                            centre[c] + v as f64
+                        });
+                        // SAFETY: `order` is a permutation of 0..N (checked when built or
+                        // parsed) and `out` has N entries, so each entry is written once,
+                        // by one task.
+                        unsafe { out.write(self.order[i] as usize, y) };
+                    }
+                    0.5 * s
+                        .iter()
+                        .zip(&norms)
+                        .map(|(&s, &n)| s as f64 * n as f64)
+                        .sum::<f64>()
+                },
+            )
+            .reduce(|| 0.0, f64::max)
     }
 
     /// The tensors of the binding file (see the README's "Cage binding file").
@@ -229,7 +251,11 @@ impl CompressedWeights {
                 vec![n, 3],
                 Data::F32(self.offsets.as_flattened()),
             ),
-            ("point_scales", vec![n], Data::F32(&self.scales)),
+            (
+                "block_scales",
+                vec![self.scales.len() / k.max(1), k],
+                Data::F32(&self.scales),
+            ),
             ("residuals", vec![n, k], Data::I8(&self.residuals)),
         ]
     }
@@ -261,30 +287,30 @@ impl CompressedWeights {
         let offsets = f
             .get("point_offsets")
             .and_then(|t| t.f32s(&[Some(n), Some(3)]))?;
-        let scales = f.get("point_scales").and_then(|t| t.f32s(&[Some(n)]))?;
+        let scales = f
+            .get("block_scales")
+            .and_then(|t| t.f32s(&[Some(blocks), Some(k)]))?;
         if let Some(i) = scales.iter().position(|&s| s < 0.0) {
             return Err(format!(
-                "tensor point_scales: value {i} is {}, expected ≥ 0",
+                "tensor block_scales: value {i} is {}, expected ≥ 0",
                 scales[i]
             ));
         }
         let residuals = f
             .get("residuals")
             .and_then(|t| t.i8s(&[Some(n), Some(k)]))?;
-        let max_scale = scales.iter().copied().fold(0.0, f32::max);
         Ok(CompressedWeights {
             columns,
             block,
             order,
             rank,
             fits,
+            scales,
             offsets: offsets
                 .chunks_exact(3)
                 .map(|d| [d[0], d[1], d[2]])
                 .collect(),
-            scales,
             residuals,
-            max_scale,
         })
     }
 }
@@ -359,14 +385,15 @@ fn spread(v: u64) -> u64 {
 }
 
 /// One block: `w` holds the m × k (f32-exact) weights of its m points `pts`; writes the fit
-/// (4 rows of k), the points' offsets from the centroid, scales and residuals.
+/// (4 rows of k), the columns' residual scales, the points' offsets from the centroid and
+/// their residuals.
 fn compress_block(
     pts: &[[f64; 3]],
     w: &[f64],
     k: usize,
     fit: &mut [f32],
-    offsets: &mut [[f32; 3]],
     scales: &mut [f32],
+    offsets: &mut [[f32; 3]],
     residuals: &mut [i8],
 ) {
     let m = pts.len() as f64;
@@ -386,43 +413,99 @@ fn compress_block(
         }
     }
     let inv = regularised_inverse(s);
+    let mut r = vec![0.0; d.len()];
     for j in 0..k {
         let col = w[j..].iter().step_by(k);
         let avg = col.clone().sum::<f64>() / m;
         let mut t = [0.0; 3];
-        for (v, &wj) in d.iter().zip(col) {
+        for (v, &wj) in d.iter().zip(col.clone()) {
             for a in 0..3 {
                 t[a] += (v[a] - mean[a]) * (wj - avg);
             }
         }
         let g: [f64; 3] = std::array::from_fn(|a| (0..3).map(|b| inv[a][b] * t[b]).sum());
-        let a0 = avg - (0..3).map(|a| g[a] * mean[a]).sum::<f64>();
-        fit[j] = a0 as f32;
+        // The stored (f32) fit, and the residuals against it.
+        let a0 = (avg - (0..3).map(|a| g[a] * mean[a]).sum::<f64>()) as f32;
+        let g = g.map(|g| g as f32);
+        fit[j] = a0;
         for a in 0..3 {
-            fit[(a + 1) * k + j] = g[a] as f32;
+            fit[(a + 1) * k + j] = g[a];
         }
-    }
-    let mut r = vec![0.0; k];
-    for (i, v) in d.iter().enumerate() {
         let mut big = 0f64;
-        for j in 0..k {
-            let f = fit[j] as f64
-                + (0..3)
-                    .map(|a| fit[(a + 1) * k + j] as f64 * v[a])
-                    .sum::<f64>();
-            r[j] = w[i * k + j] - f;
-            big = big.max(r[j].abs());
+        for ((ri, v), &wj) in r.iter_mut().zip(&d).zip(col) {
+            *ri = wj - (a0 as f64 + (0..3).map(|a| g[a] as f64 * v[a]).sum::<f64>());
+            big = big.max(ri.abs());
         }
         let scale = residual_scale(big);
-        scales[i] = scale;
-        for (q, &rj) in residuals[i * k..(i + 1) * k].iter_mut().zip(&r) {
-            *q = if scale > 0.0 {
-                (rj / scale as f64).round().clamp(-127.0, 127.0) as i8
+        scales[j] = scale;
+        for (i, &ri) in r.iter().enumerate() {
+            residuals[i * k + j] = if scale > 0.0 {
+                (ri / scale as f64).round().clamp(-127.0, 127.0) as i8
             } else {
                 0
             };
         }
     }
+}
+
+/// Σₖ qₖ·bₖ for one point's i8 residuals: `rows` holds the (scaled) basis as x, y, z rows
+/// of `padded` entries.
+fn residual_row(q: &[i8], rows: &[f32], padded: usize) -> [f32; 3] {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has AVX2 and FMA (checked just above).
+        return unsafe { residual_row_avx2(q, rows, padded) };
+    }
+    dense_row(q, rows, padded)
+}
+
+/// 16 residuals at a time: i8 → i32 → f32, three FMAs per 8 into two sets of accumulators.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn residual_row_avx2(q: &[i8], rows: &[f32], padded: usize) -> [f32; 3] {
+    use std::arch::x86_64::*;
+    assert!(rows.len() >= 3 * padded && padded >= q.len());
+    let (bx, by, bz) = (
+        rows.as_ptr(),
+        rows[padded..].as_ptr(),
+        rows[2 * padded..].as_ptr(),
+    );
+    let mut acc = [_mm256_setzero_ps(); 6];
+    let full = q.len() / 16 * 16;
+    let mut o = 0;
+    // SAFETY: o + 16 ≤ q.len() ≤ padded, so every load is inside `q` and the rows.
+    unsafe {
+        while o < full {
+            let v = _mm_loadu_si128(q.as_ptr().add(o) as *const __m128i);
+            let lo = _mm256_cvtepi32_ps(_mm256_cvtepi8_epi32(v));
+            let hi = _mm256_cvtepi32_ps(_mm256_cvtepi8_epi32(_mm_srli_si128::<8>(v)));
+            acc[0] = _mm256_fmadd_ps(lo, _mm256_loadu_ps(bx.add(o)), acc[0]);
+            acc[1] = _mm256_fmadd_ps(lo, _mm256_loadu_ps(by.add(o)), acc[1]);
+            acc[2] = _mm256_fmadd_ps(lo, _mm256_loadu_ps(bz.add(o)), acc[2]);
+            acc[3] = _mm256_fmadd_ps(hi, _mm256_loadu_ps(bx.add(o + 8)), acc[3]);
+            acc[4] = _mm256_fmadd_ps(hi, _mm256_loadu_ps(by.add(o + 8)), acc[4]);
+            acc[5] = _mm256_fmadd_ps(hi, _mm256_loadu_ps(bz.add(o + 8)), acc[5]);
+            o += 16;
+        }
+    }
+    let sum = |a: __m256, b: __m256| {
+        let mut l = [0f32; 8];
+        // SAFETY: `l` holds 8 f32.
+        unsafe { _mm256_storeu_ps(l.as_mut_ptr(), _mm256_add_ps(a, b)) };
+        l.iter().sum::<f32>()
+    };
+    let mut out = [
+        sum(acc[0], acc[3]),
+        sum(acc[1], acc[4]),
+        sum(acc[2], acc[5]),
+    ];
+    for j in full..q.len() {
+        let v = q[j] as f32;
+        out[0] += v * rows[j];
+        out[1] += v * rows[padded + j];
+        out[2] += v * rows[2 * padded + j];
+    }
+    out
 }
 
 /// The smallest f32 s with 127·s ≥ `big`, so that every |r| ≤ `big` rounds to an i8 in
@@ -498,31 +581,47 @@ mod tests {
             w[2] = (40.0 * x[2]).sin();
         };
         let c = CompressedWeights::build(&pts, 3, 32, &f, &|_| {});
-        assert_eq!(c.stored_bytes(), 1000 * (3 + 20) + 32 * 3 * 4 * 4);
+        assert_eq!(c.stored_bytes(), 1000 * (3 + 16) + 32 * 3 * 5 * 4);
         let mut w = [0.0; 3];
         for p in 0..pts.len() {
             f(p, &mut w);
-            let i = c.rank[p] as usize;
             let got = c.row(p);
+            let s = c.scales(p);
             for j in 0..3 {
                 let want = w[j] as f32;
                 let err = (got[j] - want).abs();
-                assert!(
-                    err <= c.scales[i] / 2.0 + 2e-7 * want.abs().max(1.0),
-                    "{p} {j}"
-                );
+                assert!(err <= s[j] / 2.0 + 2e-7 * want.abs().max(1.0), "{p} {j}");
             }
         }
-        assert!(c.max_scale() > 0.0);
-        // Affine columns alone: the fit leaves only the regularisation's shrinkage
-        // (≈ 1e-9 of the gradient's contribution) and f32 rounding.
-        let affine = |p: usize, w: &mut [f64]| {
-            let x = pts[p];
-            w[0] = 0.5 + 2.0 * x[0] - x[2];
-            w[1] = -1.0 + x[1] + 0.3 * x[2];
+        // The rough column needs the coarsest steps; the affine one is near f32 rounding.
+        let max = |j: usize| {
+            c.scales
+                .iter()
+                .skip(j)
+                .step_by(3)
+                .fold(0f32, |a, &b| a.max(b))
         };
-        let c = CompressedWeights::build(&pts, 2, 32, &affine, &|_| {});
-        assert!(c.max_scale() * 127.0 < 1e-5, "{}", c.max_scale());
+        assert!(
+            max(2) > max(1) && max(1) > max(0),
+            "{} {} {}",
+            max(0),
+            max(1),
+            max(2)
+        );
+        assert!(max(0) * 127.0 < 1e-5, "{}", max(0));
+    }
+
+    #[test]
+    fn residual_row_matches_the_portable_product() {
+        let k = 37;
+        let padded = 40;
+        let q: Vec<i8> = (0..k).map(|j| ((j * 53) % 255) as i8).collect();
+        let rows: Vec<f32> = (0..3 * padded).map(|i| (i as f32 * 0.37).sin()).collect();
+        let fast = residual_row(&q, &rows, padded);
+        let slow = dense_row(&q, &rows, padded);
+        for c in 0..3 {
+            assert!((fast[c] - slow[c]).abs() < 1e-3, "{fast:?} {slow:?}");
+        }
     }
 
     #[test]
