@@ -1040,11 +1040,11 @@ mod tests {
             let dense = Binding::with_coords(coords, &cage, &pts, &|_| {}).unwrap();
             let packed = Binding::with_coords_compressed(coords, &cage, &pts, &|_| {}).unwrap();
             assert!(packed.is_compressed());
-            // K + 16 bytes per point and 20·K per block of 64.
+            // K + 16 bytes per point and 20·K per block of 128.
             let k = packed.columns;
             assert_eq!(
                 packed.stored_bytes(),
-                16000 * (k + 16) + 16000usize.div_ceil(64) * 20 * k
+                16000 * (k + 16) + 16000usize.div_ceil(128) * 20 * k
             );
             let mut from_dense = dense.clone();
             from_dense.compress(&pts);
@@ -1058,7 +1058,7 @@ mod tests {
                 let a = dense.deform_cage(&moved).unwrap();
                 let b = packed.deform_cage(&moved).unwrap();
                 let d = diameter(&moved);
-                // Measured: about 1.5e-4 of the cage's size with 64-point blocks over 16000
+                // Measured: about 2e-4 of the cage's size with 128-point blocks over 16000
                 // points (the dragon's 437,645 give far smaller blocks).
                 assert!(
                     b.error_bound > 0.0 && b.error_bound < 1e-3 * d,

@@ -35,10 +35,12 @@ use crate::safetensors::{self, Data};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Points per block (B) by default: 64 keeps the block fits at a quarter of the residuals'
-/// size for any K, and the fit good near the model's surface (measured on the Stanford
-/// dragon; see BENCHMARKS.md).
-pub const DEFAULT_BLOCK: usize = 64;
+/// Points per block (B) by default. Measured on the Stanford dragon in its 98-vertex box
+/// cage with Green coordinates (K = 290), bytes per point / deformation / bound (relative
+/// to the diagonal): B = 32: 487 / 50 ms / 1.3e-4; 64: 397 / 42 ms / 1.7e-4; 128: 351 /
+/// 34 ms / 2.0e-4; 256: 329 / (noisy) / 4.8e-4 (2 shared cores, load ≈ 2). 128 reads the
+/// fewest bytes before the bound grows fast.
+pub const DEFAULT_BLOCK: usize = 128;
 
 /// Blocks per parallel task.
 const BLOCKS_PER_TASK: usize = 16;
@@ -101,17 +103,19 @@ impl CompressedWeights {
                 let mut one = vec![0f64; k];
                 for (b, ids) in ids.chunks(block).enumerate() {
                     let m = ids.len();
-                    for (row, &p) in w.chunks_exact_mut(k.max(1)).zip(ids) {
+                    // Column-major (column j of the block at w[j·B..]), so that the fit reads
+                    // each column contiguously.
+                    for (i, &p) in ids.iter().enumerate() {
                         weights(p as usize, &mut one);
                         // The dense storage's f32 weights: the bound is relative to them.
-                        for (r, &v) in row.iter_mut().zip(&one) {
-                            *r = v as f32 as f64;
+                        for (j, &v) in one.iter().enumerate() {
+                            w[j * block + i] = v as f32 as f64;
                         }
                     }
                     let pts: Vec<[f64; 3]> = ids.iter().map(|&p| points[p as usize]).collect();
                     compress_block(
                         &pts,
-                        &w[..m * k],
+                        &w,
                         k,
                         &mut fit[b * 4 * k..(b + 1) * 4 * k],
                         &mut sc[b * k..(b + 1) * k],
@@ -384,7 +388,8 @@ fn spread(v: u64) -> u64 {
     x
 }
 
-/// One block: `w` holds the m × k (f32-exact) weights of its m points `pts`; writes the fit
+/// One block: `w` holds the (f32-exact) weights of its m points `pts`, column j at
+/// `w[j·B..j·B + m]` (B = `w.len() / k`, at least m); writes the fit
 /// (4 rows of k), the columns' residual scales, the points' offsets from the centroid and
 /// their residuals.
 fn compress_block(
@@ -414,11 +419,12 @@ fn compress_block(
     }
     let inv = regularised_inverse(s);
     let mut r = vec![0.0; d.len()];
+    let stride = w.len() / k.max(1);
     for j in 0..k {
-        let col = w[j..].iter().step_by(k);
-        let avg = col.clone().sum::<f64>() / m;
+        let col = &w[j * stride..j * stride + d.len()];
+        let avg = col.iter().sum::<f64>() / m;
         let mut t = [0.0; 3];
-        for (v, &wj) in d.iter().zip(col.clone()) {
+        for (v, &wj) in d.iter().zip(col) {
             for a in 0..3 {
                 t[a] += (v[a] - mean[a]) * (wj - avg);
             }
@@ -438,12 +444,12 @@ fn compress_block(
         }
         let scale = residual_scale(big);
         scales[j] = scale;
+        let inv = if scale > 0.0 { 1.0 / scale as f64 } else { 0.0 };
         for (i, &ri) in r.iter().enumerate() {
-            residuals[i * k + j] = if scale > 0.0 {
-                (ri / scale as f64).round().clamp(-127.0, 127.0) as i8
-            } else {
-                0
-            };
+            // Rounded half away from zero (`as` truncates); |ri·inv| ≤ 127 by the scale's
+            // choice, up to rounding, hence the clamp.
+            let x = ri * inv;
+            residuals[i * k + j] = ((x + 0.5f64.copysign(x)) as i32).clamp(-127, 127) as i8;
         }
     }
 }
