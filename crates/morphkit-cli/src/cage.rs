@@ -6,7 +6,7 @@ use crate::output::{check_not_input, write_atomic};
 use crate::progress::vertex_bar;
 use anyhow::Result;
 use clap::{Subcommand, ValueEnum};
-use morphkit::cage::binding::{Binding, Coords};
+use morphkit::cage::binding::{Binding, Coords, Storage};
 use morphkit::cage::deform_mesh::deform_mesh;
 use morphkit::cage::distance::min_distance;
 use morphkit::cage::inside::CageInterior;
@@ -23,6 +23,7 @@ use std::time::Instant;
   morphkit cage make dragon.ply --faces 500 -o cage.obj
   morphkit cage make part.stl --box 3 --margin 0.05 -o box.obj
   morphkit cage bind dragon.ply --cage cage.obj -o dragon.binding
+  morphkit cage bind dragon.ply --cage cage.obj --coords green --compress -o dragon.binding
   morphkit cage deform dragon.ply --binding dragon.binding --deformed cage_edited.obj -o out.ply
   morphkit cage deform dragon.ply --cage cage.obj --deformed cage_edited.obj --coords green -o out.ply
 
@@ -82,6 +83,12 @@ struct BindArgs {
     /// the dense result; `cage deform` prints the bound).
     #[arg(long, value_name = "TOL")]
     sparsify: Option<f64>,
+    /// Store the weights compressed: per block of 128 nearby vertices an affine fit of each
+    /// weight, plus 8-bit residuals (about a third of the dense size with Green coordinates,
+    /// so deformations read less; `cage deform` prints the bound on the difference from
+    /// the dense result). Not with --sparsify.
+    #[arg(long, conflicts_with = "sparsify")]
+    compress: bool,
     /// Output binding file (safetensors; see the README).
     #[arg(short, long = "output", value_name = "BINDING")]
     output: PathBuf,
@@ -232,6 +239,7 @@ fn bind(
     cage: &Cage3,
     cage_path: &Path,
     coords: Coords,
+    compress: bool,
 ) -> Result<Binding> {
     let (outside, first) = CageInterior::new(cage).outside(&mesh.positions);
     if let Some(first) = first {
@@ -254,9 +262,12 @@ fn bind(
         }
     }
     let bar = vertex_bar(mesh.positions.len());
-    let binding = Binding::with_coords(coords, cage, &mesh.positions, &|done| {
-        bar.set_position(done as u64)
-    })
+    let progress = |done: usize| bar.set_position(done as u64);
+    let binding = if compress {
+        Binding::with_coords_compressed(coords, cage, &mesh.positions, &progress)
+    } else {
+        Binding::with_coords(coords, cage, &mesh.positions, &progress)
+    }
     .map_err(|e| explain(e, &cage_path.display()))?;
     bar.finish_and_clear();
     Ok(binding)
@@ -274,7 +285,14 @@ fn bind_command(args: BindArgs) -> Result<()> {
     let mesh = read_mesh(&args.mesh).map_err(morphkit::Error::from)?;
     let cage = read_cage(&args.cage)?;
     let start = Instant::now();
-    let mut binding = bind(&mesh, &args.mesh, &cage, &args.cage, args.coords.coords())?;
+    let mut binding = bind(
+        &mesh,
+        &args.mesh,
+        &cage,
+        &args.cage,
+        args.coords.coords(),
+        args.compress,
+    )?;
     let seconds = start.elapsed().as_secs_f64();
     if let Some(tol) = args.sparsify {
         binding.sparsify(tol, cage.vertices.len());
@@ -288,7 +306,11 @@ fn bind_command(args: BindArgs) -> Result<()> {
         binding.columns,
         binding.coordinates,
         binding.stored_weights(),
-        if binding.is_sparse() { ", sparse" } else { "" },
+        match binding.storage() {
+            Storage::Dense => "",
+            Storage::Sparse => ", sparse",
+            Storage::Compressed => ", compressed: 8-bit residuals of block-affine fits",
+        },
         bytes.len() as f64 / 1e6
     );
     Ok(())
@@ -331,7 +353,7 @@ fn deform(args: DeformArgs) -> Result<()> {
         (None, Some(cage_path)) => {
             let cage = read_cage(cage_path)?;
             let coords = args.coords.unwrap_or(CoordsArg::Mvc).coords();
-            bind(&mesh, &args.mesh, &cage, cage_path, coords)?
+            bind(&mesh, &args.mesh, &cage, cage_path, coords, false)?
         }
         (None, None) => unreachable!("clap requires --binding or --cage"),
     };
@@ -358,10 +380,12 @@ fn deform(args: DeformArgs) -> Result<()> {
         mesh.positions.len(),
         binding.coordinates,
         seconds * 1e3,
-        if binding.is_sparse() {
-            format!(" (sparse binding: within {bound:.3e} of the dense result)")
-        } else {
-            String::new()
+        match binding.storage() {
+            Storage::Dense => String::new(),
+            s => format!(
+                " ({} binding: within {bound:.3e} of the dense result)",
+                s.name()
+            ),
         }
     );
     Ok(())

@@ -167,6 +167,96 @@ fn bind_then_deform_follows_the_cage() {
     );
 }
 
+/// The largest distance between the vertices of two meshes of the same vertex count.
+fn max_distance(a: &std::path::Path, b: &std::path::Path) -> f64 {
+    let (a, b) = (read_mesh(a).unwrap(), read_mesh(b).unwrap());
+    assert_eq!(a.positions.len(), b.positions.len());
+    a.positions
+        .iter()
+        .zip(&b.positions)
+        .map(|(p, q)| (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn compressed_binding_deforms_within_its_bound() {
+    let dir = scratch("cage-compressed");
+    sphere_and_box(&dir);
+    // A non-affine motion: each cage vertex pushed out along its own direction.
+    move_cage(&dir, "bent.obj", |p| {
+        let r = 1.0 + 0.2 * (3.0 * p[0]).sin() * p[2].cos();
+        [r * p[0], r * p[1] + 0.1 * p[0] * p[0], r * p[2]]
+    });
+    for coords in ["mvc", "green"] {
+        let mut outs = vec![];
+        for (name, extra) in [("dense", None), ("packed", Some("--compress"))] {
+            let binding = format!("{name}-{coords}.binding");
+            let mut args = vec![
+                "cage", "bind", "s.ply", "--cage", "box.obj", "--coords", coords, "-o", &binding,
+            ];
+            args.extend(extra);
+            let o = morphkit(&args, &dir);
+            assert!(o.status.success(), "{}", stderr(&o));
+            if extra.is_some() {
+                assert!(stdout(&o).contains("compressed"), "{}", stdout(&o));
+            }
+            let out = format!("{name}-{coords}.ply");
+            let o = morphkit(
+                &[
+                    "cage",
+                    "deform",
+                    "s.ply",
+                    "--binding",
+                    &binding,
+                    "--deformed",
+                    "bent.obj",
+                    "-o",
+                    &out,
+                ],
+                &dir,
+            );
+            assert!(o.status.success(), "{}", stderr(&o));
+            outs.push((out, stdout(&o)));
+        }
+        // "… (compressed binding: within 1.234e-4 of the dense result)"
+        let said = &outs[1].1;
+        let bound: f64 = said
+            .split("compressed binding: within ")
+            .nth(1)
+            .and_then(|t| t.split_whitespace().next())
+            .and_then(|t| t.parse().ok())
+            .unwrap_or_else(|| panic!("no bound in {said}"));
+        let d = max_distance(&dir.join(&outs[0].0), &dir.join(&outs[1].0));
+        // The bound is printed to 4 digits; f32 rounding adds about 1e-7 of the cage's size.
+        assert!(
+            d > 0.0 && d <= bound * 1.001 + 1e-6,
+            "{coords}: {d} > {bound}"
+        );
+        // 642 vertices make only 6 blocks of 128: the bound is still about 1 % of the
+        // sphere's diameter (the dragon's 3,400 blocks give 2e-4 of its diagonal).
+        assert!(bound < 0.05, "{coords}: {bound}");
+    }
+    // Compressed and sparse do not combine: a usage error.
+    let o = morphkit(
+        &[
+            "cage",
+            "bind",
+            "s.ply",
+            "--cage",
+            "box.obj",
+            "--compress",
+            "--sparsify",
+            "0.01",
+            "-o",
+            "x.binding",
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--sparsify"), "{}", stderr(&o));
+    assert!(!dir.join("x.binding").exists());
+}
+
 #[test]
 fn deform_rejects_what_does_not_fit() {
     let dir = scratch("cage-deform-bad");
