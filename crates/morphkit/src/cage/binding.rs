@@ -19,10 +19,12 @@
 //!
 //! - **Compress** ([`Binding::bind_compressed`], [`Binding::compress`]): block-affine
 //!   prediction of the weights over Morton-ordered blocks of points plus 8-bit residuals
-//!   ([`compressed_weights`](super::compressed_weights)): about K + 20 bytes per point
-//!   instead of 4·K, bound without holding the dense matrix. A moved point is within
-//!   (s/2)·Σₖ‖bₖ‖ of the dense product (s the largest residual scale, bₖ the basis vectors
-//!   relative to the deformed cage's centre); [`Deformed::error_bound`] reports it.
+//!   ([`compressed_weights`](super::compressed_weights)): K + 16 + 20·K/128 bytes per
+//!   point instead of 4·K, bound without holding the dense matrix. A moved point is within
+//!   ½·Σₖ sₖ‖bₖ‖ of the dense product (sₖ the residual scales of its block, bₖ the basis
+//!   vectors relative to the deformed cage's centre); [`Deformed::error_bound`] reports the
+//!   largest over blocks (plus the sparsification bound, if a sparse binding was
+//!   compressed).
 //!
 //! The binding file ([`Binding::encode`], [`Binding::parse`]) is a [safetensors](crate::safetensors)
 //! file; see the README's "Cage binding file" section for its tensors.
