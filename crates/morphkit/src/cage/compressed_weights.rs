@@ -112,22 +112,19 @@ impl CompressedWeights {
             .zip(order.par_chunks(task))
             .for_each(|((((res, sc), off), fit), ids)| {
                 let mut w = vec![0f64; block * k];
-                let mut one = vec![0f64; k];
                 for (b, ids) in ids.chunks(block).enumerate() {
                     let m = ids.len();
-                    // Column-major (column j of the block at w[j·B..]), so that the fit reads
-                    // each column contiguously.
-                    for (i, &p) in ids.iter().enumerate() {
-                        weights(p as usize, &mut one);
+                    for (row, &p) in w.chunks_exact_mut(k.max(1)).zip(ids) {
+                        weights(p as usize, row);
                         // The dense storage's f32 weights: the bound is relative to them.
-                        for (j, &v) in one.iter().enumerate() {
-                            w[j * block + i] = v as f32 as f64;
+                        for v in row.iter_mut() {
+                            *v = *v as f32 as f64;
                         }
                     }
                     let pts: Vec<[f64; 3]> = ids.iter().map(|&p| points[p as usize]).collect();
                     compress_block(
                         &pts,
-                        &w,
+                        &mut w[..m * k],
                         k,
                         &mut fit[b * 4 * k..(b + 1) * 4 * k],
                         &mut sc[b * k..(b + 1) * k],
@@ -400,13 +397,13 @@ fn spread(v: u64) -> u64 {
     x
 }
 
-/// One block: `w` holds the (f32-exact) weights of its m points `pts`, column j at
-/// `w[j·B..j·B + m]` (B = `w.len() / k`, at least m); writes the fit
-/// (4 rows of k), the columns' residual scales, the points' offsets from the centroid and
-/// their residuals.
+/// One block: `w` holds the m × k (f32-exact) weights of its m points `pts`, row-major
+/// (overwritten with the residuals); writes the fit (4 rows of k), the columns' residual
+/// scales, the points' offsets from the centroid and their quantised residuals. Every loop
+/// runs over the columns innermost, contiguously, so that it vectorises.
 fn compress_block(
     pts: &[[f64; 3]],
-    w: &[f64],
+    w: &mut [f64],
     k: usize,
     fit: &mut [f32],
     scales: &mut [f32],
@@ -418,7 +415,8 @@ fn compress_block(
     for (o, p) in offsets.iter_mut().zip(pts) {
         *o = std::array::from_fn(|a| (p[a] - c[a]) as f32);
     }
-    // Least squares over [1, d] with d the stored (f32) offsets: centred on their mean.
+    // Least squares over [1, d] with d the stored (f32) offsets, centred on their mean:
+    // G = S⁻¹ Σᵢ (dᵢ − d̄)(wᵢ − w̄), a = w̄ − G·d̄.
     let d: Vec<[f64; 3]> = offsets.iter().map(|o| o.map(f64::from)).collect();
     let mean: [f64; 3] = std::array::from_fn(|a| d.iter().map(|v| v[a]).sum::<f64>() / m);
     let mut s = [[0.0; 3]; 3];
@@ -430,38 +428,52 @@ fn compress_block(
         }
     }
     let inv = regularised_inverse(s);
-    let mut r = vec![0.0; d.len()];
-    let stride = w.len() / k.max(1);
+    let mut avg = vec![0.0; k];
+    for row in w.chunks_exact(k) {
+        for (a, &x) in avg.iter_mut().zip(row) {
+            *a += x;
+        }
+    }
+    avg.iter_mut().for_each(|a| *a /= m);
+    let mut t = vec![[0.0; 3]; k];
+    for (row, v) in w.chunks_exact(k).zip(&d) {
+        let e = [v[0] - mean[0], v[1] - mean[1], v[2] - mean[2]];
+        for ((t, &x), &a) in t.iter_mut().zip(row).zip(&avg) {
+            let y = x - a;
+            t[0] += e[0] * y;
+            t[1] += e[1] * y;
+            t[2] += e[2] * y;
+        }
+    }
+    // The stored (f32) fit; the residuals are taken against it.
+    let (a0, g) = fit.split_at_mut(k);
+    let (gx, rest) = g.split_at_mut(k);
+    let (gy, gz) = rest.split_at_mut(k);
     for j in 0..k {
-        let col = &w[j * stride..j * stride + d.len()];
-        let avg = col.iter().sum::<f64>() / m;
-        let mut t = [0.0; 3];
-        for (v, &wj) in d.iter().zip(col) {
-            for a in 0..3 {
-                t[a] += (v[a] - mean[a]) * (wj - avg);
-            }
+        let g: [f64; 3] = std::array::from_fn(|a| (0..3).map(|b| inv[a][b] * t[j][b]).sum());
+        a0[j] = (avg[j] - (0..3).map(|a| g[a] * mean[a]).sum::<f64>()) as f32;
+        [gx[j], gy[j], gz[j]] = g.map(|g| g as f32);
+    }
+    let mut big = vec![0.0f64; k];
+    for (row, v) in w.chunks_exact_mut(k).zip(&d) {
+        for j in 0..k {
+            let f = a0[j] as f64 + gx[j] as f64 * v[0] + gy[j] as f64 * v[1] + gz[j] as f64 * v[2];
+            row[j] -= f;
+            let r = row[j].abs();
+            big[j] = if r > big[j] { r } else { big[j] };
         }
-        let g: [f64; 3] = std::array::from_fn(|a| (0..3).map(|b| inv[a][b] * t[b]).sum());
-        // The stored (f32) fit, and the residuals against it.
-        let a0 = (avg - (0..3).map(|a| g[a] * mean[a]).sum::<f64>()) as f32;
-        let g = g.map(|g| g as f32);
-        fit[j] = a0;
-        for a in 0..3 {
-            fit[(a + 1) * k + j] = g[a];
-        }
-        let mut big = 0f64;
-        for ((ri, v), &wj) in r.iter_mut().zip(&d).zip(col) {
-            *ri = wj - (a0 as f64 + (0..3).map(|a| g[a] as f64 * v[a]).sum::<f64>());
-            big = big.max(ri.abs());
-        }
-        let scale = residual_scale(big);
-        scales[j] = scale;
-        let inv = if scale > 0.0 { 1.0 / scale as f64 } else { 0.0 };
-        for (i, &ri) in r.iter().enumerate() {
-            // Rounded half away from zero (`as` truncates); |ri·inv| ≤ 127 by the scale's
-            // choice, up to rounding, hence the clamp.
-            let x = ri * inv;
-            residuals[i * k + j] = ((x + 0.5f64.copysign(x)) as i32).clamp(-127, 127) as i8;
+    }
+    for ((s, b), inv) in scales.iter_mut().zip(&big).zip(avg.iter_mut()) {
+        *s = residual_scale(*b);
+        // avg now holds 1/s (0 where s = 0: every residual there is 0).
+        *inv = if *s > 0.0 { 1.0 / *s as f64 } else { 0.0 };
+    }
+    for (q, row) in residuals.chunks_exact_mut(k).zip(w.chunks_exact(k)) {
+        for ((q, &r), &inv) in q.iter_mut().zip(row).zip(&avg) {
+            // |r·inv| ≤ 127 by the scale's choice, up to rounding, hence the clamp; rounded
+            // half away from zero (`as` truncates).
+            let x = (r * inv).clamp(-127.0, 127.0);
+            *q = (x + 0.5f64.copysign(x)) as i8;
         }
     }
 }
