@@ -376,4 +376,14 @@ mod tests {
             .contains("truncated"));
         assert!(parse(b"abc").unwrap_err().contains("too short"));
     }
+
+    #[test]
+    fn i8_round_trip_and_dtype_check() {
+        let bytes = encode(&[("q", vec![2, 2], Data::I8(&[-127, 0, 5, 127]))], &[]);
+        let f = parse(&bytes).unwrap();
+        let q = f.get("q").unwrap();
+        assert_eq!(q.i8s(&[Some(2), Some(2)]).unwrap(), [-127, 0, 5, 127]);
+        assert!(q.f32s(&[None, None]).unwrap_err().contains("dtype I8"));
+        assert!(q.i8s(&[Some(4)]).unwrap_err().contains("shape [2, 2]"));
+    }
 }

@@ -1021,7 +1021,7 @@ mod tests {
         let cage = crate::cage::make::box_cage([[0.0; 3], [1.0; 3]], 2, 0.1).unwrap();
         let mut rng = crate::sample::Rng::new(7);
         let pts = (0..16000)
-            .map(|i| {
+            .map(|_| {
                 let v = [rng.normal(), rng.normal(), rng.normal()];
                 let r = 1.0 / norm(v);
                 [

@@ -543,7 +543,8 @@ unsafe fn residual_row_avx2(q: &[i8], rows: &[f32], padded: usize) -> [f32; 3] {
 fn residual_scale(big: f64) -> f32 {
     let mut s = (big / 127.0) as f32;
     while (s as f64) * 127.0 < big {
-        s = s.next_up();
+        // The next f32 up (s ≥ 0 and finite here).
+        s = f32::from_bits(s.to_bits() + 1);
     }
     s
 }
@@ -552,7 +553,7 @@ fn residual_scale(big: f64) -> f32 {
 /// eigenvalue (0 for S = 0: the fit is then constant).
 fn regularised_inverse(mut s: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
     let trace = s[0][0] + s[1][1] + s[2][2];
-    if !(trace > 0.0) {
+    if trace.is_nan() || trace <= 0.0 {
         return [[0.0; 3]; 3];
     }
     for (a, row) in s.iter_mut().enumerate() {
@@ -581,17 +582,11 @@ mod tests {
         assert!(rank.iter().all(|&r| r != u32::MAX));
         // Each run of 8 in Morton order is a 2 × 2 × 2 cube of the grid.
         for run in order.chunks(8) {
-            for c in 0..3 {
-                let lo = run
-                    .iter()
-                    .map(|&i| pts[i as usize][c])
-                    .fold(f64::MAX, f64::min);
-                let hi = run
-                    .iter()
-                    .map(|&i| pts[i as usize][c])
-                    .fold(f64::MIN, f64::max);
-                assert_eq!(hi - lo, 1.0, "{run:?}");
-            }
+            let span = |c: usize| {
+                let x = run.iter().map(|&i| pts[i as usize][c]);
+                x.clone().fold(f64::MIN, f64::max) - x.fold(f64::MAX, f64::min)
+            };
+            assert_eq!([span(0), span(1), span(2)], [1.0; 3], "{run:?}");
         }
     }
 
