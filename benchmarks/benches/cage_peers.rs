@@ -212,22 +212,7 @@ fn run_case(
         threads(),
     );
 
-    // Exact reproduction of the motion the coordinates are built to reproduce.
-    let motion = exact_motion(coords, diag);
-    let moved_cage: Vec<[f64; 3]> = cage.vertices.iter().map(&motion).collect();
-    let moved = binding.deform_cage(&moved_cage).unwrap();
-    let err = max_error(points, &moved.positions, &motion) / diag;
-    drop(moved);
-    let kind = match coords {
-        Coords::MeanValue => "affine",
-        Coords::Green => "similarity",
-    };
-    println!("{tag}: {kind} motion of the cage reproduced to {err:.1e} of the diagonal");
-    assert!(
-        err < CHECK_TOL,
-        "{tag}: the {kind} motion is reproduced only to {err:.1e} of the diagonal (expected < {CHECK_TOL:.0e})"
-    );
-
+    let err = check_exact_motion(&tag, coords, &binding, cage, points);
     // The twist, dense: the public call (basis + product into a new Vec), then the product
     // alone into a reused buffer.
     let load_deform = load();
@@ -294,6 +279,34 @@ fn run_case(
     (row, out.positions)
 }
 
+/// Checks that the binding reproduces the motion its coordinates are built to reproduce
+/// exactly (to within [`CHECK_TOL`] of the diagonal, plus the binding's own error bound);
+/// returns the error relative to the diagonal.
+fn check_exact_motion(
+    tag: &str,
+    coords: Coords,
+    binding: &Binding,
+    cage: &Cage3,
+    points: &[[f64; 3]],
+) -> f64 {
+    let diag = diagonal(&bbox(points));
+    let motion = exact_motion(coords, diag);
+    let moved_cage: Vec<[f64; 3]> = cage.vertices.iter().map(&motion).collect();
+    let moved = binding.deform_cage(&moved_cage).unwrap();
+    let err = max_error(points, &moved.positions, &motion) / diag;
+    let allowed = CHECK_TOL + moved.error_bound / diag;
+    let kind = match coords {
+        Coords::MeanValue => "affine",
+        Coords::Green => "similarity",
+    };
+    println!("{tag}: {kind} motion of the cage reproduced to {err:.1e} of the diagonal");
+    assert!(
+        err < allowed,
+        "{tag}: the {kind} motion is reproduced only to {err:.1e} of the diagonal (expected < {allowed:.1e})"
+    );
+    err
+}
+
 /// The compressed binding of one case: bind (peak memory reset first), the exact motion's
 /// reproduction (to within the bound), the twist timed; its deviation from `dense` (the dense
 /// deformation of the twist) if given. Returns the CSV columns from `compressed_bind_s` on and
@@ -319,17 +332,7 @@ fn run_compressed(
         "{tag}: bind {bind:.2} s, {mb:.0} MB stored ({:.1} bytes per point; load {load_bind:.2})",
         binding.stored_bytes() as f64 / n as f64
     );
-    let motion = exact_motion(coords, diag);
-    let moved_cage: Vec<[f64; 3]> = cage.vertices.iter().map(&motion).collect();
-    let moved = binding.deform_cage(&moved_cage).unwrap();
-    let err = max_error(points, &moved.positions, &motion) / diag;
-    let allowed = CHECK_TOL + moved.error_bound / diag;
-    drop(moved);
-    println!("{tag}: the exact motion reproduced to {err:.1e} of the diagonal");
-    assert!(
-        err < allowed,
-        "{tag}: the exact motion is reproduced only to {err:.1e} of the diagonal (expected < {allowed:.1e})"
-    );
+    check_exact_motion(&tag, coords, &binding, cage, points);
     let load_deform = load();
     let (t, out) = best_of(RUNS, || binding.deform_cage(deformed).unwrap());
     let bound = out.error_bound / diag;

@@ -185,12 +185,16 @@ impl Binding {
                 }
                 progress(done.fetch_add(pts.len(), Ordering::Relaxed) + pts.len());
             });
+        Binding::new(name, cage, points.len(), k, Weights::Dense(weights))
+    }
+
+    fn new(name: &str, cage: &Cage3, points: usize, columns: usize, weights: Weights) -> Binding {
         Binding {
             coordinates: name.to_string(),
             cage: cage.clone(),
-            points: points.len(),
-            columns: k,
-            weights: Weights::Dense(weights),
+            points,
+            columns,
+            weights,
             dropped: [0.0; 2],
         }
     }
@@ -234,14 +238,7 @@ impl Binding {
             &|p, w| coords.weights(points[p], w),
             progress,
         );
-        Binding {
-            coordinates: name.to_string(),
-            cage: cage.clone(),
-            points: points.len(),
-            columns: k,
-            weights: Weights::Compressed(compressed),
-            dropped: [0.0; 2],
-        }
+        Binding::new(name, cage, points.len(), k, Weights::Compressed(compressed))
     }
 
     /// [`Binding::with_coords`], compressed ([`Binding::bind_compressed`]).
@@ -252,9 +249,10 @@ impl Binding {
         progress: &(dyn Fn(usize) + Sync),
     ) -> Result<Binding, CageError> {
         let c = coords.of(cage)?;
+        let name = coords.name();
         Ok(Binding::bind_compressed(
             c.as_ref(),
-            coords.name(),
+            name,
             cage,
             points,
             progress,
@@ -740,26 +738,50 @@ impl ShiftedBasis {
     }
 }
 
+/// A weight the product reads: f32 (dense) or i8 (compressed residuals), each with its
+/// AVX2 kernel.
+pub(super) trait RowWeight: Copy + Into<f32> {
+    /// Σₖ wₖ·bₖ with AVX2 and FMA (see [`dense_row`]).
+    ///
+    /// # Safety
+    /// The CPU has AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn row_avx2(w: &[Self], rows: &[f32], padded: usize) -> [f32; 3];
+}
+
+impl RowWeight for f32 {
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn row_avx2(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
+        // SAFETY: the caller checked the CPU.
+        unsafe { dense_row_avx2(w, rows, padded) }
+    }
+}
+
 /// Σₖ wₖ·bₖ for one point: `rows` holds the basis as x, y, z rows of `padded` entries;
 /// the weights are f32, or i8 residuals ([`compressed_weights`](super::compressed_weights)).
-pub(super) fn dense_row<T: Copy + Into<f32>>(w: &[T], rows: &[f32], padded: usize) -> [f32; 3] {
+pub(super) fn dense_row<T: RowWeight>(w: &[T], rows: &[f32], padded: usize) -> [f32; 3] {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has AVX2 and FMA (checked just above).
-        return unsafe { dense_row_avx2(w, rows, padded) };
+        return unsafe { T::row_avx2(w, rows, padded) };
     }
     dense_row_portable(w, rows, padded)
 }
 
+/// The portable loop, compiled with AVX2 and FMA so that it vectorises 8 lanes wide.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn dense_row_avx2<T: Copy + Into<f32>>(w: &[T], rows: &[f32], padded: usize) -> [f32; 3] {
+unsafe fn dense_row_avx2(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
     dense_row_portable(w, rows, padded)
 }
 
 /// Eight independent accumulators per coordinate, so the compiler vectorises the sum.
 #[inline(always)]
-fn dense_row_portable<T: Copy + Into<f32>>(w: &[T], rows: &[f32], padded: usize) -> [f32; 3] {
+pub(super) fn dense_row_portable<T: Copy + Into<f32>>(
+    w: &[T],
+    rows: &[f32],
+    padded: usize,
+) -> [f32; 3] {
     let (bx, rest) = rows.split_at(padded);
     let (by, bz) = rest.split_at(padded);
     let mut acc = [[0f32; LANES]; 3];
@@ -832,18 +854,20 @@ fn norm(v: [f64; 3]) -> f64 {
 /// The largest distance between two points (the bounding-box diagonal bounds it; exact is
 /// O(n²) and cages are small, but the diagonal is enough for an error bound).
 fn diameter(points: &[[f64; 3]]) -> f64 {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for c in 0..3 {
-            lo[c] = lo[c].min(p[c]);
-            hi[c] = hi[c].max(p[c]);
-        }
-    }
-    if points.is_empty() {
-        return 0.0;
-    }
-    norm([hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]])
+    bounding_box(points).map_or(0.0, |[lo, hi]| {
+        norm([hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]])
+    })
+}
+
+/// The smallest box holding the points, `[min, max]`; `None` without points.
+pub(super) fn bounding_box(points: &[[f64; 3]]) -> Option<[[f64; 3]; 2]> {
+    let first = *points.first()?;
+    Some(points.iter().fold([first, first], |[lo, hi], p| {
+        [
+            std::array::from_fn(|k| lo[k].min(p[k])),
+            std::array::from_fn(|k| hi[k].max(p[k])),
+        ]
+    }))
 }
 
 #[cfg(test)]
@@ -940,12 +964,7 @@ mod tests {
         let a = dense.deform(&basis, 4);
         let b = sparse.deform(&basis, 4);
         assert!(b.error_bound > 0.0 && b.error_bound <= 0.05 * (10f64.sqrt() + 1.0) + 1e-9);
-        let worst = a
-            .positions
-            .iter()
-            .zip(&b.positions)
-            .map(|(p, q)| norm([p[0] - q[0], p[1] - q[1], p[2] - q[2]]))
-            .fold(0.0, f64::max);
+        let worst = max_distance(&a.positions, &b.positions);
         assert!(
             worst > 0.0 && worst <= b.error_bound + 1e-6,
             "{worst} > {}",
@@ -1015,6 +1034,14 @@ mod tests {
         ));
     }
 
+    /// The largest distance between corresponding points.
+    fn max_distance(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(p, q)| norm([p[0] - q[0], p[1] - q[1], p[2] - q[2]]))
+            .fold(0.0, f64::max)
+    }
+
     /// A smooth model: 16000 points on an ellipsoid, in a 2 × 2 box cage
     /// of [0, 1]³ enlarged by 0.1 (26 vertices, 48 faces).
     fn model_in_box() -> (Cage3, Vec<[f64; 3]>) {
@@ -1067,12 +1094,7 @@ mod tests {
                     "{coords:?}: {}",
                     b.error_bound / d
                 );
-                let worst = a
-                    .positions
-                    .iter()
-                    .zip(&b.positions)
-                    .map(|(p, q)| norm([p[0] - q[0], p[1] - q[1], p[2] - q[2]]))
-                    .fold(0.0, f64::max);
+                let worst = max_distance(&a.positions, &b.positions);
                 // Slack for f32 rounding: both products accumulate K terms of size about
                 // |wₖ|·‖bₖ‖ ≤ d in f32 (2^-24 ≈ 6e-8 relative each), observed ≈ 1e-7·d;
                 // 1e-6·d is well below the bound (≈ 1e-3·d) it is added to.

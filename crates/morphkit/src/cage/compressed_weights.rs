@@ -42,7 +42,7 @@
 //!   parts of the model — the affine fit is poor, that block's scales grow and so does the
 //!   bound (the largest over blocks); the result is never further than the bound says.
 
-use super::binding::dense_row;
+use super::binding::{bounding_box, dense_row, RowWeight};
 use crate::safetensors::{self, Data};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -134,8 +134,26 @@ impl CompressedWeights {
                 }
                 progress(done.fetch_add(ids.len(), Ordering::Relaxed) + ids.len());
             });
+        let parts = (fits, scales, offsets, residuals);
+        CompressedWeights::from_parts(columns, block, order, parts).expect("sorted indices")
+    }
+
+    /// The weights from their parts, checking that `order` is a permutation (the scatter
+    /// of [`CompressedWeights::deform_into`] relies on it); shapes are the caller's.
+    fn from_parts(
+        columns: usize,
+        block: usize,
+        order: Vec<u32>,
+        (fits, scales, offsets, residuals): (Vec<f32>, Vec<f32>, Vec<[f32; 3]>, Vec<i8>),
+    ) -> Result<CompressedWeights, String> {
+        let n = order.len();
         let rank = inverse(&order);
-        CompressedWeights {
+        if let Some(p) = rank.iter().position(|&r| r == u32::MAX) {
+            return Err(format!(
+                "tensor order: point {p} is missing (expected a permutation of 0..{n})"
+            ));
+        }
+        Ok(CompressedWeights {
             columns,
             block,
             order,
@@ -144,7 +162,7 @@ impl CompressedWeights {
             scales,
             offsets,
             residuals,
-        }
+        })
     }
 
     /// Points per block (B).
@@ -227,7 +245,7 @@ impl CompressedWeights {
                     let range = b * self.block..((b + 1) * self.block).min(self.order.len());
                     for i in range {
                         let d = self.offsets[i];
-                        let q = residual_row(&self.residuals[i * k..(i + 1) * k], scaled, padded);
+                        let q = dense_row(&self.residuals[i * k..(i + 1) * k], scaled, padded);
                         let y: [f64; 3] = std::array::from_fn(|c| {
                             let v =
                                 alpha[c] + g[0][c] * d[0] + g[1][c] * d[1] + g[2][c] * d[2] + q[c];
@@ -287,12 +305,6 @@ impl CompressedWeights {
         let n = points;
         let k = columns;
         let order = f.get("order").and_then(|t| t.u32s(&[Some(n)], n))?;
-        let rank = inverse(&order);
-        if let Some(p) = rank.iter().position(|&r| r == u32::MAX) {
-            return Err(format!(
-                "tensor order: point {p} is missing (expected a permutation of 0..{n})"
-            ));
-        }
         let blocks = n.div_ceil(block);
         let fits = f
             .get("block_fits")
@@ -312,19 +324,11 @@ impl CompressedWeights {
         let residuals = f
             .get("residuals")
             .and_then(|t| t.i8s(&[Some(n), Some(k)]))?;
-        Ok(CompressedWeights {
-            columns,
-            block,
-            order,
-            rank,
-            fits,
-            scales,
-            offsets: offsets
-                .chunks_exact(3)
-                .map(|d| [d[0], d[1], d[2]])
-                .collect(),
-            residuals,
-        })
+        let offsets = offsets
+            .chunks_exact(3)
+            .map(|d| [d[0], d[1], d[2]])
+            .collect();
+        CompressedWeights::from_parts(columns, block, order, (fits, scales, offsets, residuals))
     }
 }
 
@@ -355,14 +359,9 @@ fn inverse(order: &[u32]) -> Vec<u32> {
 /// The points' indices sorted by the Morton code of their positions over the bounding box
 /// (21 bits per axis; ties by index).
 pub fn morton_order(points: &[[f64; 3]]) -> Vec<u32> {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for c in 0..3 {
-            lo[c] = lo[c].min(p[c]);
-            hi[c] = hi[c].max(p[c]);
-        }
-    }
+    let Some([lo, hi]) = bounding_box(points) else {
+        return Vec::new();
+    };
     let cells = ((1u64 << 21) - 1) as f64;
     let scale: [f64; 3] = std::array::from_fn(|c| {
         if hi[c] > lo[c] {
@@ -478,15 +477,12 @@ fn compress_block(
     }
 }
 
-/// Σₖ qₖ·bₖ for one point's i8 residuals: `rows` holds the (scaled) basis as x, y, z rows
-/// of `padded` entries.
-fn residual_row(q: &[i8], rows: &[f32], padded: usize) -> [f32; 3] {
+impl RowWeight for i8 {
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-        // SAFETY: the CPU has AVX2 and FMA (checked just above).
-        return unsafe { residual_row_avx2(q, rows, padded) };
+    unsafe fn row_avx2(q: &[i8], rows: &[f32], padded: usize) -> [f32; 3] {
+        // SAFETY: the caller checked the CPU.
+        unsafe { residual_row_avx2(q, rows, padded) }
     }
-    dense_row(q, rows, padded)
 }
 
 /// 16 residuals at a time: i8 → i32 → f32, three FMAs per 8 into two sets of accumulators.
@@ -642,8 +638,8 @@ mod tests {
         let padded = 40;
         let q: Vec<i8> = (0..k).map(|j| ((j * 53) % 255) as i8).collect();
         let rows: Vec<f32> = (0..3 * padded).map(|i| (i as f32 * 0.37).sin()).collect();
-        let fast = residual_row(&q, &rows, padded);
-        let slow = dense_row(&q, &rows, padded);
+        let fast = dense_row(&q, &rows, padded);
+        let slow = super::super::binding::dense_row_portable(&q, &rows, padded);
         for c in 0..3 {
             assert!((fast[c] - slow[c]).abs() < 1e-3, "{fast:?} {slow:?}");
         }
