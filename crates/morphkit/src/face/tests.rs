@@ -151,13 +151,13 @@ fn model_file_round_trip_and_corruption() {
     // A wrong dtype in the header.
     let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
     let header = std::str::from_utf8(&bytes[8..8 + n]).unwrap();
-    let bad = header.replacen("\"dtype\":\"F64\"", "\"dtype\":\"I8\"", 1);
+    let bad = header.replacen("\"dtype\":\"F64\"", "\"dtype\":\"U8\"", 1);
     assert_eq!(bad.len(), header.len() - 1);
     let mut b2 = ((n - 1) as u64).to_le_bytes().to_vec();
     b2.extend_from_slice(bad.as_bytes());
     b2.extend_from_slice(&bytes[8 + n..]);
     let e = parse_model(&b2, "m.safetensors").unwrap_err().to_string();
-    assert!(e.contains("dtype I8"), "{e}");
+    assert!(e.contains("dtype U8"), "{e}");
     // A header length beyond the file.
     let mut b3 = bytes.clone();
     b3[..8].copy_from_slice(&(bytes.len() as u64).to_le_bytes());
