@@ -41,6 +41,22 @@
 //!   to the cage's surface, or a block that the Morton curve makes straddle two distant
 //!   parts of the model — the affine fit is poor, that block's scales grow and so does the
 //!   bound (the largest over blocks); the result is never further than the bound says.
+//!
+//! ```
+//! use morphkit::cage::compressed_weights::CompressedWeights;
+//! let pts: Vec<[f64; 3]> = (0..1000).map(|i| [(i % 10) as f64, (i / 10 % 10) as f64, (i / 100) as f64]).collect();
+//! // Two smooth "weights" of the position.
+//! let f = |p: usize, w: &mut [f64]| {
+//!     let x = pts[p];
+//!     w[0] = 1.0 / (1.0 + x[0] + x[1]);
+//!     w[1] = 1.0 - w[0];
+//! };
+//! let c = CompressedWeights::build(&pts, 2, 64, &f, &|_| {});
+//! let mut w = [0.0; 2];
+//! f(123, &mut w);
+//! let (got, steps) = (c.row(123), c.scales(123));
+//! assert!((got[0] - w[0] as f32).abs() <= steps[0] / 2.0 + 1e-7);
+//! ```
 
 use super::binding::{bounding_box, dense_row, RowWeight};
 use crate::safetensors::{self, Data};
@@ -567,6 +583,7 @@ fn regularised_inverse(mut s: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     #[test]
     fn morton_order_is_a_permutation_that_keeps_neighbours_together() {
@@ -642,6 +659,40 @@ mod tests {
         let slow = super::super::binding::dense_row_portable(&q, &rows, padded);
         for c in 0..3 {
             assert!((fast[c] - slow[c]).abs() < 1e-3, "{fast:?} {slow:?}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        /// Every reconstructed weight is within half its step of the f32 weight, for any
+        /// block size (partial last blocks, single-point blocks) and any point cloud.
+        #[test]
+        fn reconstruction_is_within_half_a_step(seed in 0u64..1000, n in 1usize..400,
+                                                block in 1usize..160, spread in 1e-3f64..1e3) {
+            let mut rng = crate::sample::Rng::new(seed);
+            let pts: Vec<[f64; 3]> = (0..n)
+                .map(|_| [rng.normal() * spread, rng.uniform() * spread, rng.normal() * spread])
+                .collect();
+            let f = |p: usize, w: &mut [f64]| {
+                let x = pts[p].map(|c| c / spread);
+                w[0] = (x[0] * x[1]).sin();
+                w[1] = 1.0 / (2.0 + x[2] * x[2]);
+                w[2] = 3.0 * x[0] - x[1] + 0.25;
+                w[3] = 1e-9 * x[2];
+            };
+            let c = CompressedWeights::build(&pts, 4, block, &f, &|_| {});
+            let mut w = [0.0; 4];
+            for p in 0..n {
+                f(p, &mut w);
+                let (got, s) = (c.row(p), c.scales(p));
+                for j in 0..4 {
+                    let want = w[j] as f32;
+                    // row() rounds the reconstruction to f32: half an ulp of the result.
+                    let slack = 1e-7 * want.abs().max(got[j].abs()) + f32::MIN_POSITIVE;
+                    prop_assert!((got[j] - want).abs() <= s[j] / 2.0 + slack,
+                        "point {} column {}: {} vs {} (step {})", p, j, got[j], want, s[j]);
+                }
+            }
         }
     }
 
