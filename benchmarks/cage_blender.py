@@ -157,6 +157,8 @@ def table(rows, runs):
     )
     print("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
+        if not r["bind_s"]:  # bound compressed only (MORPHKIT_CAGE_LARGE=compressed)
+            continue
         print(
             f"| {r['case']} | {int(r['vertices']):,} | {r['coords']} | {float(r['bind_s']):.2f} s "
             f"| {r['bind_load']} | {float(r['deform_ms']):.1f} ms | {float(r['deform_into_ms']):.1f} ms "
@@ -168,6 +170,15 @@ def table(rows, runs):
                 f"{r['case']} {r['coords']} sparsified (tol 1e-3): {float(r['sparse_weights']):.1f} "
                 f"weights per point, deformation {float(r['sparse_ms']):.1f} ms, error bound "
                 f"{float(r['sparse_bound']):.1e} of the diagonal"
+            )
+    for r in rows:
+        if r.get("compressed_ms"):
+            print(
+                f"{r['case']} {r['coords']} compressed: bind {float(r['compressed_bind_s']):.2f} s, "
+                f"{float(r['compressed_mb']):.0f} MB, deformation {float(r['compressed_ms']):.1f} ms "
+                f"(load {r['compressed_load']}), error bound {float(r['compressed_bound']):.1e} of "
+                f"the diagonal, max deviation from dense {r['compressed_dev']}, peak "
+                f"{r['compressed_peak_mib']} MiB"
             )
     dragon = {r["coords"]: r for r in rows if r["case"] == "dragon"}
     peers = [
