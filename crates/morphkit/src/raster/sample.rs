@@ -215,7 +215,8 @@ fn ceil_div(a: i64, b: i64) -> i64 {
 
 /// The pixels of `inner` (whose footprints are inside the image) that the vector RGB kernels
 /// take: positions whose lanes' 16.16 values (up to 16·2⁻¹⁶ px below the exact ones) are at
-/// least 0, 4-byte reads within rows (x0 < w − 2), positions that fit 16.16 in 32 bits (both
+/// least 0, 4-byte reads within rows (x0 < w − 2; w − 3 for AVX-512, which rounds x up by up
+/// to 1/256 px), positions that fit 16.16 in 32 bits (both
 /// sides below 32,768 px) and 32-bit offsets; whole groups of 8 for the AVX2 kernel, any
 /// run for the AVX-512 one. Empty (at the end of `inner`) when none.
 fn vector_range(img: &Image<u8>, span: [i64; 4], inner: &Range<usize>) -> Range<usize> {
@@ -228,13 +229,12 @@ fn vector_range(img: &Image<u8>, span: [i64; 4], inner: &Range<usize>) -> Range<
         && std::is_x86_feature_detected!("avx2")
     {
         let (w, h) = (img.width as i64, img.height as i64);
-        let r = inside_range(span, inner.end, [1, 1], [w - 3, h - 2]);
+        let wide = bilinear_avx512::available();
+        // The AVX-512 kernel rounds x up by up to 1/256 px first: one column less.
+        let right = if wide { w - 4 } else { w - 3 };
+        let r = inside_range(span, inner.end, [1, 1], [right, h - 2]);
         let r = r.start.max(inner.start)..r.end;
-        let len = if bilinear_avx512::available() {
-            r.len()
-        } else {
-            r.len() / 8 * 8
-        };
+        let len = if wide { r.len() } else { r.len() / 8 * 8 };
         return if len == 0 {
             none
         } else {
@@ -408,6 +408,7 @@ fn clamped_span<const C: usize, const OC: usize>(
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::FRAC;
+    use crate::raster::bilinear_avx512::prefetch;
     use std::arch::x86_64::*;
 
     /// From 40.24 positions to 16.16.
@@ -530,6 +531,9 @@ mod avx2 {
                 _mm256_add_epi32(x0, _mm256_add_epi32(x0, x0)),
             );
             let stride = self.stride;
+            let (x0s, y0s) = ((self.x >> FRAC) as usize, (self.y >> FRAC) as usize);
+            let rows = crate::raster::bilinear_avx512::PREFETCH_ROWS;
+            prefetch(data, (y0s + rows) * stride + x0s * 3, 27);
             let base = data.as_ptr() as *const i32;
             // SAFETY (all four): the caller guarantees every corner plus one byte is inside `data`.
             let p00 = unsafe { _mm256_i32gather_epi32::<1>(base, index) };

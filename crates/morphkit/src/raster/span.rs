@@ -150,7 +150,7 @@ mod tests {
                 let got = f32::from(fast[3 * k + ch]);
                 assert!(
                     (got - v).abs() <= 1.5,
-                    "start {start:?}, pixel {k} channel {ch}: {got} vs {v}"
+                    "start {start:?}, step {step:?}, {n} pixels: pixel {k} channel {ch}: {got} vs {v}"
                 );
             }
         }
