@@ -7,7 +7,8 @@
 //!   results are clamped to the sample range.
 //!
 //! Positions are quantised to 1/4096 px (the 8-bit bilinear fast path of
-//! [`affine_span`](crate::raster::span::affine_span) to 1/256 px).
+//! [`affine_span`](crate::raster::span::affine_span) to 1/256 px, horizontally to 1/128 px in
+//! its AVX-512 kernel).
 //! Outside the image the nearest edge pixel is used (clamp-to-edge). Images with alpha are
 //! interpolated premultiplied: colour = Σ wᵢ aᵢ cᵢ / Σ wᵢ aᵢ and alpha = Σ wᵢ aᵢ, so that
 //! transparent pixels do not bleed their (meaningless) colour into the result. Where every
@@ -133,9 +134,10 @@ pub fn sample<T: Sample>(
 
 /// Bilinear interpolation of an 8-bit image without alpha along an affine span, in fixed
 /// point: positions advance by integer steps with 24 fractional bits (drift below 1e-4 px
-/// over 4096 px), weights have 8 bits (positions rounded to 1/256 px). The pixels whose
-/// 2 × 2 footprint is inside the image (a contiguous run, as positions move linearly) run
-/// without clamping, most of them in the vector kernel; only the others are clamped.
+/// over 4096 px), weights have 8 bits (positions rounded to 1/256 px; horizontal ones to
+/// 1/128 px in the AVX-512 kernel). The pixels whose 2 × 2 footprint is inside the image (a
+/// contiguous run, as positions move linearly) run without clamping, most of them in a vector
+/// kernel (AVX-512 VBMI where the CPU has it, else AVX2); only the others are clamped.
 pub(crate) fn bilinear_span_u8(
     img: &Image<u8>,
     out: &mut [u8],

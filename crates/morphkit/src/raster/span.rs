@@ -4,7 +4,8 @@
 //! [`affine_span`] handles a span whose source positions advance by a constant step (the
 //! piecewise affine warp, and any warp evaluated on a coarse grid and interpolated). 8-bit
 //! images without alpha under bilinear interpolation take a fixed-point fast path (weights in
-//! 1/256, exact to ±1 of the f32 result); everything else goes through
+//! 1/256 px, 1/128 px horizontally in the AVX-512 kernel; within ±1.5 levels of the f32
+//! result, tested); everything else goes through
 //! [`sample`](crate::raster::sample::sample).
 
 use crate::raster::sample::{sample, Interpolation};
