@@ -480,7 +480,20 @@ fn average_of_images() {
         &dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(read_image(&dir.join("avg.png")).unwrap() == read_image(&dir.join("mid.png")).unwrap());
+    // Equal up to rounding: the fused frame blends before rounding, the average after
+    // rounding each warp.
+    let (AnyImage::U8(avg), AnyImage::U8(mid)) = (
+        read_image(&dir.join("avg.png")).unwrap(),
+        read_image(&dir.join("mid.png")).unwrap(),
+    ) else {
+        panic!("8-bit images")
+    };
+    assert_eq!((avg.width, avg.height), (mid.width, mid.height));
+    assert!(avg
+        .data
+        .iter()
+        .zip(&mid.data)
+        .all(|(a, m)| a.abs_diff(*m) <= 1));
     assert_input_error(
         &morphkit(
             &[

@@ -3,7 +3,8 @@
 //! # Definition
 //! The mean shape is the point-wise mean of the point sets, P̄ = (1/m) Σₖ Pₖ. Every image is
 //! warped so that its points land on P̄ (the same warp for all), and the warped images are
-//! averaged sample by sample. With m = 2 this is the morph frame at t = ½.
+//! averaged sample by sample. With m = 2 this is the morph frame at t = ½ (up to rounding: the
+//! frame's fused kernel blends before rounding).
 //!
 //! # Complexity
 //! m warps and one accumulation pass per image; memory for one f32 accumulator image.
