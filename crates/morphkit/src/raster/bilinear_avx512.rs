@@ -1,4 +1,4 @@
-//! The 8-bit RGB bilinear span kernel with AVX-512 (F, BW, VBMI): sixteen pixels per step,
+//! The 8-bit RGB bilinear span kernel with AVX-512 (F, BW, VBMI; and BMI2): sixteen pixels per step,
 //! with the corners fetched by byte permutes instead of gathers.
 //!
 //! Along an affine span, sixteen consecutive output pixels usually sample a short stretch of
@@ -19,7 +19,8 @@
 //! result rounded once: (h + 16384 + 64) >> 7. A morph frame blends the two images' h the
 //! same way (t in 1/256) before that single rounding. Horizontal positions are thus quantised
 //! to 1/128 px (OpenCV's remap uses 1/32 px), vertical ones to 1/256 px; results are within
-//! ±2 levels of the f32 sampler (tested), and exact at pixel centres.
+//! ±1.5 levels of the f32 sampler (±2 for a morph frame's blend; both tested), and exact at
+//! pixel centres.
 //!
 //! Measured on the 4096² benchmark warp (`benchmarks/warp.sh`), this replaced the AVX2
 //! kernel where the CPU has AVX-512 VBMI; see BENCHMARKS.md.
