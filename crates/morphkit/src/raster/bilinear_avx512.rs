@@ -1,5 +1,5 @@
-//! The 8-bit RGB bilinear span kernel with AVX-512 (F, BW, VBMI; and BMI2): sixteen pixels per step,
-//! with the corners fetched by byte permutes instead of gathers.
+//! The 8-bit RGB bilinear span kernel with AVX-512 (F, BW, VBMI; and BMI2): sixteen pixels
+//! per step, with the corners fetched by byte permutes instead of gathers.
 //!
 //! Along an affine span, sixteen consecutive output pixels usually sample a short stretch of
 //! at most two source rows: when their x0 (the left corners' column) spans at most 19
