@@ -9,7 +9,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use morphkit::cage::green_3d::Green3;
 use morphkit::cage::mean_value_3d::MeanValue3;
 use morphkit::cage::{Cage3, Coordinates3};
-use morphkit::sample::Rng;
+use morphkit::random::Rng;
 use std::hint::black_box;
 
 /// The unit cube, each side an n × n grid of squares split into two triangles, outward.

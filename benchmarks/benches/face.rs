@@ -9,7 +9,7 @@
 use morphkit::face::synth::Generator;
 use morphkit::face::{build_model, BuildOptions, ComponentCount};
 use morphkit::mesh::{encode_mesh, Mesh, MeshFormat, WriteOptions};
-use morphkit::sample::Rng;
+use morphkit::random::Rng;
 use morphkit_benchmarks::best_of;
 use std::time::Instant;
 

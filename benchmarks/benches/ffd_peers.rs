@@ -6,7 +6,7 @@
 //! `cargo bench -p morphkit-benchmarks --bench ffd_peers` (or `benchmarks/ffd.sh`).
 //! `BLENDER=/path/to/blender` picks the Blender binary; `BLENDER=none` skips Blender.
 //!
-//! Inputs: 10M points uniform in [0, 1)³ (`morphkit::sample::Rng`, seed 2), of which the 1M
+//! Inputs: 10M points uniform in [0, 1)³ (`morphkit::random::Rng`, seed 2), of which the 1M
 //! and 5M sets are the first 1M and 5M; a degree-(3, 3, 3) Bernstein lattice over the unit
 //! cube, every control point moved by a uniform random offset in [−0.05, 0.05)³ (seed 1).
 //!
@@ -19,7 +19,7 @@
 
 use gmac::morph::{design_block::DesignBlock, ffd::FreeFormDeformer};
 use morphkit::ffd::{Basis, Ffd, Lattice};
-use morphkit::sample::Rng;
+use morphkit::random::Rng;
 use morphkit_benchmarks::best_of;
 use std::path::{Path, PathBuf};
 use std::process::Command;

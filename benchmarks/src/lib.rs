@@ -1,7 +1,7 @@
 //! Shared pieces of morphkit's benchmarks: the named input sets and a best-of-k timer.
 
 use morphkit::geom::Point2;
-use morphkit::sample;
+use morphkit::random;
 use std::time::{Duration, Instant};
 
 /// A named benchmark input.
@@ -21,23 +21,23 @@ pub fn delaunay_datasets(scale: usize) -> Vec<Dataset> {
     vec![
         d(
             &format!("uniform {}k", 10 / s.min(10)),
-            sample::uniform(10_000 / s, 1, 1000.0),
+            random::uniform(10_000 / s, 1, 1000.0),
         ),
         d(
             &format!("uniform {}k", 100 / s),
-            sample::uniform(100_000 / s, 2, 1000.0),
+            random::uniform(100_000 / s, 2, 1000.0),
         ),
         d(
             &format!("uniform {}k", 1000 / s),
-            sample::uniform(1_000_000 / s, 3, 1000.0),
+            random::uniform(1_000_000 / s, 3, 1000.0),
         ),
         d(
             &format!("clustered {}k", 1000 / s),
-            sample::clustered(1_000_000 / s, 20, 4, 1000.0),
+            random::clustered(1_000_000 / s, 20, 4, 1000.0),
         ),
         d(
             &format!("jittered grid {}k", 1000 / s),
-            sample::grid(1_000_000 / s, 0.5, 5),
+            random::grid(1_000_000 / s, 0.5, 5),
         ),
     ]
 }

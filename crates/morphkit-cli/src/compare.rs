@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use morphkit::points::{parse_points, PointFormat};
 use morphkit::triangulation::validate::validate;
 use morphkit::triangulation::{
-    angle_vector, compare_angle_vectors, first_difference, json, QualityReport,
+    angle_vector, compare_angle_vectors, first_difference, file, QualityReport,
 };
 use std::cmp::Ordering;
 use std::path::PathBuf;
@@ -36,7 +36,7 @@ pub fn run(args: Args) -> Result<()> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| bad_input(format!("{name}: cannot read: {e}")))?;
         let points = parse_points(&text, PointFormat::Json, name)?;
-        let t = json::parse_triangles(&text, &points).with_context(|| name.to_string())?;
+        let t = file::parse_triangles(&text, &points).with_context(|| name.to_string())?;
         validate(&points, &t)
             .map_err(|e| bad_input(format!("{name}: not a valid triangulation: {e}")))?;
         Ok((points, t))

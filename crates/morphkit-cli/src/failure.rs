@@ -25,7 +25,7 @@ fn is_input_error(e: &anyhow::Error) -> bool {
 fn is_library_input_error(c: &(dyn std::error::Error + 'static)) -> bool {
     c.is::<morphkit::points::PointsError>()
         || c.is::<morphkit::triangulation::TriangulationError>()
-        || c.is::<morphkit::triangulation::json::TrianglesError>()
+        || c.is::<morphkit::triangulation::file::TrianglesError>()
         || c.is::<morphkit::warp::WarpError>()
         || c.is::<morphkit::morph::MorphError>()
         || c.is::<morphkit::morph::AverageError>()

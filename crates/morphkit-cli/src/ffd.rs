@@ -9,7 +9,7 @@ use morphkit::ffd::deform_mesh::{deform_mesh, jacobian_dets, transform_normals};
 use morphkit::ffd::direct_manipulation::drag;
 use morphkit::ffd::image_warp::{fold_count, warp_image};
 use morphkit::ffd::jacobian::det_colour;
-use morphkit::ffd::json::{read_lattice, to_json};
+use morphkit::ffd::lattice_file::{read_lattice, to_json};
 use morphkit::ffd::volume::preserve_volume;
 use morphkit::ffd::JacobianStats;
 use morphkit::ffd::{Basis, Ffd, Lattice, Sequence};

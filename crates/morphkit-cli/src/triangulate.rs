@@ -9,7 +9,7 @@ use morphkit::points::read_points;
 use morphkit::triangulation::svg::{to_svg, SvgOptions};
 use morphkit::triangulation::validate::non_delaunay_edges;
 use morphkit::triangulation::{
-    delaunay, flip_to_delaunay, json, naive, EdgeOrder, QualityReport, Triangulation,
+    delaunay, flip_to_delaunay, file, naive, EdgeOrder, QualityReport, Triangulation,
 };
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -99,7 +99,7 @@ pub fn run(args: Args) -> Result<()> {
     report_duplicates(&name, &t);
     for (path, kind) in args.outputs.iter().zip(kinds) {
         let text = match kind {
-            Kind::Json => json::to_json(&points, &t),
+            Kind::Json => file::to_json(&points, &t),
             Kind::Svg => to_svg(
                 &points,
                 &t,
@@ -130,7 +130,7 @@ fn start_of_flip(path: &Path, points: &[Point2], order: EdgeOrder) -> Result<Tri
         let value: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| bad_input(format!("{name}: invalid JSON: {e}")))?;
         if value.get("triangles").is_some() {
-            let t = json::triangles_from_value(&value, points).with_context(|| name.clone())?;
+            let t = file::triangles_from_value(&value, points).with_context(|| name.clone())?;
             morphkit::triangulation::validate::validate(points, &t).map_err(|e| {
                 bad_input(format!(
                     "{name}: the triangles are not a triangulation of the points' convex hull: {e}"

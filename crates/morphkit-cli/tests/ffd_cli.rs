@@ -4,7 +4,7 @@
 mod common;
 
 use common::{assert_input_error, morphkit, scratch, stderr, stdout};
-use morphkit::ffd::json::read_lattice;
+use morphkit::ffd::lattice_file::read_lattice;
 use morphkit::ffd::{Ffd, Sequence};
 use morphkit::points::read_points;
 use morphkit::raster::io::{encode_image, read_image};

@@ -12,9 +12,9 @@ fn main() {
         .unwrap_or(100_000);
     let kind = std::env::args().nth(2).unwrap_or_else(|| "uniform".into());
     let points = match kind.as_str() {
-        "grid" => morphkit::sample::grid(n, 0.5, 5),
-        "clustered" => morphkit::sample::clustered(n, 20, 4, 1000.0),
-        _ => morphkit::sample::uniform(n, 3, 1000.0),
+        "grid" => morphkit::random::grid(n, 0.5, 5),
+        "clustered" => morphkit::random::clustered(n, 20, 4, 1000.0),
+        _ => morphkit::random::uniform(n, 3, 1000.0),
     };
     let start = Instant::now();
     let t = delaunay(&points).expect("random points triangulate");

@@ -4,7 +4,7 @@
 //!
 //! The library is layered; each module only uses the ones below it:
 //! - [`geom`] — points, exact predicates (Shewchuk's, via `robust`), barycentric coordinates;
-//!   [`points`] — reading point-set files; [`safetensors`] — the container of our data files; [`sample`] — reproducible point sets.
+//!   [`points`] — reading point-set files; [`safetensors`] — the container of our data files; [`random`] — reproducible random numbers and point sets.
 //! - [`triangulation`] — Delaunay, the naive O(n³) triangulation, Lawson flips, quality
 //!   measures, point location; [`raster`] — image buffers, sampling, triangle scan
 //!   conversion; [`mesh`] — the polygon mesh and its files (OBJ, PLY, STL, OFF), volume,
@@ -24,7 +24,7 @@
 //! ```
 //! use morphkit::geom::Point2;
 //! use morphkit::triangulation::{delaunay, QualityReport};
-//! let pts = morphkit::sample::uniform(100, 42, 512.0);
+//! let pts = morphkit::random::uniform(100, 42, 512.0);
 //! let t = delaunay(&pts).unwrap();
 //! let q = QualityReport::new(&pts, &t);
 //! assert!(q.min_angle_deg > 0.0);
@@ -36,11 +36,12 @@ pub mod ffd;
 pub mod geom;
 pub mod mesh;
 pub mod morph;
+pub mod number_text;
 pub mod points;
 pub mod raster;
 pub mod render;
 pub mod safetensors;
-pub mod sample;
+pub mod random;
 pub mod triangulation;
 pub mod warp;
 
@@ -54,7 +55,7 @@ pub enum Error {
     #[error(transparent)]
     Triangulation(#[from] triangulation::TriangulationError),
     #[error(transparent)]
-    Triangles(#[from] triangulation::json::TrianglesError),
+    Triangles(#[from] triangulation::file::TrianglesError),
     #[error(transparent)]
     Image(#[from] raster::io::ImageIoError),
     #[error(transparent)]

@@ -20,6 +20,7 @@
 //! ```
 
 use crate::geom::Point2;
+use crate::number_text::json_number;
 use std::fmt;
 use std::path::Path;
 
@@ -300,11 +301,6 @@ pub fn format_points(points: &[Point2], format: PointFormat) -> String {
         }
     }
     s
-}
-
-/// A finite f64 as a JSON number that parses back to the same value.
-pub fn json_number(x: f64) -> String {
-    serde_json::Number::from_f64(x).map_or_else(|| "null".into(), |n| n.to_string())
 }
 
 #[cfg(test)]

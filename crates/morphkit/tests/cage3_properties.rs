@@ -8,7 +8,7 @@ use morphkit::cage::green_3d::Green3;
 use morphkit::cage::mean_value_3d::{MeanValue3, SNAP_TOLERANCE};
 use morphkit::cage::{Cage3, Coordinates3};
 use morphkit::mesh::primitives::icosphere;
-use morphkit::sample::Rng;
+use morphkit::random::Rng;
 use proptest::prelude::*;
 
 /// [0, 1]³, each side an n × n grid of squares cut into two triangles, normals out.

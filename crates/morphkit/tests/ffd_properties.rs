@@ -5,7 +5,7 @@
 
 use morphkit::ffd::direct_manipulation::drag;
 use morphkit::ffd::{Basis, Ffd, Lattice};
-use morphkit::sample::Rng;
+use morphkit::random::Rng;
 use proptest::prelude::*;
 
 /// A lattice with random origin, skewed axes and divisions.
@@ -197,14 +197,14 @@ proptest! {
     /// with a byte changed or cut short.
     #[test]
     fn lattice_parser_never_panics(text in ".{0,200}", seed in any::<u64>(), cut in 0usize..400, byte in any::<u8>()) {
-        let _ = morphkit::ffd::json::parse_lattice(&text, "fuzz.json");
+        let _ = morphkit::ffd::lattice_file::parse_lattice(&text, "fuzz.json");
         let lat = random_lattice(basis_of(seed % 2 == 0), seed, 3);
-        let mut valid = morphkit::ffd::json::to_json(&lat).into_bytes();
+        let mut valid = morphkit::ffd::lattice_file::to_json(&lat).into_bytes();
         let at = cut % valid.len();
         valid[at] = byte;
         valid.truncate(at + 1 + (seed % 50) as usize);
         if let Ok(s) = std::str::from_utf8(&valid) {
-            let _ = morphkit::ffd::json::parse_lattice(s, "fuzz.json");
+            let _ = morphkit::ffd::lattice_file::parse_lattice(s, "fuzz.json");
         }
     }
 }

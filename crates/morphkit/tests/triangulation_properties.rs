@@ -5,7 +5,7 @@
 //! angle vector.
 
 use morphkit::geom::{incircle, Point2};
-use morphkit::sample;
+use morphkit::random;
 use morphkit::triangulation::validate::{is_delaunay, validate};
 use morphkit::triangulation::{
     angle_vector, compare_angle_vectors, delaunay, flip_to_delaunay, locate, naive, EdgeOrder,
@@ -38,14 +38,14 @@ fn check_delaunay(points: &[Point2]) -> Triangulation {
 
 /// Point sets of every kind the issue names, from a seed.
 fn point_set() -> impl Strategy<Value = Vec<Point2>> {
-    let uniform = (3usize..200, any::<u64>()).prop_map(|(n, s)| sample::uniform(n, s, 100.0));
+    let uniform = (3usize..200, any::<u64>()).prop_map(|(n, s)| random::uniform(n, s, 100.0));
     let clustered = (3usize..200, 1usize..5, any::<u64>())
-        .prop_map(|(n, c, s)| sample::clustered(n, c, s, 100.0));
-    let grid = (3usize..150).prop_map(|n| sample::grid(n.max(4), 0.0, 0));
-    let jittered = (4usize..150, any::<u64>()).prop_map(|(n, s)| sample::grid(n, 1e-12, s));
+        .prop_map(|(n, c, s)| random::clustered(n, c, s, 100.0));
+    let grid = (3usize..150).prop_map(|n| random::grid(n.max(4), 0.0, 0));
+    let jittered = (4usize..150, any::<u64>()).prop_map(|(n, s)| random::grid(n, 1e-12, s));
     // Points on a circle (co-circular up to rounding) plus its centre.
     let circle = (4usize..60, any::<u64>()).prop_map(|(n, s)| {
-        let mut r = sample::Rng::new(s);
+        let mut r = random::Rng::new(s);
         let mut v: Vec<Point2> = (0..n)
             .map(|_| {
                 let a = r.uniform() * std::f64::consts::TAU;
@@ -57,7 +57,7 @@ fn point_set() -> impl Strategy<Value = Vec<Point2>> {
     });
     // Nearly collinear: a line with perturbations of a few ulps, and one point off the line.
     let near_line = (3usize..80, any::<u64>()).prop_map(|(n, s)| {
-        let mut r = sample::Rng::new(s);
+        let mut r = random::Rng::new(s);
         let mut v: Vec<Point2> = (0..n)
             .map(|_| {
                 let x = r.uniform() * 1e3;
@@ -82,7 +82,7 @@ fn point_set() -> impl Strategy<Value = Vec<Point2>> {
         ],
     )
         .prop_map(|(n, s, k)| {
-            let mut v = sample::uniform(n, s, 1.0);
+            let mut v = random::uniform(n, s, 1.0);
             v.iter_mut()
                 .for_each(|p| *p = Point2::new(p.x * k + 3.0 * k, p.y * k - 7.0 * k));
             let copies: Vec<Point2> = v.iter().step_by(5).copied().collect();
@@ -125,7 +125,7 @@ proptest! {
     /// naive in both orders, and every partially flipped one on the way to Delaunay.
     #[test]
     fn delaunay_has_the_largest_angle_vector(n in 4usize..80, seed in any::<u64>(), cut in 0usize..20) {
-        let points = sample::uniform(n, seed, 100.0); // general position with probability 1
+        let points = random::uniform(n, seed, 100.0); // general position with probability 1
         let best = angle_vector(&points, &delaunay(&points).unwrap());
         for order in [EdgeOrder::Input, EdgeOrder::Shortest] {
             let mut t = naive(&points, order).unwrap();
@@ -140,7 +140,7 @@ proptest! {
     /// Each flip increases the angle vector (Lawson's argument, step by step).
     #[test]
     fn every_flip_improves_the_angle_vector(n in 4usize..40, seed in any::<u64>()) {
-        let points = sample::uniform(n, seed, 100.0);
+        let points = random::uniform(n, seed, 100.0);
         let mut t = naive(&points, EdgeOrder::Input).unwrap();
         let mut previous = angle_vector(&points, &t);
         loop {
@@ -202,7 +202,7 @@ fn tiny_triangle_is_not_collinear() {
 #[test]
 fn large_exact_grid_is_valid() {
     // 100 × 100 lattice: every quad is co-circular.
-    let points = sample::grid(10_000, 0.0, 0);
+    let points = random::grid(10_000, 0.0, 0);
     let t = delaunay(&points).unwrap();
     validate(&points, &t).unwrap();
     assert!(is_delaunay(&points, &t));
@@ -212,11 +212,21 @@ fn large_exact_grid_is_valid() {
 #[test]
 fn large_random_sets_are_valid_and_delaunay() {
     for points in [
-        sample::uniform(200_000, 11, 1e3),
-        sample::clustered(100_000, 7, 12, 1e3),
+        random::uniform(200_000, 11, 1e3),
+        random::clustered(100_000, 7, 12, 1e3),
     ] {
         let t = delaunay(&points).unwrap();
         validate(&points, &t).unwrap();
         assert!(is_delaunay(&points, &t));
     }
+}
+
+/// A triangulation file is also a point file: `points` reads back the sites it was made of.
+#[test]
+fn triangulation_file_reads_as_a_point_file() {
+    let pts = random::uniform(30, 1, 10.0);
+    let t = delaunay(&pts).unwrap();
+    let text = morphkit::triangulation::file::to_json(&pts, &t);
+    let back = morphkit::points::parse_points(&text, morphkit::points::PointFormat::Json, "t");
+    assert_eq!(back.unwrap(), pts);
 }

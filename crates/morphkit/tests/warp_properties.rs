@@ -5,7 +5,7 @@
 use morphkit::geom::{orient2d, Point2};
 use morphkit::raster::sample::sample;
 use morphkit::raster::{Image, Interpolation};
-use morphkit::sample::{self as samples, Rng};
+use morphkit::random::{self as samples, Rng};
 use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine};
 use proptest::prelude::*;
 
@@ -409,11 +409,11 @@ fn antialiasing_where_the_warp_shrinks() {
     );
     assert!(spread(&smooth) < 5.0, "supersampled: {}", spread(&smooth));
     assert_eq!(
-        morphkit::warp::piecewise_affine::supersampling(&[4.0, 0.0, 0.0, 0.0, 4.0, 0.0]),
+        morphkit::raster::affine_triangles::supersampling(&[4.0, 0.0, 0.0, 0.0, 4.0, 0.0]),
         4
     );
     assert_eq!(
-        morphkit::warp::piecewise_affine::supersampling(&[0.5, 0.0, 0.0, 0.0, 1.0, 0.0]),
+        morphkit::raster::affine_triangles::supersampling(&[0.5, 0.0, 0.0, 0.0, 1.0, 0.0]),
         1
     );
 }

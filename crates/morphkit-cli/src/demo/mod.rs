@@ -9,7 +9,7 @@ use morphkit::raster::draw::draw_line;
 use morphkit::raster::io::{encode_gif, encode_image};
 use morphkit::raster::{AnyImage, Image, Interpolation};
 use morphkit::render::{Background, DirectedLight, Illumination, RenderOptions};
-use morphkit::sample;
+use morphkit::random;
 use morphkit::triangulation::svg::{to_svg, SvgOptions};
 use morphkit::triangulation::{
     delaunay, flip_to_delaunay, naive, EdgeOrder, QualityReport, Triangulation,
@@ -77,7 +77,7 @@ pub fn run(args: Args) -> Result<()> {
     };
 
     // 1. Delaunay against the naive O(n³) algorithm on the same random points.
-    let random = sample::uniform(120, 2024, 600.0);
+    let random = random::uniform(120, 2024, 600.0);
     let delaunay_t = delaunay(&random)?;
     let naive_input = naive(&random, EdgeOrder::Input)?;
     let naive_shortest = naive(&random, EdgeOrder::Shortest)?;
@@ -129,7 +129,7 @@ pub fn run(args: Args) -> Result<()> {
     )?;
 
     // 4. A co-circular worst case: an exact grid, handled by exact predicates.
-    let grid = sample::grid(400, 0.0, 0);
+    let grid = random::grid(400, 0.0, 0);
     let grid_t = delaunay(&grid)?;
     let caption = format!(
         "exact 20 × 20 grid (every quad co-circular)\n{}",

@@ -53,6 +53,7 @@
 
 use super::compressed_weights::{CompressedWeights, DEFAULT_BLOCK};
 use super::{Cage3, CageError, Coordinates3, Green3, MeanValue3};
+use crate::geom::vec3::norm;
 use crate::safetensors::{self, Data};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -847,10 +848,6 @@ fn sparse_row(row: &[(usize, f32)], tol: f64, vertex_columns: usize) -> SparseRo
     (kept, dropped)
 }
 
-fn norm(v: [f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
-}
-
 /// The largest distance between two points (the bounding-box diagonal bounds it; exact is
 /// O(n²) and cages are small, but the diagonal is enough for an error bound).
 fn diameter(points: &[[f64; 3]]) -> f64 {
@@ -1046,7 +1043,7 @@ mod tests {
     /// of [0, 1]³ enlarged by 0.1 (26 vertices, 48 faces).
     fn model_in_box() -> (Cage3, Vec<[f64; 3]>) {
         let cage = crate::cage::make::box_cage([[0.0; 3], [1.0; 3]], 2, 0.1).unwrap();
-        let mut rng = crate::sample::Rng::new(7);
+        let mut rng = crate::random::Rng::new(7);
         let pts = (0..16000)
             .map(|_| {
                 let v = [rng.normal(), rng.normal(), rng.normal()];
@@ -1064,7 +1061,7 @@ mod tests {
     #[test]
     fn compressed_stays_within_its_bound_of_dense_for_random_cage_motions() {
         let (cage, pts) = model_in_box();
-        let mut rng = crate::sample::Rng::new(11);
+        let mut rng = crate::random::Rng::new(11);
         for coords in [Coords::MeanValue, Coords::Green] {
             let dense = Binding::with_coords(coords, &cage, &pts, &|_| {}).unwrap();
             let packed = Binding::with_coords_compressed(coords, &cage, &pts, &|_| {}).unwrap();

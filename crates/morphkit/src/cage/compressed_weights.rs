@@ -669,7 +669,7 @@ mod tests {
         #[test]
         fn reconstruction_is_within_half_a_step(seed in 0u64..1000, n in 1usize..400,
                                                 block in 1usize..160, spread in 1e-3f64..1e3) {
-            let mut rng = crate::sample::Rng::new(seed);
+            let mut rng = crate::random::Rng::new(seed);
             let pts: Vec<[f64; 3]> = (0..n)
                 .map(|_| [rng.normal() * spread, rng.uniform() * spread, rng.normal() * spread])
                 .collect();

@@ -10,14 +10,9 @@
 
 use super::triangle_grid::TriangleGrid;
 use super::Cage3;
-use crate::ffd::lattice::dot;
+use crate::geom::vec3::{dot, sub};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
-
-/// a − b.
-pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
 
 /// The squared distance from `p` to the closed triangle `[a, b, c]`.
 ///
@@ -117,7 +112,7 @@ pub fn min_distance(points: &[[f64; 3]], cage: &Cage3) -> Option<(f64, usize)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sample::Rng;
+    use crate::random::Rng;
 
     #[test]
     fn against_sampling_the_triangle() {

@@ -56,9 +56,9 @@
 //! }
 //! ```
 
-use super::triangle_cage::{sub, with_scratch, RestTriangles};
+use super::triangle_cage::{with_scratch, RestTriangles};
 use super::{Cage3, CageError, Coordinates3};
-use crate::ffd::lattice::{cross, dot};
+use crate::geom::vec3::{cross, dot, sub};
 use std::f64::consts::PI;
 
 /// Green coordinates of a rest [`Cage3`]: V vertex coordinates φ followed by T face

@@ -67,7 +67,7 @@ use super::polygon::ear_clipping;
 use super::{check_deformed, CageError, Coordinates2};
 use crate::geom::{barycentric, from_barycentric, orient2d, Point2};
 use crate::raster::{Image, Interpolation, Sample};
-use crate::warp::AffineTriangles;
+use crate::raster::affine_triangles::AffineTriangles;
 use rayon::prelude::*;
 
 /// Edges longer than this in the source (pixels) are always split.
@@ -114,7 +114,7 @@ pub struct CageWarp {
     pub outside: CageOutside,
     /// Anti-alias where the warp shrinks the image: triangles whose map stretches an output
     /// pixel over more than one source pixel are supersampled (as
-    /// [`crate::warp::PiecewiseAffine::antialias`]). Default value: false.
+    /// [`supersampling`](crate::raster::affine_triangles::supersampling)). Default value: false.
     pub antialias: bool,
     drawing: AffineTriangles,
 }
@@ -433,7 +433,7 @@ mod tests {
     use super::*;
     use crate::cage::polygon::{locate_in_polygon, PointInPolygon};
     use crate::cage::{Cage2, Green2, MeanValue2};
-    use crate::sample::Rng;
+    use crate::random::Rng;
 
     fn pts(v: &[(f64, f64)]) -> Vec<Point2> {
         v.iter().map(|&(x, y)| Point2::new(x, y)).collect()

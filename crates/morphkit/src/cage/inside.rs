@@ -282,7 +282,7 @@ mod tests {
     use super::super::simplify::solid_angle;
     use super::*;
     use crate::mesh::primitives::{icosphere, torus};
-    use crate::sample::Rng;
+    use crate::random::Rng;
     use proptest::prelude::*;
 
     fn cage_of(m: crate::mesh::Mesh) -> Cage3 {

@@ -55,9 +55,9 @@
 //! }
 //! ```
 
-use super::triangle_cage::{closest_on_triangle, sub, with_scratch, RestTriangles};
+use super::triangle_cage::{closest_on_triangle, with_scratch, RestTriangles};
 use super::{Cage3, CageError, Coordinates3};
-use crate::ffd::lattice::{cross, dot};
+use crate::geom::vec3::{cross, dot, sub};
 
 /// Points within this times the cage's bounding-box diagonal of a vertex, edge or triangle
 /// take that element's linear weights.

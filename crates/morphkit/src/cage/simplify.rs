@@ -24,12 +24,12 @@
 //! Cost: O(F log F) queue work plus, per tried collapse, the faces and points near it.
 //! Stops at `target` faces or when no edge can collapse; the result may have more faces.
 
-use super::distance::{point_triangle_distance_squared, sub};
+use super::distance::point_triangle_distance_squared;
 use super::inside::{ray_crossing, Crossing};
 use super::triangle_grid::{boxes_overlap, triangle_box, Aabb, TriangleGrid};
 use super::triangle_intersection::faces_intersect;
 use super::Cage3;
-use crate::ffd::lattice::{cross, dot};
+use crate::geom::vec3::{cross, dot, sub};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 

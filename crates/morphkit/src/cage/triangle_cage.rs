@@ -13,7 +13,7 @@
 //! snap points lying on the cage surface.
 
 use super::{Cage3, CageError};
-use crate::ffd::lattice::{cross, dot};
+use crate::geom::vec3::{cross, dot, sub};
 use std::cell::RefCell;
 use std::collections::HashMap;
 
@@ -40,10 +40,6 @@ pub(crate) struct RestTriangles {
     pub double_areas: Vec<f64>,
     /// The diagonal of the cage's bounding box (the length unit of tolerances).
     pub scale: f64,
-}
-
-pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 impl RestTriangles {

@@ -443,7 +443,7 @@ mod tests {
     use super::*;
     use crate::face::model_file::{encode_model, parse_model};
     use crate::face::Coefficients;
-    use crate::sample::Rng;
+    use crate::random::Rng;
     use std::path::PathBuf;
 
     const N: usize = 5; // vertices

@@ -43,7 +43,7 @@ use super::pca::Pca;
 use super::procrustes::{similarity_fit, Similarity};
 use super::FaceError;
 use crate::mesh::Mesh;
-use crate::sample::Rng;
+use crate::random::Rng;
 use rayon::prelude::*;
 use serde_json::{json, Value};
 

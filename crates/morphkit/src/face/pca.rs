@@ -306,7 +306,7 @@ pub fn pca(mut data: Vec<f64>, dim: usize, count: ComponentCount) -> Result<Pca,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sample::Rng;
+    use crate::random::Rng;
 
     fn random(m: usize, d: usize, seed: u64) -> Vec<f64> {
         let mut rng = Rng::new(seed);

@@ -40,7 +40,7 @@
 
 use super::subdivide::subdivide;
 use crate::mesh::{parse_mesh, Mesh, MeshFormat};
-use crate::sample::Rng;
+use crate::random::Rng;
 use rayon::prelude::*;
 
 /// MediaPipe's canonical face mesh as an OBJ file (with its Apache-2.0 notice).

@@ -19,7 +19,7 @@
 //! The results equal [`Ffd::deform`] up to rounding in the point type (tested).
 
 use super::lattice::Basis;
-use super::map::Ffd;
+use super::deformation::Ffd;
 use rayon::prelude::*;
 use std::ops::{Add, Mul, Sub};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -529,7 +529,7 @@ mod avx2 {
 #[cfg(test)]
 mod tests {
     use crate::ffd::{Basis, Ffd, Lattice};
-    use crate::sample::Rng;
+    use crate::random::Rng;
 
     fn moved(basis: Basis, divisions: [usize; 3], seed: u64) -> Lattice {
         let mut lat = Lattice::rest(

@@ -19,8 +19,8 @@
 
 use super::apply::Coord;
 use super::jacobian::transform_normal;
-use super::lattice::det3;
-use super::map::Ffd;
+use crate::geom::vec3::det3;
+use super::deformation::Ffd;
 
 /// Lattices applied in order.
 #[derive(Clone, Debug)]

@@ -17,7 +17,7 @@
 
 use super::{FfdError, Sequence};
 use crate::raster::{Image, Interpolation, Sample};
-use crate::warp::refined_grid::warp_by_map;
+use crate::raster::refined_grid::warp_by_map;
 
 /// Newton iterations before giving up on a pixel (the best iterate is used).
 const MAX_ITERATIONS: usize = 40;

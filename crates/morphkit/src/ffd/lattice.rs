@@ -26,6 +26,7 @@
 
 use super::FfdError;
 use crate::ffd::bernstein;
+use crate::geom::vec3::{det3, norm};
 
 /// The basis functions of a lattice.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -327,26 +328,6 @@ impl Lattice {
         }
         Ok(out)
     }
-}
-
-pub(crate) fn det3(m: [[f64; 3]; 3]) -> f64 {
-    dot(m[0], cross(m[1], m[2]))
-}
-
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
 }
 
 #[cfg(test)]

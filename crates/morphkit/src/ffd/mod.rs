@@ -7,14 +7,14 @@
 //! | [`lattice`] | the parallelepiped lattice (2D or 3D), rest positions, validation, degree elevation |
 //! | [`bernstein`] | the Bernstein basis of any degree, its derivative, degree elevation |
 //! | [`bspline`] | uniform cubic B-splines with any number of control points per axis (local control) |
-//! | [`map`] | [`Ffd`]: a lattice prepared for evaluation; local coordinates; deforming one point |
+//! | [`deformation`] | [`Ffd`]: a lattice prepared for evaluation; local coordinates; deforming one point |
 //! | [`apply`] | deforming millions of points: SIMD over points, separable contraction, in parallel |
 //! | [`deform_mesh`] | a mesh through a sequence of lattices: positions, normals by the Jacobian, det J per vertex |
 //! | [`jacobian`] | J = ∂X̂/∂X, det J (volume change, folds), normals by the cofactor matrix |
 //! | [`direct_manipulation`] | Hsu, Hughes & Kaufman 1992: the smallest lattice change that moves given points to given targets |
 //! | [`compose`] | several lattices applied in sequence, with the chain rule for J |
-//! | [`image_warp`] | a 2D FFD of an image: the inverse map by Newton's method, on the warp module's refined grid |
-//! | [`json`] | the lattice file |
+//! | [`image_warp`] | a 2D FFD of an image: the inverse map by Newton's method, on the raster module's refined grid |
+//! | [`lattice_file`] | the lattice file (JSON) |
 //! | [`volume`] | the smallest lattice change that keeps a closed mesh's volume (Newton on the constraint) |
 //!
 //! A 2D lattice deforms the plane (images, point sets); a 3D lattice deforms space (meshes).
@@ -30,15 +30,15 @@ pub mod deform_mesh;
 pub mod direct_manipulation;
 pub mod image_warp;
 pub mod jacobian;
-pub mod json;
+pub mod lattice_file;
 pub mod lattice;
-pub mod map;
+pub mod deformation;
 pub mod volume;
 
 pub use compose::Sequence;
 pub use jacobian::JacobianStats;
 pub use lattice::{Basis, Lattice};
-pub use map::Ffd;
+pub use deformation::Ffd;
 
 /// Why a lattice or a deformation request is not usable.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

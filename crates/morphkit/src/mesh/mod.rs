@@ -45,7 +45,6 @@ pub mod stl;
 pub mod vertex_normals;
 pub mod volume;
 
-mod number_text;
 
 #[cfg(test)]
 mod robustness_tests;

@@ -37,7 +37,7 @@
 //! ```
 
 use super::error::{Failure, Parsed};
-use super::number_text::{lines, parse_f64, push_f32_bytes, push_f64_bytes, show, tokens};
+use crate::number_text::{lines, parse_f64, push_f32_bytes, push_f64_bytes, show, tokens};
 use super::{offsets_fingerprint, Encoded, Extras, Mesh, MeshError, NO_INDEX};
 
 /// One run of statements in file order.

@@ -26,7 +26,7 @@
 //! ```
 
 use super::error::{Failure, Parsed};
-use super::number_text::{lines, parse_f64, push_f32, push_f64, show, tokens};
+use crate::number_text::{lines, parse_f64, push_f32, push_f64, show, tokens};
 use super::{Encoded, Extras, Mesh, MeshError};
 use std::fmt::Write;
 

@@ -43,7 +43,7 @@
 //! ```
 
 use super::error::{Failure, Parsed};
-use super::number_text::{lines, show, tokens};
+use crate::number_text::{lines, show, tokens};
 use super::{Encoded, Extras, Location, Mesh, MeshError};
 
 /// A PLY file's encoding.

@@ -63,7 +63,7 @@ impl Sample for u8 {
         start: [f64; 2],
         step: [f64; 2],
     ) -> bool {
-        super::sample::bilinear_span_u8(img, out, out_channels, start, step);
+        super::bilinear_fixed::bilinear_span_u8(img.plane(), out, out_channels, start, step);
         true
     }
     fn bilinear_blend_span(
@@ -73,7 +73,7 @@ impl Sample for u8 {
         spans: [([f64; 2], [f64; 2]); 2],
         t8: u32,
     ) -> std::ops::Range<usize> {
-        super::sample::bilinear_blend_span_u8(a, b, out, spans, t8)
+        super::bilinear_fixed::bilinear_blend_span_u8(a.plane(), b.plane(), out, spans, t8)
     }
 }
 
@@ -158,6 +158,18 @@ impl<T: Sample> Image<T> {
 pub enum AnyImage {
     U8(Image<u8>),
     U16(Image<u16>),
+}
+
+impl Image<u8> {
+    /// The buffer borrowed as plain data, for the fixed-point kernels.
+    pub(crate) fn plane(&self) -> super::bilinear_fixed::Plane<'_> {
+        super::bilinear_fixed::Plane {
+            data: &self.data,
+            width: self.width,
+            height: self.height,
+            channels: self.channels,
+        }
+    }
 }
 
 impl AnyImage {

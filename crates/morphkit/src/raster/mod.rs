@@ -3,6 +3,10 @@
 //!
 //! | file | what it computes |
 //! |---|---|
+//! | [`affine_triangles`] | drawing triangles that each carry an affine map onto the source (piecewise affine, cage and morph warps) |
+//! | [`refined_grid`] | drawing by any backward map: exact on a refined grid, interpolated within a tolerance (TPS, MLS, FFD warps) |
+//! | `bilinear_fixed` | the 8-bit bilinear fast path along affine spans, and the fused morph blend, in fixed point |
+//! | `bilinear_avx2` | its AVX2 kernel: corners by gathers |
 //! | `bilinear_avx512` | the 8-bit RGB bilinear span kernel with AVX-512: corners by byte permutes, not gathers |
 //! | [`draw`] | anti-aliased lines for debugging overlays |
 //! | [`image`] | [`Image`]: an interleaved 8- or 16-bit buffer with 1–4 channels |
@@ -16,10 +20,15 @@
 //! [−0.5, w − 0.5] × [−0.5, h − 0.5], y down.
 
 #[cfg(target_arch = "x86_64")]
+mod bilinear_avx2;
+#[cfg(target_arch = "x86_64")]
 pub(crate) mod bilinear_avx512;
+mod bilinear_fixed;
+pub mod affine_triangles;
 pub mod draw;
 pub mod image;
 pub mod io;
+pub mod refined_grid;
 pub mod resize;
 pub mod sample;
 pub mod span;

@@ -115,7 +115,7 @@ mod tests {
     use super::*;
 
     fn noise(w: usize, h: usize, seed: u64) -> Image<u8> {
-        let mut r = crate::sample::Rng::new(seed);
+        let mut r = crate::random::Rng::new(seed);
         Image {
             width: w,
             height: h,
@@ -177,7 +177,7 @@ mod tests {
         // and steep, and spans that start or end outside the image (clamped ends).
         let img = noise(97, 61, 4);
         let spans = |seed: u64| {
-            let mut r = crate::sample::Rng::new(seed);
+            let mut r = crate::random::Rng::new(seed);
             for n in 1..70 {
                 for _ in 0..6 {
                     let mut v = |lo: f64, hi: f64| lo + (hi - lo) * r.uniform();

@@ -8,7 +8,7 @@
 //! |---|---|
 //! | [`camera`] | [`Pose`] (x_c = s·R·x + t; Euler angles or a rotation vector), [`Projection`] (perspective, scaled orthographic), [`Camera::framing`] |
 //! | [`lights`] | [`Illumination`]: ambient, directed lights, Phong specular, contrast, gains, offsets |
-//! | [`rasterize`](mod@rasterize) | the z-buffer: visible triangle per pixel, perspective-correct barycentrics, [`Buffers`] |
+//! | [`zbuffer`] | the z-buffer: visible triangle per pixel, perspective-correct barycentrics, [`Buffers`] |
 //! | [`shadow`] | [`ShadowMap`]: cast shadows of a directed light, with a slope-scaled depth bias |
 //! | [`shade`] | deferred per-pixel shading, smooth (area-weighted) vertex normals, the supersampling box filter |
 //!
@@ -21,7 +21,7 @@
 //! 2. Visibility: each triangle that faces the camera (front faces are counter-clockwise as
 //!    seen by the camera; culling is optional) is scan-converted at the pixel centres of the
 //!    (supersampled) image with the raster module's exact top-left rule, keeping the
-//!    nearest per pixel (see [`rasterize`](mod@rasterize)).
+//!    nearest per pixel (see [`zbuffer`]).
 //! 3. With shadows, each directed light renders a shadow map (see [`shadow`]).
 //! 4. Each covered sample is shaded at its centre: perspective-correct barycentrics
 //!    interpolate position, normal and albedo on the 3D triangle, and the colour is
@@ -73,18 +73,18 @@
 
 pub mod camera;
 pub mod lights;
-pub mod rasterize;
+pub mod zbuffer;
 pub mod shade;
 pub mod shadow;
 
 pub use camera::{Camera, Pose, Projection};
 pub use lights::{DirectedLight, Illumination};
-pub use rasterize::{Buffers, Culling, NO_TRIANGLE};
+pub use zbuffer::{Buffers, Culling, NO_TRIANGLE};
 pub use shadow::ShadowMap;
 
 use crate::mesh::vertex_normals::vertex_normals_of;
 use crate::raster::Image;
-use rasterize::{rasterize, DepthInterpolation, ScreenVertex};
+use zbuffer::{rasterize, DepthInterpolation, ScreenVertex};
 use rayon::prelude::*;
 use shade::{Albedo, ShadeInput};
 

@@ -17,8 +17,8 @@
 //! does not darken edges.
 
 use super::lights::PreparedLights;
-use super::rasterize::NO_TRIANGLE;
-use super::rasterize::{
+use super::zbuffer::NO_TRIANGLE;
+use super::zbuffer::{
     barycentric, is_front_facing, DepthInterpolation, ScreenVertex, Visibility,
 };
 use super::shadow::ShadowMap;

@@ -24,7 +24,8 @@
 //! occluders thinner than a texel may be missed. Cost: one more visibility pass per light at
 //! `size`², with both faces of every triangle.
 
-use super::rasterize::{depth_keys, Culling, DepthInterpolation, ScreenVertex};
+use super::zbuffer::{depth_keys, Culling, DepthInterpolation, ScreenVertex};
+use crate::geom::vec3::{cross, dot, normalize};
 use rayon::prelude::*;
 
 /// The depth map of a mesh as seen from one directed light.
@@ -42,24 +43,6 @@ pub struct ShadowMap {
     /// δ per texel, row-major; +∞ where no triangle is.
     depth: Vec<f32>,
     bias: f64,
-}
-
-#[inline]
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn normalize(a: [f64; 3]) -> [f64; 3] {
-    let n = dot(a, a).sqrt();
-    a.map(|c| c / n)
 }
 
 impl ShadowMap {

@@ -75,11 +75,11 @@ pub fn flip_to_delaunay(
 mod tests {
     use super::super::{delaunay, naive, quality, validate, EdgeOrder};
     use super::*;
-    use crate::sample;
+    use crate::random;
 
     #[test]
     fn flipping_naive_gives_delaunay_angle_vector() {
-        let pts = sample::uniform(200, 7, 100.0);
+        let pts = random::uniform(200, 7, 100.0);
         let mut t = naive(&pts, EdgeOrder::Input).unwrap();
         let stats = flip_to_delaunay(&pts, &mut t, None);
         assert!(stats.flips > 0 && stats.complete);
@@ -99,7 +99,7 @@ mod tests {
 
     #[test]
     fn limited_flips_stop_early_and_stay_valid() {
-        let pts = sample::uniform(100, 3, 100.0);
+        let pts = random::uniform(100, 3, 100.0);
         let mut t = naive(&pts, EdgeOrder::Input).unwrap();
         let stats = flip_to_delaunay(&pts, &mut t, Some(3));
         assert_eq!(

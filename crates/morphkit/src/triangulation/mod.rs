@@ -8,6 +8,7 @@
 //! | [`quality`] | angle vectors, their lexicographic order, minimum angle, histograms |
 //! | [`locate`] | the triangle containing a point, with barycentric coordinates |
 //! | [`validate`] | the validity oracle every test calls |
+//! | [`file`] | the triangulation file (JSON): writing, reading and checking it against its points |
 //! | [`svg`] | a picture of a triangulation |
 //!
 //! # The output: flat arrays
@@ -29,7 +30,7 @@
 pub mod delaunay;
 pub mod flip;
 mod flip_edge;
-pub mod json;
+pub mod file;
 pub mod locate;
 pub mod naive;
 pub mod quality;
@@ -43,6 +44,7 @@ pub use locate::{locate, Location};
 pub use naive::{naive, EdgeOrder};
 pub use quality::{angle_vector, compare_angle_vectors, first_difference, QualityReport};
 
+use crate::geom::Point2;
 use std::collections::HashMap;
 
 /// Marks a half-edge without a twin (a convex-hull edge).
@@ -278,3 +280,36 @@ impl Triangulation {
         hull
     }
 }
+
+/// The first occurrence of each distinct point, and the later copies.
+pub(crate) fn distinct_sites(points: &[Point2]) -> (Vec<u32>, Vec<Duplicate>) {
+    let mut by_coords: Vec<u32> = (0..points.len() as u32).collect();
+    // `+ 0.0` maps −0.0 to +0.0, so the two zeros (which compare equal) sort together.
+    let key = |i: &u32| {
+        let q = points[*i as usize];
+        ((q.x + 0.0).to_bits(), (q.y + 0.0).to_bits(), *i)
+    };
+    by_coords.sort_unstable_by_key(key);
+    let mut duplicates = Vec::new();
+    let mut first = vec![true; points.len()];
+    for w in by_coords.windows(2) {
+        let (i, j) = (w[0] as usize, w[1] as usize);
+        if points[i] == points[j] {
+            let head = duplicates
+                .last()
+                .filter(|d: &&Duplicate| d.index == i as u32)
+                .map_or(i as u32, |d| d.first);
+            duplicates.push(Duplicate {
+                index: j as u32,
+                first: head,
+            });
+            first[j] = false;
+        }
+    }
+    duplicates.sort_unstable_by_key(|d| d.index);
+    let sites = (0..points.len() as u32)
+        .filter(|&i| first[i as usize])
+        .collect();
+    (sites, duplicates)
+}
+

@@ -19,7 +19,8 @@
 //! Predicates are exact, so the result is a valid triangulation for any input; duplicates are
 //! merged into their first occurrence first.
 
-use super::{check_points, scaled_for_predicates, Duplicate, Triangulation, TriangulationError};
+use super::{check_points, distinct_sites, scaled_for_predicates, Triangulation, TriangulationError};
+use crate::geom::segment::{on_open_segment, segments_cross};
 use crate::geom::{orient2d, Point2};
 
 /// Most points [`naive`] takes: it holds all n(n − 1)/2 pairs (8 bytes each) and runs in
@@ -94,58 +95,6 @@ pub fn naive(points: &[Point2], order: EdgeOrder) -> Result<Triangulation, Trian
     let mut t = Triangulation::from_triangles(triangles, points.len())?;
     t.duplicates = duplicates;
     Ok(t)
-}
-
-/// The first occurrence of each distinct point, and the later copies.
-pub(crate) fn distinct_sites(points: &[Point2]) -> (Vec<u32>, Vec<Duplicate>) {
-    let mut by_coords: Vec<u32> = (0..points.len() as u32).collect();
-    // `+ 0.0` maps −0.0 to +0.0, so the two zeros (which compare equal) sort together.
-    let key = |i: &u32| {
-        let q = points[*i as usize];
-        ((q.x + 0.0).to_bits(), (q.y + 0.0).to_bits(), *i)
-    };
-    by_coords.sort_unstable_by_key(key);
-    let mut duplicates = Vec::new();
-    let mut first = vec![true; points.len()];
-    for w in by_coords.windows(2) {
-        let (i, j) = (w[0] as usize, w[1] as usize);
-        if points[i] == points[j] {
-            let head = duplicates
-                .last()
-                .filter(|d: &&Duplicate| d.index == i as u32)
-                .map_or(i as u32, |d| d.first);
-            duplicates.push(Duplicate {
-                index: j as u32,
-                first: head,
-            });
-            first[j] = false;
-        }
-    }
-    duplicates.sort_unstable_by_key(|d| d.index);
-    let sites = (0..points.len() as u32)
-        .filter(|&i| first[i as usize])
-        .collect();
-    (sites, duplicates)
-}
-
-/// True when `k` lies on the open segment (a, b). Exact.
-pub(crate) fn on_open_segment(a: Point2, b: Point2, k: Point2) -> bool {
-    orient2d(a, b, k) == 0.0 && {
-        let (lo_x, hi_x) = (a.x.min(b.x), a.x.max(b.x));
-        let (lo_y, hi_y) = (a.y.min(b.y), a.y.max(b.y));
-        k != a && k != b && (lo_x..=hi_x).contains(&k.x) && (lo_y..=hi_y).contains(&k.y)
-    }
-}
-
-/// True when the segments (a, b) and (c, d) cross at a point interior to both. Segments that
-/// share an endpoint do not cross (neither passes through a site, so they cannot overlap).
-pub(crate) fn segments_cross(a: Point2, b: Point2, c: Point2, d: Point2) -> bool {
-    if a == c || a == d || b == c || b == d {
-        return false;
-    }
-    // Compare signs, not products: a product of two tiny orientations can underflow to 0.
-    let opposite = |u: f64, v: f64| (u > 0.0 && v < 0.0) || (u < 0.0 && v > 0.0);
-    opposite(orient2d(a, b, c), orient2d(a, b, d)) && opposite(orient2d(c, d, a), orient2d(c, d, b))
 }
 
 /// The triangular faces of a maximal planar straight-line graph: for each directed edge

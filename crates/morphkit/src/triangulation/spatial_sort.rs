@@ -183,7 +183,7 @@ mod tests {
 
     #[test]
     fn branch_free_hilbert_matches_the_reference() {
-        let mut r = crate::sample::Rng::new(5);
+        let mut r = crate::random::Rng::new(5);
         for _ in 0..100_000 {
             let (x, y) = (
                 (r.next_u64() & 0xffff) as u32,
@@ -199,7 +199,7 @@ mod tests {
 
     #[test]
     fn brio_is_a_permutation_with_geometric_rounds() {
-        let pts = crate::sample::uniform(20_000, 2, 1.0);
+        let pts = crate::random::uniform(20_000, 2, 1.0);
         let order = brio_order(&pts);
         let mut sorted = order.clone();
         sorted.sort();
@@ -208,7 +208,7 @@ mod tests {
 
     #[test]
     fn radix_sort_matches_a_stable_sort() {
-        let mut r = crate::sample::Rng::new(1);
+        let mut r = crate::random::Rng::new(1);
         let mut keys: Vec<u64> = (0..10_000u64)
             .map(|i| ((r.next_u64() % 300) << 32) | i)
             .collect();

@@ -1,5 +1,8 @@
 //! Control-point image warps: each control point has a source and a destination position,
 //! and the warp moves the content at source i to destination i.
+//! The drawing machinery they share lives in [`raster`](crate::raster): triangles by affine
+//! maps ([`affine_triangles`](crate::raster::affine_triangles)) and any backward map on a
+//! refined grid ([`refined_grid`](crate::raster::refined_grid)).
 //!
 //! | file | what it computes |
 //! |---|---|
@@ -7,7 +10,6 @@
 //! | [`piecewise_affine`] | the lecture's piecewise affine warp over the Delaunay triangulation of the destination points |
 //! | [`moving_least_squares`] | Schaefer et al.'s moving least squares: affine, similarity, rigid |
 //! | [`thin_plate_spline`] | Bookstein's thin-plate spline, evaluated on a refined grid within a measured tolerance |
-//! | [`refined_grid`] | warping by any O(n)-per-point map: exact on a refined grid, interpolated within a tolerance |
 //!
 //! Every warp maps *backwards*: for each output pixel p it finds the source position s(p)
 //! and samples the input there, so the output has no holes.
@@ -15,12 +17,11 @@
 pub mod control_points;
 pub mod moving_least_squares;
 pub mod piecewise_affine;
-pub mod refined_grid;
 pub mod thin_plate_spline;
 
 pub use control_points::{ControlPoints, Outside};
 pub use moving_least_squares::{MlsKind, MovingLeastSquares};
-pub use piecewise_affine::{AffineTriangles, PiecewiseAffine};
+pub use piecewise_affine::PiecewiseAffine;
 pub use thin_plate_spline::ThinPlateSpline;
 
 use crate::triangulation::TriangulationError;

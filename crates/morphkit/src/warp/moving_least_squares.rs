@@ -13,7 +13,7 @@
 //! f interpolates (f(pᵢ) = qᵢ) and is smooth away from the control points. morphkit maps
 //! backwards, so the MLS is set up from the destination points (pᵢ) to the source points (qᵢ)
 //! and evaluated at each output pixel — the "inverse MLS" of image warping. The map is
-//! evaluated within a tolerance on a refined grid ([`refined_grid`](super::refined_grid)).
+//! evaluated within a tolerance on a refined grid ([`refined_grid`](crate::raster::refined_grid)).
 //!
 //! # Failure modes
 //! The affine variant needs the weighted p̂ᵢ not all collinear (at least three non-collinear
@@ -21,7 +21,7 @@
 //! points the weights become nearly equal and f tends to the global least-squares
 //! transformation.
 
-use super::refined_grid::warp_by_map;
+use crate::raster::refined_grid::warp_by_map;
 use super::{ControlPoints, WarpError};
 use crate::geom::{orient2d, Point2};
 use crate::raster::{Image, Interpolation, Sample};

@@ -13,13 +13,13 @@
 //! # Evaluation within a tolerance
 //! Evaluating s(p) costs O(n) per pixel. Instead the map is evaluated exactly on a grid of
 //! cells that is refined until bilinear interpolation inside each cell is within the
-//! tolerance of the exact map ([`refined_grid`](super::refined_grid)).
+//! tolerance of the exact map ([`refined_grid`](crate::raster::refined_grid)).
 //!
 //! # Complexity
 //! O(n³) setup (n = 2,000 control points takes about a second); evaluation O(n) per grid node,
 //! O(1) per pixel.
 
-use super::refined_grid::warp_by_map;
+use crate::raster::refined_grid::warp_by_map;
 use super::{ControlPoints, WarpError};
 use crate::geom::{orient2d, Point2};
 use crate::raster::{Image, Interpolation, Sample};
@@ -225,7 +225,7 @@ impl ThinPlateSpline {
 
     /// Warps `img` into an image of the same size, interpolating the map within `tolerance`
     /// pixels of the exact spline. Returns the image and the largest deviation measured at
-    /// the check points (see [`refined_grid`](super::refined_grid)).
+    /// the check points (see [`refined_grid`](crate::raster::refined_grid)).
     pub fn warp<T: Sample>(
         &self,
         img: &Image<T>,
@@ -264,7 +264,7 @@ mod tests {
 
     #[test]
     fn inline_logarithm_is_accurate() {
-        let mut r = crate::sample::Rng::new(3);
+        let mut r = crate::random::Rng::new(3);
         for _ in 0..200_000 {
             let x = 10f64.powf(r.uniform() * 40.0 - 20.0);
             let exact = x * x.ln();

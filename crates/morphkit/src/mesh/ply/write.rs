@@ -2,7 +2,7 @@
 //! file with lossless types (see the [`ply`](super) module docs).
 
 use super::*;
-use crate::mesh::number_text::{push_f32, push_f64};
+use crate::number_text::{push_f32, push_f64};
 
 /// Where an output property's values come from.
 #[derive(Clone, Copy)]

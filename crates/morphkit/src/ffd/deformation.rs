@@ -29,7 +29,8 @@
 
 use super::bernstein::{bernstein, bernstein_with_derivative};
 use super::bspline::{bspline_weights, bspline_weights_with_derivative};
-use super::lattice::{cross, dot, Basis, Lattice, MAX_DIVISIONS};
+use super::lattice::{Basis, Lattice, MAX_DIVISIONS};
+use crate::geom::vec3::{cross, dot};
 use super::FfdError;
 
 /// A lattice prepared for evaluation (see the module docs).

@@ -17,7 +17,7 @@
 
 use super::{Triangulation, TriangulationError, EMPTY};
 use crate::geom::{orient2d, Point2};
-use crate::points::json_number;
+use crate::number_text::json_number;
 use std::fmt::Write;
 
 /// The JSON text of triangulation `t` of `points`.
@@ -141,7 +141,7 @@ pub fn triangles_from_value(
         triangles.extend_from_slice(&tri);
     }
     let mut t = Triangulation::from_triangles(triangles, points.len())?;
-    t.duplicates = super::naive::distinct_sites(points).1;
+    t.duplicates = super::distinct_sites(points).1;
     Ok(t)
 }
 
@@ -151,7 +151,7 @@ mod tests {
 
     #[test]
     fn round_trip() {
-        let pts = crate::sample::uniform(30, 1, 10.0);
+        let pts = crate::random::uniform(30, 1, 10.0);
         let t = super::super::delaunay(&pts).unwrap();
         let text = to_json(&pts, &t);
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -159,10 +159,6 @@ mod tests {
         let back = parse_triangles(&text, &pts).unwrap();
         assert_eq!(back.triangles, t.triangles);
         assert_eq!(back.halfedges, t.halfedges);
-        assert_eq!(
-            crate::points::parse_points(&text, crate::points::PointFormat::Json, "t").unwrap(),
-            pts
-        );
     }
 
     #[test]

@@ -1,11 +1,22 @@
-//! Numbers in text mesh files: parsing tokens (finite only) and writing f64 so that it
-//! parses back to the same value.
+//! Numbers in text files (meshes, point files, lattice and triangulation JSON): parsing
+//! tokens (finite only) and writing f64 so that it parses back to the same value.
 //!
 //! Writing uses Rust's shortest round-trip formatting (`{}`), switching to exponent form
 //! (`{:e}`, also shortest) for magnitudes below 10⁻⁵ or from 10¹⁶ on, so `1e300` is not
 //! written as 301 digits. Every reader of these formats (strtod, `str::parse`) reads both.
 
 use std::fmt::Write;
+
+/// A finite f64 as a JSON number that parses back to the same value (`null` for NaN and ±∞,
+/// which JSON cannot hold).
+///
+/// ```
+/// assert_eq!(morphkit::number_text::json_number(0.1), "0.1");
+/// assert_eq!(morphkit::number_text::json_number(f64::NAN), "null");
+/// ```
+pub fn json_number(x: f64) -> String {
+    serde_json::Number::from_f64(x).map_or_else(|| "null".into(), |n| n.to_string())
+}
 
 /// Appends `x` in shortest round-trip form.
 pub(crate) fn push_f64(out: &mut String, x: f64) {

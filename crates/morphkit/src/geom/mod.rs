@@ -10,6 +10,11 @@
 //! [`orient2d`], [`orient3d`] and [`incircle`] are Shewchuk's adaptive-precision predicates (the `robust`
 //! crate): their sign is always exact, however close the points are to degenerate, for any
 //! finite coordinates whose products do not overflow (|x| ≲ 1e75).
+//!
+//! Submodules: [`vec3`] (3D vector arithmetic), [`segment`] (exact segment tests).
+
+pub mod segment;
+pub mod vec3;
 
 /// A point (or vector) in the plane, in pixels.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

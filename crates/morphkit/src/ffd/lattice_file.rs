@@ -18,7 +18,7 @@
 //! line and column.
 //!
 //! ```
-//! use morphkit::ffd::json::{parse_lattice, to_json};
+//! use morphkit::ffd::lattice_file::{parse_lattice, to_json};
 //! let text = r#"{"basis": "bernstein", "origin": [0, 0], "axes": [[4, 0], [0, 2]], "degree": [1, 1]}"#;
 //! let lat = parse_lattice(text, "l.json").unwrap();
 //! assert_eq!((lat.dim, lat.control_points.len()), (2, 4));
@@ -26,7 +26,7 @@
 //! ```
 
 use super::{Basis, FfdError, Lattice};
-use crate::points::json_number;
+use crate::number_text::json_number;
 use serde_json::Value;
 use std::fmt::Write;
 use std::path::Path;

@@ -29,9 +29,9 @@
 //! benchmark at 4096² and 0.1 px: 176k evaluations, against 795k for the bilinear scheme
 //! with 32-pixel cells it replaces.
 
-use crate::raster::span::{affine_span, supersampled_span, Span};
-use crate::raster::{Image, Interpolation, Sample};
-use crate::warp::piecewise_affine::supersampling;
+use super::affine_triangles::supersampling;
+use super::span::{affine_span, supersampled_span, Span};
+use super::{Image, Interpolation, Sample};
 use rayon::prelude::*;
 
 /// Side of the coarse evaluation cells, pixels.

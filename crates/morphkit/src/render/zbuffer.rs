@@ -126,7 +126,7 @@ fn signed_area([a, b, c]: [ScreenVertex; 3]) -> f64 {
 /// are negative; NaN for a degenerate triangle.
 ///
 /// ```
-/// use morphkit::render::rasterize::{barycentric, DepthInterpolation, ScreenVertex};
+/// use morphkit::render::zbuffer::{barycentric, DepthInterpolation, ScreenVertex};
 /// let v = |x, y, depth| ScreenVertex { x, y, depth };
 /// let t = [v(0.0, 0.0, 1.0), v(4.0, 0.0, 1.0), v(0.0, 4.0, 3.0)];
 /// let l = barycentric(t, DepthInterpolation::Linear, 1.0, 2.0);
@@ -340,7 +340,7 @@ impl Setup {
 /// (the renderer checks both first).
 ///
 /// ```
-/// use morphkit::render::rasterize::{rasterize, Culling, DepthInterpolation, ScreenVertex, NO_TRIANGLE};
+/// use morphkit::render::zbuffer::{rasterize, Culling, DepthInterpolation, ScreenVertex, NO_TRIANGLE};
 /// let v = |x, y| ScreenVertex { x, y, depth: 1.0 };
 /// let verts = [v(0.0, 0.0), v(0.0, 4.0), v(4.0, 0.0)];
 /// let vis = rasterize(&verts, &[[0, 1, 2]], 4, 4, DepthInterpolation::Linear, Culling::None);
@@ -540,7 +540,7 @@ mod tests {
     fn the_small_triangle_path_covers_exactly_what_the_scan_converter_covers() {
         // Random triangles of every size, vertices on pixel centres, half pixels and
         // anywhere: per pixel, the z-buffer's coverage equals ScanTriangle's spans.
-        let mut r = crate::sample::Rng::new(7);
+        let mut r = crate::random::Rng::new(7);
         let (w, h) = (24usize, 24usize);
         let mut small = 0;
         for k in 0..3000 {
