@@ -26,8 +26,10 @@
 //!   largest over blocks (plus the sparsification bound, if a sparse binding was
 //!   compressed).
 //!
-//! The binding file ([`Binding::encode`], [`Binding::parse`]) is a [safetensors](crate::safetensors)
-//! file; see the README's "Cage binding file" section for its tensors.
+//! The binding file ([`Binding::encode`], [`Binding::parse`]; [`binding_file`](super::binding_file))
+//! is a [safetensors](crate::safetensors) file; see the README's "Cage binding file" section
+//! for its tensors. Sparsification is in [`sparsify`](super::sparsify), the row products'
+//! kernels in [`weight_rows`](super::weight_rows).
 //!
 //! ```
 //! use morphkit::cage::{binding::Binding, Cage3, Coordinates3};
@@ -52,9 +54,10 @@
 //! ```
 
 use super::compressed_weights::{CompressedWeights, DEFAULT_BLOCK};
+use super::weight_rows::{dense_row, ShiftedBasis};
+use crate::geom::vec3::bounding_box;
 use super::{Cage3, CageError, Coordinates3, Green3, MeanValue3};
 use crate::geom::vec3::norm;
-use crate::safetensors::{self, Data};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -95,7 +98,7 @@ impl Coords {
 }
 
 /// Points per parallel task when binding and deforming.
-const CHUNK: usize = 1024;
+pub(super) const CHUNK: usize = 1024;
 
 /// The weights of a set of model points with respect to a rest cage.
 #[derive(Clone, Debug, PartialEq)]
@@ -108,13 +111,13 @@ pub struct Binding {
     pub points: usize,
     /// Weights per point (K).
     pub columns: usize,
-    weights: Weights,
+    pub(super) weights: Weights,
     /// The largest dropped sums of vertex and of face weights over all points (0 if dense).
-    dropped: [f64; 2],
+    pub(super) dropped: [f64; 2],
 }
 
 #[derive(Clone, Debug, PartialEq)]
-enum Weights {
+pub(super) enum Weights {
     /// Row-major N × K.
     Dense(Vec<f32>),
     /// Compressed rows: the weights of point p are `values[offsets[p]..offsets[p + 1]]` at
@@ -391,72 +394,6 @@ impl Binding {
         }
     }
 
-    /// Drops, per point, the smallest weights whose absolute sum stays ≤ `tol`, keeping
-    /// Σ vertex weights (see the module doc for the error bound). Columns from
-    /// `vertex_columns` on are face terms (Green coordinates); pass `self.columns` when every
-    /// column is a vertex weight.
-    ///
-    /// # Panics
-    /// If the binding is compressed (its bound would be lost; sparsify first, then
-    /// [`Binding::compress`]).
-    pub fn sparsify(&mut self, tol: f64, vertex_columns: usize) {
-        assert!(
-            !self.is_compressed(),
-            "sparsify a dense binding, not a compressed one"
-        );
-        // Packed chunk by chunk (not a Vec per point), so the peak is the dense weights plus
-        // about twice the sparse ones.
-        struct Packed {
-            counts: Vec<u32>,
-            columns: Vec<u32>,
-            values: Vec<f32>,
-            dropped: [f64; 2],
-        }
-        let chunks: Vec<Packed> = (0..self.points.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let rows = c * CHUNK..((c + 1) * CHUNK).min(self.points);
-                let mut out = Packed {
-                    counts: Vec::with_capacity(rows.len()),
-                    columns: Vec::new(),
-                    values: Vec::new(),
-                    dropped: [0.0; 2],
-                };
-                for p in rows {
-                    let (kept, d) = sparse_row(&self.row(p), tol, vertex_columns);
-                    out.counts.push(kept.len() as u32);
-                    out.columns.extend(kept.iter().map(|k| k.0));
-                    out.values.extend(kept.iter().map(|k| k.1));
-                    out.dropped = [out.dropped[0].max(d[0]), out.dropped[1].max(d[1])];
-                }
-                out
-            })
-            .collect();
-        let stored: usize = chunks.iter().map(|c| c.values.len()).sum();
-        let mut offsets = Vec::with_capacity(self.points + 1);
-        let mut columns = Vec::with_capacity(stored);
-        let mut values = Vec::with_capacity(stored);
-        let mut dropped = self.dropped;
-        offsets.push(0u64);
-        for chunk in chunks {
-            for &n in &chunk.counts {
-                offsets.push(offsets.last().expect("starts with 0") + u64::from(n));
-            }
-            columns.extend_from_slice(&chunk.columns);
-            values.extend_from_slice(&chunk.values);
-            dropped = [
-                dropped[0].max(chunk.dropped[0]),
-                dropped[1].max(chunk.dropped[1]),
-            ];
-        }
-        self.weights = Weights::Sparse {
-            offsets,
-            columns,
-            values,
-        };
-        self.dropped = dropped;
-    }
-
     /// The model points moved by a deformed cage, given its basis vectors
     /// ([`Coordinates3::basis`] of the deformed cage: `self.columns` of them, the first
     /// `vertex_columns` being vertex positions).
@@ -533,319 +470,7 @@ impl Binding {
         0.0
     }
 
-    /// The binding as a safetensors file (see the README's "Cage binding file").
-    pub fn encode(&self) -> Vec<u8> {
-        let verts: Vec<f64> = self.cage.vertices.iter().flatten().copied().collect();
-        let tris: Vec<u32> = self.cage.triangles.iter().flatten().copied().collect();
-        let nv = self.cage.vertices.len();
-        let nt = self.cage.triangles.len();
-        let mut tensors = vec![
-            ("cage_vertices", vec![nv, 3], Data::F64(&verts)),
-            ("cage_triangles", vec![nt, 3], Data::U32(&tris)),
-        ];
-        let dropped = [self.dropped[0].to_string(), self.dropped[1].to_string()];
-        let counts: Vec<u32>;
-        match &self.weights {
-            Weights::Dense(w) => {
-                tensors.push(("weights", vec![self.points, self.columns], Data::F32(w)))
-            }
-            Weights::Sparse {
-                offsets,
-                columns,
-                values,
-            } => {
-                // Per-point counts (each ≤ K) rather than offsets, so U32 always suffices.
-                counts = offsets.windows(2).map(|w| (w[1] - w[0]) as u32).collect();
-                tensors.push(("weights_counts", vec![counts.len()], Data::U32(&counts)));
-                tensors.push(("weights_columns", vec![columns.len()], Data::U32(columns)));
-                tensors.push(("weights_values", vec![values.len()], Data::F32(values)));
-            }
-            Weights::Compressed(c) => tensors.extend(c.tensors()),
-        }
-        let points = self.points.to_string();
-        let columns = self.columns.to_string();
-        let block;
-        let mut metadata = vec![
-            ("format", FORMAT),
-            ("format_version", FORMAT_VERSION),
-            ("coordinates", &self.coordinates),
-            ("points", &points),
-            ("columns", &columns),
-            ("storage", self.storage().name()),
-            ("dropped_vertex_weight", &dropped[0]),
-            ("dropped_face_weight", &dropped[1]),
-        ];
-        if let Weights::Compressed(c) = &self.weights {
-            // Version 1 readers do not know this storage; dense and sparse files stay "1".
-            metadata[1].1 = FORMAT_VERSION_COMPRESSED;
-            block = c.block().to_string();
-            metadata.push(("block_size", &block));
-        }
-        safetensors::encode(&tensors, &metadata)
-    }
 
-    /// Parses a binding file's bytes; `file` names it in errors.
-    pub fn parse(bytes: &[u8], file: &str) -> Result<Binding, CageError> {
-        let err = |m: String| CageError::File {
-            file: file.to_string(),
-            message: m,
-        };
-        let f = safetensors::parse(bytes).map_err(err)?;
-        if f.meta("format") != Some(FORMAT) {
-            return Err(err(format!(
-                "not a morphkit cage binding (__metadata__.format is not \"{FORMAT}\")"
-            )));
-        }
-        let version = f.meta("format_version");
-        if version != Some(FORMAT_VERSION) && version != Some(FORMAT_VERSION_COMPRESSED) {
-            return Err(err(format!(
-                "format_version {version:?} is not supported (expected {FORMAT_VERSION} or {FORMAT_VERSION_COMPRESSED})",
-            )));
-        }
-        let number = |key: &str| -> Result<f64, CageError> {
-            f.meta(key)
-                .and_then(|t| t.parse::<f64>().ok())
-                .filter(|v| v.is_finite() && *v >= 0.0)
-                .ok_or_else(|| err(format!("__metadata__.{key} is missing or not a number ≥ 0")))
-        };
-        let points = number("points")? as usize;
-        let columns = number("columns")? as usize;
-        let dropped = [
-            number("dropped_vertex_weight")?,
-            number("dropped_face_weight")?,
-        ];
-        let verts = f
-            .get("cage_vertices")
-            .and_then(|t| t.f64s(&[None, Some(3)]))
-            .map_err(err)?;
-        let nv = verts.len() / 3;
-        let tris = f
-            .get("cage_triangles")
-            .and_then(|t| t.u32s(&[None, Some(3)], nv))
-            .map_err(err)?;
-        let weights = match f.meta("storage") {
-            Some("dense") => Weights::Dense(
-                f.get("weights")
-                    .and_then(|t| t.f32s(&[Some(points), Some(columns)]))
-                    .map_err(err)?,
-            ),
-            Some("sparse") => {
-                let counts = f
-                    .get("weights_counts")
-                    .and_then(|t| t.u32s(&[Some(points)], columns + 1))
-                    .map_err(err)?;
-                let columns_t = f
-                    .get("weights_columns")
-                    .and_then(|t| t.u32s(&[None], columns))
-                    .map_err(err)?;
-                let values = f
-                    .get("weights_values")
-                    .and_then(|t| t.f32s(&[Some(columns_t.len())]))
-                    .map_err(err)?;
-                let mut offsets = Vec::with_capacity(points + 1);
-                offsets.push(0u64);
-                for &c in &counts {
-                    offsets.push(offsets.last().unwrap() + c as u64);
-                }
-                if offsets.last().map(|&o| o as usize) != Some(values.len()) {
-                    return Err(err(format!(
-                        "tensor weights_counts: the counts add up to {}, but there are {} weights",
-                        offsets.last().unwrap(),
-                        values.len()
-                    )));
-                }
-                Weights::Sparse {
-                    offsets,
-                    columns: columns_t,
-                    values,
-                }
-            }
-            Some("compressed") => {
-                if version != Some(FORMAT_VERSION_COMPRESSED) {
-                    return Err(err(format!(
-                        "__metadata__.storage is \"compressed\", which needs format_version {FORMAT_VERSION_COMPRESSED}, not {version:?}"
-                    )));
-                }
-                let block = number("block_size")? as usize;
-                Weights::Compressed(
-                    CompressedWeights::parse(&f, points, columns, block).map_err(err)?,
-                )
-            }
-            other => {
-                return Err(err(format!(
-                    "__metadata__.storage is {other:?}, expected \"dense\", \"sparse\" or \"compressed\""
-                )))
-            }
-        };
-        let coordinates = f
-            .meta("coordinates")
-            .ok_or_else(|| err("__metadata__.coordinates is missing".into()))?
-            .to_string();
-        Ok(Binding {
-            coordinates,
-            cage: Cage3 {
-                vertices: verts.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect(),
-                triangles: tris.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
-            },
-            points,
-            columns,
-            weights,
-            dropped,
-        })
-    }
-}
-
-/// The `format` metadata of a binding file.
-pub const FORMAT: &str = "morphkit-cage-binding";
-/// The `format_version` of dense and sparse binding files.
-pub const FORMAT_VERSION: &str = "1";
-/// The `format_version` of compressed binding files (this code reads both).
-pub const FORMAT_VERSION_COMPRESSED: &str = "2";
-
-const LANES: usize = 8;
-
-/// The basis as a product uses it: vertex columns relative to their centroid (the weights
-/// of a point's vertex columns sum to 1, so the centre is added back once), as three f32
-/// rows (x, y, z) padded to a multiple of the lane count.
-struct ShiftedBasis {
-    centre: [f64; 3],
-    rows: Vec<f32>,
-    padded: usize,
-}
-
-impl ShiftedBasis {
-    fn new(basis: &[[f64; 3]], vertex_columns: usize) -> ShiftedBasis {
-        let k = basis.len();
-        let verts = vertex_columns.min(k);
-        let mut centre = [0.0; 3];
-        for b in &basis[..verts] {
-            for c in 0..3 {
-                centre[c] += b[c] / verts.max(1) as f64;
-            }
-        }
-        let padded = k.div_ceil(LANES) * LANES;
-        let mut rows = vec![0f32; 3 * padded];
-        for (j, b) in basis.iter().enumerate() {
-            let shift = if j < verts { centre } else { [0.0; 3] };
-            for c in 0..3 {
-                rows[c * padded + j] = (b[c] - shift[c]) as f32;
-            }
-        }
-        ShiftedBasis {
-            centre,
-            rows,
-            padded,
-        }
-    }
-}
-
-/// A weight the product reads: f32 (dense) or i8 (compressed residuals), each with its
-/// AVX2 kernel.
-pub(super) trait RowWeight: Copy + Into<f32> {
-    /// Σₖ wₖ·bₖ with AVX2 and FMA (see [`dense_row`]).
-    ///
-    /// # Safety
-    /// The CPU has AVX2 and FMA.
-    #[cfg(target_arch = "x86_64")]
-    unsafe fn row_avx2(w: &[Self], rows: &[f32], padded: usize) -> [f32; 3];
-}
-
-impl RowWeight for f32 {
-    #[cfg(target_arch = "x86_64")]
-    unsafe fn row_avx2(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
-        // SAFETY: the caller checked the CPU.
-        unsafe { dense_row_avx2(w, rows, padded) }
-    }
-}
-
-/// Σₖ wₖ·bₖ for one point: `rows` holds the basis as x, y, z rows of `padded` entries;
-/// the weights are f32, or i8 residuals ([`compressed_weights`](super::compressed_weights)).
-pub(super) fn dense_row<T: RowWeight>(w: &[T], rows: &[f32], padded: usize) -> [f32; 3] {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-        // SAFETY: the CPU has AVX2 and FMA (checked just above).
-        return unsafe { T::row_avx2(w, rows, padded) };
-    }
-    dense_row_portable(w, rows, padded)
-}
-
-/// The portable loop, compiled with AVX2 and FMA so that it vectorises 8 lanes wide.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn dense_row_avx2(w: &[f32], rows: &[f32], padded: usize) -> [f32; 3] {
-    dense_row_portable(w, rows, padded)
-}
-
-/// Eight independent accumulators per coordinate, so the compiler vectorises the sum.
-#[inline(always)]
-pub(super) fn dense_row_portable<T: Copy + Into<f32>>(
-    w: &[T],
-    rows: &[f32],
-    padded: usize,
-) -> [f32; 3] {
-    let (bx, rest) = rows.split_at(padded);
-    let (by, bz) = rest.split_at(padded);
-    let mut acc = [[0f32; LANES]; 3];
-    let full = w.len() / LANES * LANES;
-    for (i, ws) in w[..full].chunks_exact(LANES).enumerate() {
-        let o = i * LANES;
-        for l in 0..LANES {
-            let v: f32 = ws[l].into();
-            acc[0][l] += v * bx[o + l];
-            acc[1][l] += v * by[o + l];
-            acc[2][l] += v * bz[o + l];
-        }
-    }
-    let mut out = acc.map(|a| a.iter().sum::<f32>());
-    for j in full..w.len() {
-        let v: f32 = w[j].into();
-        out[0] += v * bx[j];
-        out[1] += v * by[j];
-        out[2] += v * bz[j];
-    }
-    out
-}
-
-/// A point's kept (column, weight) pairs and its dropped vertex and face weight sums.
-type SparseRow = (Vec<(u32, f32)>, [f64; 2]);
-
-/// One point's sparse weights: drop the smallest while their absolute sum stays ≤ `tol`,
-/// and give the dropped vertex weight to the largest kept vertex weight.
-fn sparse_row(row: &[(usize, f32)], tol: f64, vertex_columns: usize) -> SparseRow {
-    let mut order: Vec<usize> = (0..row.len()).collect();
-    order.sort_by(|&a, &b| row[a].1.abs().total_cmp(&row[b].1.abs()));
-    let mut keep = vec![true; row.len()];
-    let mut dropped_sum = 0.0;
-    let mut dropped = [0.0; 2];
-    let mut dropped_vertex_signed = 0.0f64;
-    for &i in &order {
-        let a = row[i].1.abs() as f64;
-        if dropped_sum + a > tol {
-            break;
-        }
-        dropped_sum += a;
-        keep[i] = false;
-        if row[i].0 < vertex_columns {
-            dropped[0] += a;
-            dropped_vertex_signed += row[i].1 as f64;
-        } else {
-            dropped[1] += a;
-        }
-    }
-    let mut kept: Vec<(u32, f32)> = row
-        .iter()
-        .zip(&keep)
-        .filter(|(_, &k)| k)
-        .map(|(&(c, v), _)| (c as u32, v))
-        .collect();
-    if let Some(big) = kept
-        .iter_mut()
-        .filter(|(c, _)| (*c as usize) < vertex_columns)
-        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
-    {
-        big.1 += dropped_vertex_signed as f32;
-    }
-    (kept, dropped)
 }
 
 /// The largest distance between two points (the bounding-box diagonal bounds it; exact is
@@ -856,20 +481,10 @@ fn diameter(points: &[[f64; 3]]) -> f64 {
     })
 }
 
-/// The smallest box holding the points, `[min, max]`; `None` without points.
-pub(super) fn bounding_box(points: &[[f64; 3]]) -> Option<[[f64; 3]; 2]> {
-    let first = *points.first()?;
-    Some(points.iter().fold([first, first], |[lo, hi], p| {
-        [
-            std::array::from_fn(|k| lo[k].min(p[k])),
-            std::array::from_fn(|k| hi[k].max(p[k])),
-        ]
-    }))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::safetensors;
 
     /// Barycentric coordinates of the unit tetrahedron, with an extra "face" column that
     /// carries a constant weight, to exercise the face part of the basis.

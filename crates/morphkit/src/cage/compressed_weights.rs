@@ -58,7 +58,8 @@
 //! assert!((got[0] - w[0] as f32).abs() <= steps[0] / 2.0 + 1e-7);
 //! ```
 
-use super::binding::{bounding_box, dense_row, RowWeight};
+use super::weight_rows::{dense_row, RowWeight};
+use crate::geom::vec3::bounding_box;
 use crate::safetensors::{self, Data};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -656,7 +657,7 @@ mod tests {
         let q: Vec<i8> = (0..k).map(|j| ((j * 53) % 255) as i8).collect();
         let rows: Vec<f32> = (0..3 * padded).map(|i| (i as f32 * 0.37).sin()).collect();
         let fast = dense_row(&q, &rows, padded);
-        let slow = super::super::binding::dense_row_portable(&q, &rows, padded);
+        let slow = super::super::weight_rows::dense_row_portable(&q, &rows, padded);
         for c in 0..3 {
             assert!((fast[c] - slow[c]).abs() < 1e-3, "{fast:?} {slow:?}");
         }

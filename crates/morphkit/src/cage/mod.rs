@@ -6,7 +6,10 @@
 //! | file | what it computes |
 //! |---|---|
 //! | [`deform_mesh`] | a mesh moved by a binding, normals recomputed, everything else kept |
-//! | [`binding`] | bind once (the weights matrix of the model points), deform many times (a matrix product); sparsification; the binding file |
+//! | [`binding`] | bind once (the weights matrix of the model points), deform many times (a matrix product) |
+//! | [`sparsify`] | dropping the smallest weights of a binding within a stated error bound |
+//! | [`binding_file`] | the binding file (safetensors): writing and reading, dense, sparse or compressed |
+//! | `weight_rows` | the row product Σₖ wₖ·bₖ of a deformation, vectorised (internal) |
 //! | [`compressed_weights`] | the weights as block-affine fits over Morton-ordered blocks plus 8-bit residuals, with an error bound |
 //! | [`polygon`] | the 2D cage as a polygon: simple-polygon check, orientation, winding number, ear clipping |
 //! | [`mean_value_2d`] | 2D mean value coordinates (Floater 2003; Hormann & Floater 2006), any simple polygon, inside and out |
@@ -42,12 +45,15 @@ pub mod voxel_envelope;
 use crate::geom::Point2;
 
 pub mod binding;
+pub mod binding_file;
 pub mod compressed_weights;
 pub mod deform_mesh;
 pub mod green_2d;
 pub mod image_warp;
 pub mod mean_value_2d;
 pub mod polygon;
+pub mod sparsify;
+mod weight_rows;
 
 pub use green_2d::Green2;
 pub use image_warp::{warp_image_by_cage, CageOutside, CageWarp};

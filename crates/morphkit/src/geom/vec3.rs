@@ -54,6 +54,17 @@ pub fn det3(m: [[f64; 3]; 3]) -> f64 {
     dot(m[0], cross(m[1], m[2]))
 }
 
+/// The smallest box holding the points, `[min, max]`; `None` without points.
+pub fn bounding_box(points: &[[f64; 3]]) -> Option<[[f64; 3]; 2]> {
+    let first = *points.first()?;
+    Some(points.iter().fold([first, first], |[lo, hi], p| {
+        [
+            std::array::from_fn(|k| lo[k].min(p[k])),
+            std::array::from_fn(|k| hi[k].max(p[k])),
+        ]
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

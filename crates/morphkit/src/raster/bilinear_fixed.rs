@@ -166,7 +166,7 @@ pub(crate) fn bilinear_blend_span_u8(
     if len > 0 {
         let wide = bilinear_avx512::available();
         let run = start..start + if wide { len } else { len / 8 * 8 };
-        let (data, stride) = ([&a.data[..], &b.data[..]], a.width * 3);
+        let (data, stride) = ([a.data, b.data], a.width * 3);
         let spans = [advance(fa, run.start), advance(fb, run.start)];
         let out = &mut out[run.start * 3..run.end * 3];
         // SAFETY: both vector ranges hold `run`, so the kernel's CPU features are there and
@@ -212,7 +212,7 @@ fn bilinear_span<const C: usize, const OC: usize>(
         // SAFETY: the kernel's CPU features are there, and every position of the run has its
         // 2 × 2 footprint inside the image with the kernels' conditions (`vector_range`); for
         // AVX2 the run is whole groups of 8.
-        let (data, stride) = (&img.data[..], img.width * C);
+        let (data, stride) = (img.data, img.width * C);
         let (out, span) = (&mut out[px(vector.clone())], advance(span, vector.start));
         unsafe {
             if bilinear_avx512::available() {
@@ -245,7 +245,7 @@ fn unclamped_span<const C: usize, const OC: usize>(
     [mut sx, mut sy, dx, dy]: [i64; 4],
 ) {
     let stride = img.width * C;
-    let data = &img.data[..];
+    let data = img.data;
     for px in out.chunks_exact_mut(OC) {
         let i = (sy >> FRAC) as usize * stride + (sx >> FRAC) as usize * C;
         let (fx, fy) = weights(sx, sy);
@@ -272,7 +272,7 @@ fn clamped_span<const C: usize, const OC: usize>(
 ) {
     let (w, h) = (img.width as i64, img.height as i64);
     let stride = img.width * C;
-    let data = &img.data[..];
+    let data = img.data;
     for px in out.chunks_exact_mut(OC) {
         let (x0, y0) = (sx >> FRAC, sy >> FRAC);
         let (fx, fy) = weights(sx, sy);

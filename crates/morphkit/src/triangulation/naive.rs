@@ -131,6 +131,7 @@ fn faces(points: &[Point2], kept: &[(u32, u32)], neighbours: &[Vec<u32>]) -> Vec
 mod tests {
     use super::super::validate::validate;
     use super::*;
+    use crate::triangulation::Duplicate;
 
     fn pts(v: &[(f64, f64)]) -> Vec<Point2> {
         v.iter().map(|&(x, y)| Point2::new(x, y)).collect()

@@ -178,7 +178,7 @@ impl PiecewiseAffine {
         let t8 = (t.clamp(0.0, 1.0) * 256.0).round() as u32;
         let fused = interpolation == Interpolation::Bilinear && !img_a.has_alpha();
         triangles.for_each_span(&mut out.data, w, h, c, |tri, y, x0, pixels| {
-            let (ma, mb) = (&*triangles.map(tri), &maps_b[tri]);
+            let (ma, mb) = (triangles.map(tri), &maps_b[tri]);
             let spans = [
                 (start_of(ma, x0, y), [ma[0], ma[3]]),
                 (start_of(mb, x0, y), [mb[0], mb[3]]),
