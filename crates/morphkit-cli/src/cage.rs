@@ -163,7 +163,7 @@ fn make(args: MakeArgs) -> Result<()> {
             args.margin
         )));
     }
-    let mesh = read_mesh(&args.mesh).map_err(morphkit::Error::from)?;
+    let mesh = read_mesh(&args.mesh)?;
     let name = args.mesh.display();
     let Some(bbox) = mesh.bounding_box() else {
         return Err(bad_input(format!("{name}: the mesh has no vertices")));
@@ -208,8 +208,7 @@ fn explain(e: CageError, file: &impl std::fmt::Display) -> anyhow::Error {
 
 fn write_cage(cage: &Cage3, path: &Path, format: MeshFormat) -> Result<()> {
     let mesh = Mesh::from_triangles(cage.vertices.clone(), &cage.triangles);
-    let encoded =
-        encode_mesh(&mesh, format, &WriteOptions::default()).map_err(morphkit::Error::from)?;
+    let encoded = encode_mesh(&mesh, format, &WriteOptions::default())?;
     for w in &encoded.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
@@ -225,7 +224,7 @@ fn write_cage(cage: &Cage3, path: &Path, format: MeshFormat) -> Result<()> {
 
 /// Reads a cage file and checks it is a valid closed cage.
 fn read_cage(path: &Path) -> Result<Cage3> {
-    let mesh = read_mesh(path).map_err(morphkit::Error::from)?;
+    let mesh = read_mesh(path)?;
     let cage = Cage3::from_mesh(&mesh);
     validate(&cage).map_err(|e| explain(e, &path.display()))?;
     Ok(cage)
@@ -282,7 +281,7 @@ fn bind_command(args: BindArgs) -> Result<()> {
             )));
         }
     }
-    let mesh = read_mesh(&args.mesh).map_err(morphkit::Error::from)?;
+    let mesh = read_mesh(&args.mesh)?;
     let cage = read_cage(&args.cage)?;
     let start = Instant::now();
     let mut binding = bind(
@@ -327,7 +326,7 @@ fn deform(args: DeformArgs) -> Result<()> {
             args.output.display()
         ))
     })?;
-    let mut mesh = read_mesh(&args.mesh).map_err(morphkit::Error::from)?;
+    let mut mesh = read_mesh(&args.mesh)?;
     let binding = match (&args.binding, &args.cage) {
         (Some(path), _) => {
             if args.coords.is_some() {
@@ -357,7 +356,7 @@ fn deform(args: DeformArgs) -> Result<()> {
         }
         (None, None) => unreachable!("clap requires --binding or --cage"),
     };
-    let deformed = Cage3::from_mesh(&read_mesh(&args.deformed).map_err(morphkit::Error::from)?);
+    let deformed = Cage3::from_mesh(&read_mesh(&args.deformed)?);
     binding.cage.same_topology(&deformed).map_err(|m| {
         bad_input(format!(
             "{}: the deformed cage has {m}",
@@ -368,8 +367,7 @@ fn deform(args: DeformArgs) -> Result<()> {
     let bound = deform_mesh(&binding, &deformed.vertices, &mut mesh)
         .map_err(|e| explain(e, &args.deformed.display()))?;
     let seconds = start.elapsed().as_secs_f64();
-    let encoded =
-        encode_mesh(&mesh, format, &WriteOptions::default()).map_err(morphkit::Error::from)?;
+    let encoded = encode_mesh(&mesh, format, &WriteOptions::default())?;
     for w in &encoded.warnings {
         eprintln!("warning: {}: {w}", args.output.display());
     }

@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use morphkit::points::{parse_points, PointFormat};
 use morphkit::triangulation::validate::validate;
 use morphkit::triangulation::{
-    angle_vector, compare_angle_vectors, first_difference, file, QualityReport,
+    angle_vector, compare_angle_vectors, file, first_difference, QualityReport,
 };
 use std::cmp::Ordering;
 use std::path::PathBuf;

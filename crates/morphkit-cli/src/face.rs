@@ -246,7 +246,7 @@ pub fn run(args: Args) -> Result<()> {
 fn import_bfm(a: ImportBfmArgs) -> Result<()> {
     check_not_input(&a.output, &[&a.input])?;
     let t = Instant::now();
-    let m = morphkit::face::bfm::import_bfm(&a.input, &a.units).map_err(morphkit::Error::from)?;
+    let m = morphkit::face::bfm::import_bfm(&a.input, &a.units)?;
     let read = t.elapsed().as_secs_f64();
     let bytes = encode_model(&m);
     write_atomic(&a.output, &bytes)?;
@@ -279,8 +279,7 @@ fn mesh_format(path: &Path) -> Result<MeshFormat> {
 }
 
 fn write_mesh_file(mesh: &Mesh, path: &Path) -> Result<()> {
-    let encoded = encode_mesh(mesh, mesh_format(path)?, &WriteOptions::default())
-        .map_err(morphkit::Error::from)?;
+    let encoded = encode_mesh(mesh, mesh_format(path)?, &WriteOptions::default())?;
     for w in &encoded.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
@@ -288,18 +287,17 @@ fn write_mesh_file(mesh: &Mesh, path: &Path) -> Result<()> {
 }
 
 fn load_model(path: &Path) -> Result<FaceModel> {
-    Ok(read_model(path).map_err(morphkit::Error::from)?)
+    Ok(read_model(path)?)
 }
 
 fn load_mesh(path: &Path) -> Result<Mesh> {
-    Ok(read_mesh(path).map_err(morphkit::Error::from)?)
+    Ok(read_mesh(path)?)
 }
 
 fn load_coeffs(path: &Path) -> Result<Coefficients> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))?;
-    Ok(Coefficients::from_json(&text, &path.display().to_string())
-        .map_err(morphkit::Error::from)?)
+    Ok(Coefficients::from_json(&text, &path.display().to_string())?)
 }
 
 fn synth(a: SynthArgs) -> Result<()> {
@@ -395,12 +393,11 @@ fn build(a: BuildArgs) -> Result<()> {
             options.landmarks = (0..l).collect();
             ModelBuilder::new(options.clone())
         });
-        b.add(mesh, &f.display().to_string())
-            .map_err(morphkit::Error::from)?;
+        b.add(mesh, &f.display().to_string())?;
     }
     let builder = builder.ok_or_else(|| bad_input("no faces given"))?;
     let read = t.elapsed().as_secs_f64();
-    let model = builder.finish().map_err(morphkit::Error::from)?;
+    let model = builder.finish()?;
     let built = t.elapsed().as_secs_f64() - read;
     let bytes = encode_model(&model);
     write_atomic(&a.output, &bytes)?;
@@ -562,7 +559,7 @@ fn render_face(a: RenderArgs) -> Result<()> {
     check_face_inputs(&a.output, &a.model, a.coeffs.as_deref(), a.sigma)?;
     let m = load_model(&a.model)?;
     let c = coefficients(&m, a.coeffs.as_deref(), a.seed, a.sigma)?;
-    let face = m.instance(&c).map_err(morphkit::Error::from)?;
+    let face = m.instance(&c)?;
     crate::render::render_to_file(
         &face,
         &a.model.display().to_string(),
@@ -579,7 +576,7 @@ fn sample(a: SampleArgs) -> Result<()> {
     let inputs = check_face_inputs(&a.output, &a.model, a.coeffs.as_deref(), a.sigma)?;
     let c = coefficients(&m, a.coeffs.as_deref(), a.seed, a.sigma)?;
     let t1 = Instant::now();
-    let face = m.instance(&c).map_err(morphkit::Error::from)?;
+    let face = m.instance(&c)?;
     write_mesh_file(&face, &a.output)?;
     let made = t1.elapsed().as_secs_f64();
     if let Some(p) = &a.save_coeffs {
@@ -601,9 +598,8 @@ fn project(a: ProjectArgs) -> Result<()> {
     let inputs: Vec<&Path> = vec![&a.model, &a.face];
     check_not_input(&a.save_coeffs, &inputs)?;
     let mesh = load_mesh(&a.face)?;
-    m.check_registered(&mesh, &a.face.display().to_string())
-        .map_err(morphkit::Error::from)?;
-    let p = m.project(&mesh, a.prior).map_err(morphkit::Error::from)?;
+    m.check_registered(&mesh, &a.face.display().to_string())?;
+    let p = m.project(&mesh, a.prior)?;
     write_atomic(&a.save_coeffs, p.coefficients.to_json().as_bytes())?;
     if let Some(o) = &a.output {
         check_not_input(o, &inputs)?;
@@ -623,8 +619,8 @@ fn project(a: ProjectArgs) -> Result<()> {
 fn attribute(a: AttributeArgs) -> Result<()> {
     let m = load_model(&a.model)?;
     check_not_input(&a.output, &[&a.model, &a.labels])?;
-    let labels = Labels::read(&a.labels).map_err(morphkit::Error::from)?;
-    let values = labels.column(&a.column).map_err(morphkit::Error::from)?;
+    let labels = Labels::read(&a.labels)?;
+    let values = labels.column(&a.column)?;
     let mut faces = Vec::with_capacity(labels.rows.len());
     for (file, _) in &labels.rows {
         let path = a.faces.join(file);
@@ -636,11 +632,10 @@ fn attribute(a: AttributeArgs) -> Result<()> {
             )));
         }
         let mesh = load_mesh(&path)?;
-        m.check_registered(&mesh, &path.display().to_string())
-            .map_err(morphkit::Error::from)?;
+        m.check_registered(&mesh, &path.display().to_string())?;
         faces.push(mesh);
     }
-    let d = attribute_direction(&m, &faces, &values, &a.column).map_err(morphkit::Error::from)?;
+    let d = attribute_direction(&m, &faces, &values, &a.column)?;
     write_atomic(&a.output, d.to_json().as_bytes())?;
     let norm =
         |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / (v.len().max(1) / 3) as f64).sqrt();
@@ -675,9 +670,9 @@ fn edit(a: EditArgs) -> Result<()> {
     let file = a.attribute.display().to_string();
     let text = std::fs::read_to_string(&a.attribute)
         .map_err(|e| bad_input(format!("{file}: cannot read: {e}")))?;
-    let d = AttributeDirection::from_json(&text, &file).map_err(morphkit::Error::from)?;
-    d.check(&m, &file).map_err(morphkit::Error::from)?;
-    let (face, moved) = d.apply(&m, &c, a.amount).map_err(morphkit::Error::from)?;
+    let d = AttributeDirection::from_json(&text, &file)?;
+    d.check(&m, &file)?;
+    let (face, moved) = d.apply(&m, &c, a.amount)?;
     write_mesh_file(&face, &a.output)?;
     if let Some(p) = &a.save_coeffs {
         check_not_input(p, &inputs)?;

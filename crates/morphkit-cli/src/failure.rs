@@ -19,21 +19,7 @@ pub fn bad_input(message: impl Into<String>) -> anyhow::Error {
 /// True when the error (or one of its causes) is about the input rather than morphkit.
 fn is_input_error(e: &anyhow::Error) -> bool {
     e.chain()
-        .any(|c| c.is::<BadInput>() || c.is::<morphkit::Error>() || is_library_input_error(c))
-}
-
-fn is_library_input_error(c: &(dyn std::error::Error + 'static)) -> bool {
-    c.is::<morphkit::points::PointsError>()
-        || c.is::<morphkit::triangulation::TriangulationError>()
-        || c.is::<morphkit::triangulation::file::TrianglesError>()
-        || c.is::<morphkit::warp::WarpError>()
-        || c.is::<morphkit::morph::MorphError>()
-        || c.is::<morphkit::morph::AverageError>()
-        || c.is::<morphkit::raster::io::ImageIoError>()
-        || c.is::<morphkit::ffd::FfdError>()
-        || c.is::<morphkit::mesh::MeshError>()
-        || c.is::<morphkit::face::FaceError>()
-        || c.is::<morphkit::cage::CageError>()
+        .any(|c| c.is::<BadInput>() || morphkit::is_input_error(c))
 }
 
 /// Prints `error: …` (with its causes) and returns the exit code.

@@ -137,7 +137,7 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 fn read(path: &Path) -> Result<Mesh> {
-    Ok(read_mesh(path).map_err(morphkit::Error::from)?)
+    Ok(read_mesh(path)?)
 }
 
 fn output_format(path: &Path) -> Result<MeshFormat> {
@@ -151,7 +151,7 @@ fn output_format(path: &Path) -> Result<MeshFormat> {
 
 /// Encodes, prints the warnings, writes atomically.
 fn write(mesh: &Mesh, path: &Path, format: MeshFormat, options: &WriteOptions) -> Result<()> {
-    let encoded = encode_mesh(mesh, format, options).map_err(morphkit::Error::from)?;
+    let encoded = encode_mesh(mesh, format, options)?;
     for w in &encoded.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }

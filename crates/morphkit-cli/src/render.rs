@@ -276,7 +276,7 @@ impl View {
             shadows: a.shadows,
             ..RenderOptions::default()
         };
-        options.validate().map_err(morphkit::Error::from)?;
+        options.validate()?;
         Ok(Prepared {
             illumination,
             options,
@@ -328,8 +328,7 @@ pub fn render_to_file(
         0.9,
     );
     let start = Instant::now();
-    let out = render(&data, &camera, illumination, options)
-        .map_err(|e| anyhow::Error::from(morphkit::Error::from(e)).context(name.to_string()))?;
+    let out = render(&data, &camera, illumination, options).with_context(|| name.to_string())?;
     let elapsed = start.elapsed();
     // An opaque image is written without its alpha channel.
     let image = if background == Background::Transparent {

@@ -9,7 +9,7 @@ use morphkit::points::read_points;
 use morphkit::triangulation::svg::{to_svg, SvgOptions};
 use morphkit::triangulation::validate::non_delaunay_edges;
 use morphkit::triangulation::{
-    delaunay, flip_to_delaunay, file, naive, EdgeOrder, QualityReport, Triangulation,
+    delaunay, file, flip_to_delaunay, naive, EdgeOrder, QualityReport, Triangulation,
 };
 use std::path::{Path, PathBuf};
 use std::time::Instant;

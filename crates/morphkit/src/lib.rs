@@ -38,38 +38,14 @@ pub mod mesh;
 pub mod morph;
 pub mod number_text;
 pub mod points;
+pub mod random;
 pub mod raster;
 pub mod render;
 pub mod safetensors;
-pub mod random;
 pub mod triangulation;
 pub mod warp;
 
 pub use geom::Point2;
 
-/// Every error the library returns.
-#[derive(Debug, thiserror::Error)]
-pub enum Error {
-    #[error(transparent)]
-    Points(#[from] points::PointsError),
-    #[error(transparent)]
-    Triangulation(#[from] triangulation::TriangulationError),
-    #[error(transparent)]
-    Triangles(#[from] triangulation::file::TrianglesError),
-    #[error(transparent)]
-    Image(#[from] raster::io::ImageIoError),
-    #[error(transparent)]
-    Warp(#[from] warp::WarpError),
-    #[error(transparent)]
-    Morph(#[from] morph::MorphError),
-    #[error(transparent)]
-    Ffd(#[from] ffd::FfdError),
-    #[error(transparent)]
-    Mesh(#[from] mesh::MeshError),
-    #[error(transparent)]
-    Render(#[from] render::RenderError),
-    #[error(transparent)]
-    Face(#[from] face::FaceError),
-    #[error(transparent)]
-    Cage(#[from] cage::CageError),
-}
+mod error;
+pub use error::{is_input_error, Error};

@@ -92,10 +92,15 @@ fn every_module_uses_only_lower_floors() {
     let mut seen = 0;
     for file in &files {
         let rel = file.strip_prefix(&src).unwrap();
-        let first = rel.components().next().unwrap().as_os_str().to_string_lossy();
+        let first = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_string_lossy();
         let module = first.trim_end_matches(".rs").to_string();
-        if module == "lib" {
-            continue; // the root re-exports and gathers the errors of every floor
+        if module == "lib" || module == "error" {
+            continue; // the root: re-exports, and the error type gathering every floor's errors
         }
         let own = floor(&module).unwrap_or_else(|| panic!("{module}: give it a floor in FLOORS"));
         let text = std::fs::read_to_string(file).unwrap();
@@ -115,7 +120,10 @@ fn every_module_uses_only_lower_floors() {
         }
     }
     assert!(seen > 100, "the scan found only {seen} crate:: paths");
-    assert!(wrong.is_empty(), "sideways or upward references: {wrong:#?}");
+    assert!(
+        wrong.is_empty(),
+        "sideways or upward references: {wrong:#?}"
+    );
 }
 
 #[test]

@@ -69,4 +69,3 @@ fn lattice_triangulation_with_every_pixel_on_an_edge() {
         assert_eq!(c, expected, "pixel ({x}, {y})");
     }
 }
-

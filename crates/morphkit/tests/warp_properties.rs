@@ -3,9 +3,9 @@
 //! (per-pixel source position in f64 by point location and barycentric coordinates).
 
 use morphkit::geom::{orient2d, Point2};
+use morphkit::random::{self as samples, Rng};
 use morphkit::raster::sample::sample;
 use morphkit::raster::{Image, Interpolation};
-use morphkit::random::{self as samples, Rng};
 use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine};
 use proptest::prelude::*;
 

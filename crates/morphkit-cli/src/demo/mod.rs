@@ -5,11 +5,11 @@ use anyhow::{Context, Result};
 use morphkit::geom::Point2;
 use morphkit::morph::{morph_frame, WarpMethod};
 use morphkit::points::{parse_points, PointFormat};
+use morphkit::random;
 use morphkit::raster::draw::draw_line;
 use morphkit::raster::io::{encode_gif, encode_image};
 use morphkit::raster::{AnyImage, Image, Interpolation};
 use morphkit::render::{Background, DirectedLight, Illumination, RenderOptions};
-use morphkit::random;
 use morphkit::triangulation::svg::{to_svg, SvgOptions};
 use morphkit::triangulation::{
     delaunay, flip_to_delaunay, naive, EdgeOrder, QualityReport, Triangulation,

@@ -55,8 +55,8 @@
 
 use super::compressed_weights::{CompressedWeights, DEFAULT_BLOCK};
 use super::weight_rows::{dense_row, ShiftedBasis};
-use crate::geom::vec3::bounding_box;
 use super::{Cage3, CageError, Coordinates3, Green3, MeanValue3};
+use crate::geom::vec3::bounding_box;
 use crate::geom::vec3::norm;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -469,8 +469,6 @@ impl Binding {
         }
         0.0
     }
-
-
 }
 
 /// The largest distance between two points (the bounding-box diagonal bounds it; exact is

@@ -66,8 +66,8 @@
 use super::polygon::ear_clipping;
 use super::{check_deformed, CageError, Coordinates2};
 use crate::geom::{barycentric, from_barycentric, orient2d, Point2};
-use crate::raster::{Image, Interpolation, Sample};
 use crate::raster::affine_triangles::AffineTriangles;
+use crate::raster::{Image, Interpolation, Sample};
 use rayon::prelude::*;
 
 /// Edges longer than this in the source (pixels) are always split.

@@ -29,8 +29,8 @@
 //! ```
 
 use super::CageError;
-use crate::geom::{orient2d, Point2};
 use crate::geom::segment::{on_open_segment, segments_cross};
+use crate::geom::{orient2d, Point2};
 use crate::triangulation::distinct_sites;
 
 /// Checks that `vertices` form a simple polygon (module docs). The first problem found is

@@ -74,7 +74,6 @@ impl Binding {
         };
         self.dropped = dropped;
     }
-
 }
 
 /// A point's kept (column, weight) pairs and its dropped vertex and face weight sums.
@@ -118,4 +117,3 @@ fn sparse_row(row: &[(usize, f32)], tol: f64, vertex_columns: usize) -> SparseRo
     }
     (kept, dropped)
 }
-

@@ -108,4 +108,3 @@ pub(super) fn dense_row_portable<T: Copy + Into<f32>>(
     }
     out
 }
-

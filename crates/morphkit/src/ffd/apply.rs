@@ -18,8 +18,8 @@
 //!
 //! The results equal [`Ffd::deform`] up to rounding in the point type (tested).
 
-use super::lattice::Basis;
 use super::deformation::Ffd;
+use super::lattice::Basis;
 use rayon::prelude::*;
 use std::ops::{Add, Mul, Sub};
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -18,9 +18,9 @@
 //! ```
 
 use super::apply::Coord;
+use super::deformation::Ffd;
 use super::jacobian::transform_normal;
 use crate::geom::vec3::det3;
-use super::deformation::Ffd;
 
 /// Lattices applied in order.
 #[derive(Clone, Debug)]

@@ -30,8 +30,8 @@
 use super::bernstein::{bernstein, bernstein_with_derivative};
 use super::bspline::{bspline_weights, bspline_weights_with_derivative};
 use super::lattice::{Basis, Lattice, MAX_DIVISIONS};
-use crate::geom::vec3::{cross, dot};
 use super::FfdError;
+use crate::geom::vec3::{cross, dot};
 
 /// A lattice prepared for evaluation (see the module docs).
 #[derive(Clone, Debug)]

@@ -16,8 +16,8 @@
 //! image.
 
 use super::{FfdError, Sequence};
-use crate::raster::{Image, Interpolation, Sample};
 use crate::raster::refined_grid::warp_by_map;
+use crate::raster::{Image, Interpolation, Sample};
 
 /// Newton iterations before giving up on a pixel (the best iterate is used).
 const MAX_ITERATIONS: usize = 40;

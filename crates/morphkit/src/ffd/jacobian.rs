@@ -22,8 +22,8 @@
 //! assert!((ffd.jacobian_det([0.3, 0.6, 0.2]) - 2.0).abs() < 1e-14);
 //! ```
 
-use crate::geom::vec3::det3;
 use super::deformation::Ffd;
+use crate::geom::vec3::det3;
 
 /// The range of det J over a set of points.
 #[derive(Clone, Copy, Debug, PartialEq)]

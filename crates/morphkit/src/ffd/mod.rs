@@ -27,18 +27,18 @@ pub mod bernstein;
 pub mod bspline;
 pub mod compose;
 pub mod deform_mesh;
+pub mod deformation;
 pub mod direct_manipulation;
 pub mod image_warp;
 pub mod jacobian;
-pub mod lattice_file;
 pub mod lattice;
-pub mod deformation;
+pub mod lattice_file;
 pub mod volume;
 
 pub use compose::Sequence;
+pub use deformation::Ffd;
 pub use jacobian::JacobianStats;
 pub use lattice::{Basis, Lattice};
-pub use deformation::Ffd;
 
 /// Why a lattice or a deformation request is not usable.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

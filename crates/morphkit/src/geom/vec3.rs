@@ -77,7 +77,10 @@ mod tests {
         assert_eq!(dot(c, b), 0.0);
         assert_eq!(sub(a, b), [3.0, 1.5, -1.0]);
         assert!((norm(normalize(b)) - 1.0).abs() < 1e-15);
-        assert_eq!(det3([[2.0, 0.0, 0.0], [0.0, 3.0, 0.0], [0.0, 0.0, 4.0]]), 24.0);
+        assert_eq!(
+            det3([[2.0, 0.0, 0.0], [0.0, 3.0, 0.0], [0.0, 0.0, 4.0]]),
+            24.0
+        );
         assert_eq!(det3([a, b, c]), dot(c, c));
     }
 }

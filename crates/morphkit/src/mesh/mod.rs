@@ -45,7 +45,6 @@ pub mod stl;
 pub mod vertex_normals;
 pub mod volume;
 
-
 #[cfg(test)]
 mod robustness_tests;
 

@@ -37,8 +37,8 @@
 //! ```
 
 use super::error::{Failure, Parsed};
-use crate::number_text::{lines, parse_f64, push_f32_bytes, push_f64_bytes, show, tokens};
 use super::{offsets_fingerprint, Encoded, Extras, Mesh, MeshError, NO_INDEX};
+use crate::number_text::{lines, parse_f64, push_f32_bytes, push_f64_bytes, show, tokens};
 
 /// One run of statements in file order.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -26,8 +26,8 @@
 //! ```
 
 use super::error::{Failure, Parsed};
-use crate::number_text::{lines, parse_f64, push_f32, push_f64, show, tokens};
 use super::{Encoded, Extras, Mesh, MeshError};
+use crate::number_text::{lines, parse_f64, push_f32, push_f64, show, tokens};
 use std::fmt::Write;
 
 /// What an OFF file held beyond the public fields.

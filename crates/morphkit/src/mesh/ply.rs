@@ -43,8 +43,8 @@
 //! ```
 
 use super::error::{Failure, Parsed};
-use crate::number_text::{lines, show, tokens};
 use super::{Encoded, Extras, Location, Mesh, MeshError};
+use crate::number_text::{lines, show, tokens};
 
 /// A PLY file's encoding.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -34,8 +34,8 @@
 //! ```
 
 use super::error::{Failure, Parsed};
-use crate::number_text::{lines, parse_f64, push_f64, show, tokens};
 use super::{Encoded, Extras, Mesh, MeshError};
+use crate::number_text::{lines, parse_f64, push_f64, show, tokens};
 use std::collections::HashMap;
 
 /// What an STL file held beyond the public fields.

@@ -164,8 +164,8 @@ impl Kernel {
 #[target_feature(enable = "avx2")]
 fn store(group: &mut [u8], rb: __m256i, g: __m256i) {
     let pack = _mm256_setr_epi8(
-        0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1, 0, 1, 2, 4, 5, 6, 8, 9, 10, 12,
-        13, 14, -1, -1, -1, -1,
+        0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1, 0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13,
+        14, -1, -1, -1, -1,
     );
     let pixels = _mm256_shuffle_epi8(_mm256_or_si256(rb, _mm256_slli_epi32::<8>(g)), pack);
     let mut bytes = [0u8; 32];

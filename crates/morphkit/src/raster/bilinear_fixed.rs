@@ -374,5 +374,4 @@ mod tests {
         assert_eq!(inside_range(flat, 9, [0, 0], [10, 10]), 0..9);
         assert!(inside_range(flat, 9, [6, 0], [10, 10]).is_empty());
     }
-
 }

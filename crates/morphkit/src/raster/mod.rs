@@ -19,12 +19,12 @@
 //! Pixel convention: pixel (i, j) is the unit square centred at (i, j); the image covers
 //! [−0.5, w − 0.5] × [−0.5, h − 0.5], y down.
 
+pub mod affine_triangles;
 #[cfg(target_arch = "x86_64")]
 mod bilinear_avx2;
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod bilinear_avx512;
 mod bilinear_fixed;
-pub mod affine_triangles;
 pub mod draw;
 pub mod image;
 pub mod io;

@@ -187,7 +187,6 @@ mod tests {
         }
     }
 
-
     #[test]
     fn division_rounds_correctly() {
         assert_eq!(

@@ -73,20 +73,20 @@
 
 pub mod camera;
 pub mod lights;
-pub mod zbuffer;
 pub mod shade;
 pub mod shadow;
+pub mod zbuffer;
 
 pub use camera::{Camera, Pose, Projection};
 pub use lights::{DirectedLight, Illumination};
-pub use zbuffer::{Buffers, Culling, NO_TRIANGLE};
 pub use shadow::ShadowMap;
+pub use zbuffer::{Buffers, Culling, NO_TRIANGLE};
 
 use crate::mesh::vertex_normals::vertex_normals_of;
 use crate::raster::Image;
-use zbuffer::{rasterize, DepthInterpolation, ScreenVertex};
 use rayon::prelude::*;
 use shade::{Albedo, ShadeInput};
+use zbuffer::{rasterize, DepthInterpolation, ScreenVertex};
 
 /// Largest number of samples per side (image side × supersampling factor).
 pub const MAX_SAMPLES_PER_SIDE: usize = 1 << 16;

@@ -17,11 +17,9 @@
 //! does not darken edges.
 
 use super::lights::PreparedLights;
-use super::zbuffer::NO_TRIANGLE;
-use super::zbuffer::{
-    barycentric, is_front_facing, DepthInterpolation, ScreenVertex, Visibility,
-};
 use super::shadow::ShadowMap;
+use super::zbuffer::NO_TRIANGLE;
+use super::zbuffer::{barycentric, is_front_facing, DepthInterpolation, ScreenVertex, Visibility};
 use rayon::prelude::*;
 
 /// Per-vertex albedo, or one for all vertices.

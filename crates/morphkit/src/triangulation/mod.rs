@@ -28,9 +28,9 @@
 //! listed in `duplicates` and appear in no triangle.
 
 pub mod delaunay;
+pub mod file;
 pub mod flip;
 mod flip_edge;
-pub mod file;
 pub mod locate;
 pub mod naive;
 pub mod quality;
@@ -312,4 +312,3 @@ pub(crate) fn distinct_sites(points: &[Point2]) -> (Vec<u32>, Vec<Duplicate>) {
         .collect();
     (sites, duplicates)
 }
-

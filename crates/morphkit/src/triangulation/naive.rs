@@ -19,7 +19,9 @@
 //! Predicates are exact, so the result is a valid triangulation for any input; duplicates are
 //! merged into their first occurrence first.
 
-use super::{check_points, distinct_sites, scaled_for_predicates, Triangulation, TriangulationError};
+use super::{
+    check_points, distinct_sites, scaled_for_predicates, Triangulation, TriangulationError,
+};
 use crate::geom::segment::{on_open_segment, segments_cross};
 use crate::geom::{orient2d, Point2};
 

@@ -21,9 +21,9 @@
 //! points the weights become nearly equal and f tends to the global least-squares
 //! transformation.
 
-use crate::raster::refined_grid::warp_by_map;
 use super::{ControlPoints, WarpError};
 use crate::geom::{orient2d, Point2};
+use crate::raster::refined_grid::warp_by_map;
 use crate::raster::{Image, Interpolation, Sample};
 
 /// The kind of transformation fitted around each point.

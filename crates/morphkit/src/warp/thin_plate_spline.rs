@@ -19,9 +19,9 @@
 //! O(n³) setup (n = 2,000 control points takes about a second); evaluation O(n) per grid node,
 //! O(1) per pixel.
 
-use crate::raster::refined_grid::warp_by_map;
 use super::{ControlPoints, WarpError};
 use crate::geom::{orient2d, Point2};
+use crate::raster::refined_grid::warp_by_map;
 use crate::raster::{Image, Interpolation, Sample};
 use faer::linalg::solvers::Solve;
 use faer::Mat;
