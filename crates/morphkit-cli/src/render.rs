@@ -2,7 +2,7 @@
 
 use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use morphkit::mesh::{read_mesh, Mesh};
 use morphkit::raster::io::{encode_image, output_format};
 use morphkit::raster::{AnyImage, Image};
