@@ -4,7 +4,7 @@
 use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic};
 use crate::progress::vertex_bar;
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Subcommand, ValueEnum};
 use morphkit::cage::binding::{Binding, Coords, Storage};
 use morphkit::cage::deform_mesh::deform_mesh;
@@ -357,12 +357,10 @@ fn deform(args: DeformArgs) -> Result<()> {
         (None, None) => unreachable!("clap requires --binding or --cage"),
     };
     let deformed = Cage3::from_mesh(&read_mesh(&args.deformed)?);
-    binding.cage.same_topology(&deformed).map_err(|m| {
-        bad_input(format!(
-            "{}: the deformed cage has {m}",
-            args.deformed.display()
-        ))
-    })?;
+    binding
+        .cage
+        .same_topology(&deformed)
+        .with_context(|| args.deformed.display().to_string())?;
     let start = Instant::now();
     let bound = deform_mesh(&binding, &deformed.vertices, &mut mesh)
         .map_err(|e| explain(e, &args.deformed.display()))?;

@@ -21,6 +21,24 @@
 //! assert_eq!(file.get("w").unwrap().f32s(&[Some(2), None]).unwrap(), vec![1.0, 2.0, 3.0, 4.0]);
 //! ```
 
+/// A malformed safetensors file or tensor: the message says what was wrong (the caller adds
+/// the file name).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct SafetensorsError(pub String);
+
+impl From<String> for SafetensorsError {
+    fn from(m: String) -> Self {
+        SafetensorsError(m)
+    }
+}
+
+impl From<&str> for SafetensorsError {
+    fn from(m: &str) -> Self {
+        SafetensorsError(m.to_string())
+    }
+}
+
 use serde_json::{json, Map, Value};
 use std::collections::HashMap;
 
@@ -111,27 +129,28 @@ impl<'a> File<'a> {
     }
 
     /// A tensor, or the message that it is missing.
-    pub fn get(&self, name: &str) -> Result<&Tensor<'a>, String> {
+    pub fn get(&self, name: &str) -> Result<&Tensor<'a>, SafetensorsError> {
         self.tensors
             .get(name)
-            .ok_or_else(|| format!("tensor {name} is missing"))
+            .ok_or_else(|| format!("tensor {name} is missing").into())
     }
 }
 
 /// Parses a safetensors file's bytes, checking the container (not the meaning).
-pub fn parse(bytes: &[u8]) -> Result<File<'_>, String> {
+pub fn parse(bytes: &[u8]) -> Result<File<'_>, SafetensorsError> {
     if bytes.len() < 8 {
         return Err(format!(
             "{} bytes: too short for a safetensors file (8-byte header length)",
             bytes.len()
-        ));
+        )
+        .into());
     }
     let n = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes"));
     if n > (bytes.len() - 8) as u64 {
         return Err(format!(
             "header length {n} is larger than the rest of the file ({} bytes): truncated or not a safetensors file",
             bytes.len() - 8
-        ));
+        ).into());
     }
     let header_end = 8 + n as usize;
     let header: Value = std::str::from_utf8(&bytes[8..header_end])
@@ -175,7 +194,8 @@ pub fn parse(bytes: &[u8]) -> Result<File<'_>, String> {
             return Err(terr(&format!(
                 "data_offsets [{b}, {e}] lie outside the {} data bytes (truncated file?)",
                 data.len()
-            )));
+            ))
+            .into());
         }
         let size = match dtype.as_str() {
             "F32" | "U32" | "I32" => 4,
@@ -184,7 +204,8 @@ pub fn parse(bytes: &[u8]) -> Result<File<'_>, String> {
             other => {
                 return Err(terr(&format!(
                     "dtype {other} is not supported (F32, F64, U32, I32, I8)"
-                )))
+                ))
+                .into())
             }
         };
         let count = shape
@@ -196,7 +217,8 @@ pub fn parse(bytes: &[u8]) -> Result<File<'_>, String> {
                 "shape {shape:?} of {dtype} needs {} bytes, but data_offsets span {}",
                 count * size,
                 e - b
-            )));
+            ))
+            .into());
         }
         ranges.push((b, e, name.clone()));
         tensors.insert(
@@ -215,22 +237,20 @@ pub fn parse(bytes: &[u8]) -> Result<File<'_>, String> {
         if *b != at {
             return Err(format!(
                 "tensor {name}: data starts at {b}, expected {at} (gap or overlap)"
-            ));
+            )
+            .into());
         }
         at = *e;
     }
     if at != data.len() as u64 {
-        return Err(format!(
-            "{} bytes after the last tensor",
-            data.len() as u64 - at
-        ));
+        return Err(format!("{} bytes after the last tensor", data.len() as u64 - at).into());
     }
     Ok(File { tensors, metadata })
 }
 
 impl Tensor<'_> {
     /// Checks the shape: `None` accepts any extent on that axis.
-    pub fn check_shape(&self, want: &[Option<usize>]) -> Result<(), String> {
+    pub fn check_shape(&self, want: &[Option<usize>]) -> Result<(), SafetensorsError> {
         let ok = self.shape.len() == want.len()
             && self
                 .shape
@@ -249,16 +269,17 @@ impl Tensor<'_> {
             self.name,
             self.shape,
             want.join(", ")
-        ))
+        )
+        .into())
     }
 
     /// The values as f64 (from F32 or F64), shape checked, every value finite.
-    pub fn f64s(&self, shape: &[Option<usize>]) -> Result<Vec<f64>, String> {
+    pub fn f64s(&self, shape: &[Option<usize>]) -> Result<Vec<f64>, SafetensorsError> {
         self.floats(shape, |b| f32::from_le_bytes(b) as f64, f64::from_le_bytes)
     }
 
     /// The values as f32 (from F32 or F64), shape checked, every value finite as f32.
-    pub fn f32s(&self, shape: &[Option<usize>]) -> Result<Vec<f32>, String> {
+    pub fn f32s(&self, shape: &[Option<usize>]) -> Result<Vec<f32>, SafetensorsError> {
         self.floats(shape, f32::from_le_bytes, |b| f64::from_le_bytes(b) as f32)
     }
 
@@ -267,7 +288,7 @@ impl Tensor<'_> {
         shape: &[Option<usize>],
         from4: impl Fn([u8; 4]) -> T,
         from8: impl Fn([u8; 8]) -> T,
-    ) -> Result<Vec<T>, String> {
+    ) -> Result<Vec<T>, SafetensorsError> {
         self.check_shape(shape)?;
         let v: Vec<T> = match self.dtype.as_str() {
             "F32" => self
@@ -281,32 +302,30 @@ impl Tensor<'_> {
                 .map(|c| from8(c.try_into().unwrap()))
                 .collect(),
             d => {
-                return Err(format!(
-                    "tensor {}: dtype {d}, expected F32 or F64",
-                    self.name
-                ))
+                return Err(format!("tensor {}: dtype {d}, expected F32 or F64", self.name).into())
             }
         };
         if let Some(i) = v.iter().position(|x| !(*x).into().is_finite()) {
-            return Err(format!("tensor {}: value {i} is not finite", self.name));
+            return Err(format!("tensor {}: value {i} is not finite", self.name).into());
         }
         Ok(v)
     }
 
     /// The values as i8 (from I8), shape checked.
-    pub fn i8s(&self, shape: &[Option<usize>]) -> Result<Vec<i8>, String> {
+    pub fn i8s(&self, shape: &[Option<usize>]) -> Result<Vec<i8>, SafetensorsError> {
         self.check_shape(shape)?;
         if self.dtype != "I8" {
-            return Err(format!(
-                "tensor {}: dtype {}, expected I8",
-                self.name, self.dtype
-            ));
+            return Err(format!("tensor {}: dtype {}, expected I8", self.name, self.dtype).into());
         }
         Ok(self.bytes.iter().map(|&b| b as i8).collect())
     }
 
     /// The values as u32 (from U32 or non-negative I32), shape checked, each below `below`.
-    pub fn u32s(&self, shape: &[Option<usize>], below: usize) -> Result<Vec<u32>, String> {
+    pub fn u32s(
+        &self,
+        shape: &[Option<usize>],
+        below: usize,
+    ) -> Result<Vec<u32>, SafetensorsError> {
         self.check_shape(shape)?;
         let v: Vec<i64> = match self.dtype.as_str() {
             "U32" => self
@@ -320,17 +339,15 @@ impl Tensor<'_> {
                 .map(|c| i32::from_le_bytes(c.try_into().unwrap()) as i64)
                 .collect(),
             d => {
-                return Err(format!(
-                    "tensor {}: dtype {d}, expected U32 or I32",
-                    self.name
-                ))
+                return Err(format!("tensor {}: dtype {d}, expected U32 or I32", self.name).into())
             }
         };
         if let Some(i) = v.iter().position(|&x| x < 0 || x as usize >= below) {
             return Err(format!(
                 "tensor {}: entry {i} is {}, expected below {below}",
                 self.name, v[i]
-            ));
+            )
+            .into());
         }
         Ok(v.into_iter().map(|x| x as u32).collect())
     }
@@ -363,18 +380,21 @@ mod tests {
             .unwrap()
             .u32s(&[None, None], 5)
             .unwrap_err()
+            .0
             .contains("entry 1 is 7"));
         assert!(f
             .get("a")
             .unwrap()
             .f64s(&[Some(2)])
             .unwrap_err()
+            .0
             .contains("shape [3]"));
-        assert!(f.get("b").unwrap_err().contains("tensor b is missing"));
+        assert!(f.get("b").unwrap_err().0.contains("tensor b is missing"));
         assert!(parse(&bytes[..bytes.len() - 1])
             .unwrap_err()
+            .0
             .contains("truncated"));
-        assert!(parse(b"abc").unwrap_err().contains("too short"));
+        assert!(parse(b"abc").unwrap_err().0.contains("too short"));
     }
 
     #[test]
@@ -383,7 +403,7 @@ mod tests {
         let f = parse(&bytes).unwrap();
         let q = f.get("q").unwrap();
         assert_eq!(q.i8s(&[Some(2), Some(2)]).unwrap(), [-127, 0, 5, 127]);
-        assert!(q.f32s(&[None, None]).unwrap_err().contains("dtype I8"));
-        assert!(q.i8s(&[Some(4)]).unwrap_err().contains("shape [2, 2]"));
+        assert!(q.f32s(&[None, None]).unwrap_err().0.contains("dtype I8"));
+        assert!(q.i8s(&[Some(4)]).unwrap_err().0.contains("shape [2, 2]"));
     }
 }

@@ -74,7 +74,7 @@ impl Binding {
             file: file.to_string(),
             message: m,
         };
-        let f = safetensors::parse(bytes).map_err(err)?;
+        let f = safetensors::parse(bytes).map_err(|e| err(e.0))?;
         if f.meta("format") != Some(FORMAT) {
             return Err(err(format!(
                 "not a morphkit cage binding (__metadata__.format is not \"{FORMAT}\")"
@@ -101,31 +101,31 @@ impl Binding {
         let verts = f
             .get("cage_vertices")
             .and_then(|t| t.f64s(&[None, Some(3)]))
-            .map_err(err)?;
+            .map_err(|e| err(e.0))?;
         let nv = verts.len() / 3;
         let tris = f
             .get("cage_triangles")
             .and_then(|t| t.u32s(&[None, Some(3)], nv))
-            .map_err(err)?;
+            .map_err(|e| err(e.0))?;
         let weights = match f.meta("storage") {
             Some("dense") => Weights::Dense(
                 f.get("weights")
                     .and_then(|t| t.f32s(&[Some(points), Some(columns)]))
-                    .map_err(err)?,
+                    .map_err(|e| err(e.0))?,
             ),
             Some("sparse") => {
                 let counts = f
                     .get("weights_counts")
                     .and_then(|t| t.u32s(&[Some(points)], columns + 1))
-                    .map_err(err)?;
+                    .map_err(|e| err(e.0))?;
                 let columns_t = f
                     .get("weights_columns")
                     .and_then(|t| t.u32s(&[None], columns))
-                    .map_err(err)?;
+                    .map_err(|e| err(e.0))?;
                 let values = f
                     .get("weights_values")
                     .and_then(|t| t.f32s(&[Some(columns_t.len())]))
-                    .map_err(err)?;
+                    .map_err(|e| err(e.0))?;
                 let mut offsets = Vec::with_capacity(points + 1);
                 offsets.push(0u64);
                 for &c in &counts {
@@ -152,7 +152,7 @@ impl Binding {
                 }
                 let block = number("block_size")? as usize;
                 Weights::Compressed(
-                    CompressedWeights::parse(&f, points, columns, block).map_err(err)?,
+                    CompressedWeights::parse(&f, points, columns, block).map_err(|e| err(e.0))?,
                 )
             }
             other => {

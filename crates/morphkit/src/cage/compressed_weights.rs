@@ -315,7 +315,7 @@ impl CompressedWeights {
         points: usize,
         columns: usize,
         block: usize,
-    ) -> Result<CompressedWeights, String> {
+    ) -> Result<CompressedWeights, safetensors::SafetensorsError> {
         if block == 0 {
             return Err("__metadata__.block_size is 0, expected ≥ 1".into());
         }
@@ -336,7 +336,8 @@ impl CompressedWeights {
             return Err(format!(
                 "tensor block_scales: value {i} is {}, expected ≥ 0",
                 scales[i]
-            ));
+            )
+            .into());
         }
         let residuals = f
             .get("residuals")
@@ -345,7 +346,12 @@ impl CompressedWeights {
             .chunks_exact(3)
             .map(|d| [d[0], d[1], d[2]])
             .collect();
-        CompressedWeights::from_parts(columns, block, order, (fits, scales, offsets, residuals))
+        Ok(CompressedWeights::from_parts(
+            columns,
+            block,
+            order,
+            (fits, scales, offsets, residuals),
+        )?)
     }
 }
 

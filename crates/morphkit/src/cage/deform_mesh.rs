@@ -50,17 +50,18 @@ impl Cage3 {
     }
 
     /// Whether `other` has the same triangles (a deformed copy of this cage); if not, the
-    /// first triangle that differs, as a message.
-    pub fn same_topology(&self, other: &Cage3) -> Result<(), String> {
+    /// first difference ([`CageError::DifferentTopology`]).
+    pub fn same_topology(&self, other: &Cage3) -> Result<(), CageError> {
+        let differs = |m: String| Err(CageError::DifferentTopology(m));
         if self.vertices.len() != other.vertices.len() {
-            return Err(format!(
+            return differs(format!(
                 "{} vertices, but the rest cage has {}",
                 other.vertices.len(),
                 self.vertices.len()
             ));
         }
         if self.triangles.len() != other.triangles.len() {
-            return Err(format!(
+            return differs(format!(
                 "{} triangles, but the rest cage has {}",
                 other.triangles.len(),
                 self.triangles.len()
@@ -72,7 +73,7 @@ impl Cage3 {
             .zip(&other.triangles)
             .position(|(a, b)| a != b)
         {
-            Some(t) => Err(format!(
+            Some(t) => differs(format!(
                 "triangle {t} is {:?}, but the rest cage's is {:?}; expected the same triangles in the same order",
                 other.triangles[t], self.triangles[t]
             )),
@@ -119,6 +120,10 @@ mod tests {
         let mut b = a.clone();
         assert!(a.same_topology(&b).is_ok());
         b.triangles.swap(2, 3);
-        assert!(a.same_topology(&b).unwrap_err().contains("triangle 2"));
+        assert!(a
+            .same_topology(&b)
+            .unwrap_err()
+            .to_string()
+            .contains("triangle 2"));
     }
 }

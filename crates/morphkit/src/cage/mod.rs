@@ -171,6 +171,9 @@ pub fn check_deformed(rest: usize, deformed: &[Point2]) -> Result<(), CageError>
 /// offending vertex, edge, face or point.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CageError {
+    /// A deformed cage that is not the rest cage moved: the first difference.
+    #[error("the deformed cage has {0}")]
+    DifferentTopology(String),
     #[error("the cage has {count} vertices; it needs at least {needed}")]
     TooFewVertices { count: usize, needed: usize },
     #[error("cage vertex {index} is not finite")]

@@ -134,7 +134,7 @@ pub fn read_model(path: &std::path::Path) -> Result<FaceModel, FaceError> {
 /// Parses a model file's bytes; `file` names it in errors.
 pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
     let err = |m: String| FaceError::file(file, m);
-    let f = safetensors::parse(bytes).map_err(err)?;
+    let f = safetensors::parse(bytes).map_err(|e| err(e.0))?;
     let meta = |key: &str| f.meta(key);
     if meta("format") != Some("morphkit-face-model") {
         return Err(err(
@@ -151,11 +151,15 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
         }
     };
     let floats = |name: &str, shape: &[Option<usize>]| -> Result<Vec<f64>, FaceError> {
-        f.get(name).and_then(|t| t.f64s(shape)).map_err(err)
+        f.get(name)
+            .and_then(|t| t.f64s(shape))
+            .map_err(|e| err(e.0))
     };
     // Means and bases straight to f32 (the in-memory type), without an f64 copy.
     let floats32 = |name: &str, shape: &[Option<usize>]| -> Result<Vec<f32>, FaceError> {
-        f.get(name).and_then(|t| t.f32s(shape)).map_err(err)
+        f.get(name)
+            .and_then(|t| t.f32s(shape))
+            .map_err(|e| err(e.0))
     };
     let ints = |name: &str, shape: &[Option<usize>], below: usize| -> Result<Vec<u32>, FaceError> {
         f.get(name)

@@ -16,8 +16,25 @@ use super::{next_halfedge, Triangulation, EMPTY};
 use crate::geom::{incircle, orient2d, Point2};
 use std::collections::HashMap;
 
+/// Which invariant of [`validate`] a triangulation breaks, in words.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct InvalidTriangulation(pub String);
+
+impl From<String> for InvalidTriangulation {
+    fn from(m: String) -> Self {
+        InvalidTriangulation(m)
+    }
+}
+
+impl From<&str> for InvalidTriangulation {
+    fn from(m: &str) -> Self {
+        InvalidTriangulation(m.to_string())
+    }
+}
+
 /// Checks the structural invariants listed in the module docs; the error says which failed.
-pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
+pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), InvalidTriangulation> {
     let points = &super::scaled_for_predicates(points)[..];
     let n = points.len();
     if !t.triangles.len().is_multiple_of(3) || t.halfedges.len() != t.triangles.len() {
@@ -29,14 +46,12 @@ pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
         .chain(&t.hull)
         .find(|&&v| v as usize >= n)
     {
-        return Err(format!("vertex index {v} out of range (n = {n})"));
+        return Err(format!("vertex index {v} out of range (n = {n})").into());
     }
     for (i, [a, b, c]) in t.iter().enumerate() {
         let (pa, pb, pc) = (points[a as usize], points[b as usize], points[c as usize]);
         if orient2d(pa, pb, pc) <= 0.0 {
-            return Err(format!(
-                "triangle {i} ({a}, {b}, {c}) is not positively oriented"
-            ));
+            return Err(format!("triangle {i} ({a}, {b}, {c}) is not positively oriented").into());
         }
     }
     let mut boundary: HashMap<u32, u32> = HashMap::new();
@@ -45,18 +60,18 @@ pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
         let (a, b) = (t.triangles[e], t.triangles[next_halfedge(e)]);
         if twin == EMPTY {
             if boundary.insert(a, b).is_some() {
-                return Err(format!("vertex {a} starts two boundary edges"));
+                return Err(format!("vertex {a} starts two boundary edges").into());
             }
             continue;
         }
         let twin = twin as usize;
         if twin >= t.halfedges.len() || t.halfedges[twin] as usize != e {
-            return Err(format!("half-edge {e}: twin {twin} does not point back"));
+            return Err(format!("half-edge {e}: twin {twin} does not point back").into());
         }
         if (t.triangles[twin], t.triangles[next_halfedge(twin)]) != (b, a) {
-            return Err(format!(
-                "half-edge {e} ({a} → {b}) and its twin {twin} are not reversed"
-            ));
+            return Err(
+                format!("half-edge {e} ({a} → {b}) and its twin {twin} are not reversed").into(),
+            );
         }
     }
     // Hull: the boundary cycle, in order, and convex.
@@ -66,17 +81,18 @@ pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
             "hull has {} vertices but there are {} boundary edges",
             h.len(),
             boundary.len()
-        ));
+        )
+        .into());
     }
     for i in 0..h.len() {
         let (a, b, c) = (h[i], h[(i + 1) % h.len()], h[(i + 2) % h.len()]);
         if boundary.get(&a) != Some(&b) {
-            return Err(format!(
-                "hull edge {a} → {b} is not a boundary edge of the triangles"
-            ));
+            return Err(
+                format!("hull edge {a} → {b} is not a boundary edge of the triangles").into(),
+            );
         }
         if orient2d(points[a as usize], points[b as usize], points[c as usize]) < 0.0 {
-            return Err(format!("hull turns the wrong way at vertex {b}"));
+            return Err(format!("hull turns the wrong way at vertex {b}").into());
         }
     }
     // Vertices: every point is used, or a listed duplicate of a used point.
@@ -88,21 +104,19 @@ pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
             return Err(format!(
                 "duplicate {} → {} is not a later copy of a vertex",
                 d.index, d.first
-            ));
+            )
+            .into());
         }
         used[i] = true;
     }
     if let Some(i) = used.iter().position(|&u| !u) {
-        return Err(format!("point {i} is neither a vertex nor a duplicate"));
+        return Err(format!("point {i} is neither a vertex nor a duplicate").into());
     }
     // Euler for a triangulated disc.
     let vertices = used.len() - t.duplicates.len();
     let edges = (t.triangles.len() + boundary.len()) / 2;
     if vertices as i64 - edges as i64 + t.len() as i64 != 1 {
-        return Err(format!(
-            "Euler: V − E + F = {vertices} − {edges} + {} ≠ 1",
-            t.len()
-        ));
+        return Err(format!("Euler: V − E + F = {vertices} − {edges} + {} ≠ 1", t.len()).into());
     }
     // Area of the triangles = area of the hull.
     let area = |a: Point2, b: Point2, c: Point2| {
@@ -117,9 +131,7 @@ pub fn validate(points: &[Point2], t: &Triangulation) -> Result<(), String> {
         .map(|[a, b, c]| area(points[a as usize], points[b as usize], points[c as usize]))
         .sum();
     if (hull_area - tri_area).abs() > 1e-9 * hull_area.abs().max(f64::MIN_POSITIVE) {
-        return Err(format!(
-            "triangles cover area {tri_area}, the hull {hull_area}"
-        ));
+        return Err(format!("triangles cover area {tri_area}, the hull {hull_area}").into());
     }
     Ok(())
 }
