@@ -38,6 +38,7 @@ pub mod mesh;
 pub mod morph;
 pub mod number_text;
 pub mod points;
+pub mod progress;
 pub mod random;
 pub mod raster;
 pub mod render;

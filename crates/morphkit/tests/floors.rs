@@ -10,6 +10,7 @@ use std::path::Path;
 const FLOORS: &[(&str, u32)] = &[
     ("geom", 0),
     ("number_text", 1),
+    ("progress", 1),
     ("random", 1),
     ("safetensors", 1),
     ("points", 2),

@@ -153,6 +153,37 @@ impl<T: Sample> Image<T> {
     }
 }
 
+/// Applies an expression generic over the sample type to an [`AnyImage`]: binds the inner
+/// [`Image`] of either depth to `$img` and evaluates `$body` once per depth, wrapping an
+/// `Image` result back into the same variant (`map_image!(any, img => expr)`), or returning
+/// it as it is (`map_image!(any, img => expr; plain)`). The one place the two depths are told
+/// apart; `?` inside `$body` returns from the caller.
+///
+/// ```
+/// use morphkit::map_image;
+/// use morphkit::raster::{resize::resize, AnyImage, Image, Interpolation};
+/// let any = AnyImage::U16(Image::<u16>::new(8, 6, 1));
+/// let small = map_image!(&any, img => resize(img, 4, 3, Interpolation::Bilinear));
+/// assert_eq!(small.size(), (4, 3));
+/// let pixels = map_image!(&any, img => img.data.len(); plain);
+/// assert_eq!(pixels, 48);
+/// ```
+#[macro_export]
+macro_rules! map_image {
+    ($any:expr, $img:ident => $body:expr) => {
+        match $any {
+            $crate::raster::AnyImage::U8($img) => $crate::raster::AnyImage::U8($body),
+            $crate::raster::AnyImage::U16($img) => $crate::raster::AnyImage::U16($body),
+        }
+    };
+    ($any:expr, $img:ident => $body:expr; plain) => {
+        match $any {
+            $crate::raster::AnyImage::U8($img) => $body,
+            $crate::raster::AnyImage::U16($img) => $body,
+        }
+    };
+}
+
 /// An image of either sample depth, as read from a file.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum AnyImage {
