@@ -10,11 +10,12 @@
 //! reads `DIR/<size>.png`, `DIR/src_<size>.txt`, `DIR/dst_<size>.txt` for each size in
 //! `DIR/sizes.txt` and writes `DIR/morphkit_times.csv`.
 
-use morphkit::morph::{morph_frame, warp_to, WarpMethod};
+use morphkit::morph::{morph_frame, warp_to};
 use morphkit::points::read_points;
 use morphkit::raster::io::read_image;
 use morphkit::raster::{AnyImage, Image, Interpolation};
 use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine, ThinPlateSpline};
+use morphkit::warp::{Method, WarpSettings};
 use morphkit_benchmarks::best_of;
 use std::path::PathBuf;
 
@@ -72,8 +73,8 @@ fn main() {
                 &img,
                 &src,
                 &dst,
-                WarpMethod::PiecewiseAffine,
-                Interpolation::Bilinear,
+                Method::PiecewiseAffine,
+                &WarpSettings::default(),
             )
             .unwrap()
         });
@@ -84,8 +85,8 @@ fn main() {
                 &src,
                 &dst,
                 0.5,
-                WarpMethod::PiecewiseAffine,
-                Interpolation::Bilinear,
+                Method::PiecewiseAffine,
+                &WarpSettings::default(),
             )
             .unwrap()
         });

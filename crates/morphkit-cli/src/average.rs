@@ -2,12 +2,11 @@
 
 use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic};
-use crate::shape_method::ShapeMethod;
 use anyhow::{Context, Result};
-use morphkit::morph::average;
+use morphkit::morph::average_any;
 use morphkit::points::{format_points, read_points, PointFormat};
 use morphkit::raster::io::{encode_image, output_format, read_image};
-use morphkit::raster::{AnyImage, Image, Interpolation};
+use morphkit::warp::WarpSettings;
 use std::path::{Path, PathBuf};
 
 /// Average images with corresponding points (the "average face").
@@ -25,9 +24,9 @@ pub struct Args {
     /// One point file per image, in the same order.
     #[arg(long, required = true, num_args = 1..)]
     points: Vec<PathBuf>,
-    /// Warp method.
-    #[arg(long, value_enum, default_value_t = ShapeMethod::Affine)]
-    method: ShapeMethod,
+    /// Warp method [default: affine].
+    #[arg(long, value_parser = crate::method_arg::parser())]
+    method: Option<String>,
     /// Also write the mean shape as a point file (.pts, .txt, .csv or .json).
     #[arg(long, value_name = "POINTS")]
     save_shape: Option<PathBuf>,
@@ -74,39 +73,9 @@ pub fn run(args: Args) -> Result<()> {
         .iter()
         .map(|p| read_image(p))
         .collect::<Result<Vec<_>, _>>()?;
-    let method = args.method.warp_method();
-    let depth_error = || bad_input("the images mix 8-bit and 16-bit; expected one depth");
-    let (out, shape) = if images.iter().all(|i| matches!(i, AnyImage::U8(_))) {
-        let imgs: Vec<Image<u8>> = images
-            .into_iter()
-            .map(|i| {
-                if let AnyImage::U8(x) = i {
-                    x
-                } else {
-                    unreachable!()
-                }
-            })
-            .collect();
-        let (a, s) =
-            average(&imgs, &point_sets, method, Interpolation::Bilinear).context("averaging")?;
-        (AnyImage::U8(a), s)
-    } else if images.iter().all(|i| matches!(i, AnyImage::U16(_))) {
-        let imgs: Vec<Image<u16>> = images
-            .into_iter()
-            .map(|i| {
-                if let AnyImage::U16(x) = i {
-                    x
-                } else {
-                    unreachable!()
-                }
-            })
-            .collect();
-        let (a, s) =
-            average(&imgs, &point_sets, method, Interpolation::Bilinear).context("averaging")?;
-        (AnyImage::U16(a), s)
-    } else {
-        return Err(depth_error());
-    };
+    let method = crate::method_arg::method(args.method.as_deref(), 0.0);
+    let (out, shape) =
+        average_any(&images, &point_sets, method, &WarpSettings::default()).context("averaging")?;
     write_atomic(&args.output, &encode_image(&out, &args.output)?)?;
     if let (Some(path), Some(format)) = (&args.save_shape, shape_format) {
         write_atomic(path, format_points(&shape, format).as_bytes())?;

@@ -20,11 +20,11 @@ mod face;
 mod failure;
 mod ffd;
 mod mesh;
+mod method_arg;
 mod morph;
 mod output;
 mod progress;
 mod render;
-mod shape_method;
 mod triangulate;
 mod warp;
 

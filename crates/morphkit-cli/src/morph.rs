@@ -2,13 +2,13 @@
 
 use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic};
-use crate::shape_method::ShapeMethod;
+use crate::progress;
 use anyhow::{Context, Result};
-use morphkit::morph::morph_frame;
+use morphkit::morph::{frame_times, sequence, to_size};
 use morphkit::points::read_points;
 use morphkit::raster::io::{encode_gif, encode_image, output_format, read_image};
-use morphkit::raster::resize::{resize, resize_points};
-use morphkit::raster::{AnyImage, Interpolation};
+use morphkit::raster::AnyImage;
+use morphkit::warp::WarpSettings;
 use std::path::{Path, PathBuf};
 
 /// Morph image A into image B: interpolate the points, warp both, cross-dissolve.
@@ -37,9 +37,9 @@ pub struct Args {
     /// N ≥ 2 frames from t = 0 to 1, as an animated GIF (OUT.gif) or PNGs in a folder (OUT/).
     #[arg(long)]
     frames: Option<usize>,
-    /// Warp method for both images.
-    #[arg(long, value_enum, default_value_t = ShapeMethod::Affine)]
-    method: ShapeMethod,
+    /// Warp method for both images [default: affine; with it a frame is one fused pass].
+    #[arg(long, value_parser = crate::method_arg::parser())]
+    method: Option<String>,
     /// Resize both images (and their points) to WxH first, e.g. 512x512; needed when the
     /// images differ in size.
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
@@ -56,7 +56,7 @@ pub fn run(args: Args) -> Result<()> {
     let times: Vec<f64> = match (args.t, args.frames) {
         (Some(t), None) if (0.0..=1.0).contains(&t) => vec![t],
         (Some(t), None) => return Err(bad_input(format!("--t {t}: expected a value in [0, 1]"))),
-        (None, Some(n)) if n >= 2 => (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
+        (None, Some(n)) if n >= 2 => frame_times(n),
         (None, Some(n)) => {
             return Err(bad_input(format!(
                 "--frames {n}: expected at least 2 frames"
@@ -82,15 +82,8 @@ pub fn run(args: Args) -> Result<()> {
     let (mut a, mut b) = (read_image(&args.a)?, read_image(&args.b)?);
     let (mut pa, mut pb) = (read_points(&args.points_a)?, read_points(&args.points_b)?);
     if let Some(size) = args.size {
-        for (img, pts) in [(&mut a, &mut pa), (&mut b, &mut pb)] {
-            *pts = resize_points(pts, img.size(), size);
-            *img = match &*img {
-                AnyImage::U8(i) => AnyImage::U8(resize(i, size.0, size.1, Interpolation::Bilinear)),
-                AnyImage::U16(i) => {
-                    AnyImage::U16(resize(i, size.0, size.1, Interpolation::Bilinear))
-                }
-            };
-        }
+        (a, pa) = to_size(&a, &pa, size);
+        (b, pb) = to_size(&b, &pb, size);
     } else if a.size() != b.size() {
         let ((wa, ha), (wb, hb)) = (a.size(), b.size());
         return Err(bad_input(format!(
@@ -108,48 +101,36 @@ pub fn run(args: Args) -> Result<()> {
             pb.len()
         )));
     }
-    let method = args.method.warp_method();
+    let method = crate::method_arg::method(args.method.as_deref(), 0.0);
     let names = format!("{} → {}", args.a.display(), args.b.display());
-    let mut frames = Vec::with_capacity(times.len());
-    // A progress bar on a terminal (hidden when stderr is not one).
-    let progress = indicatif::ProgressBar::new(times.len() as u64);
-    if times.len() > 1 {
-        progress.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} frames, {elapsed} (eta {eta})",
-            )
-            .expect("a valid template"),
-        );
-    } else {
-        progress.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    let mut frames = Vec::new();
+    let bar = progress::bar(times.len(), 2, "frames");
+    if folder {
+        std::fs::create_dir_all(&args.output)
+            .with_context(|| format!("cannot create '{}'", args.output.display()))?;
     }
-    for (k, &t) in times.iter().enumerate() {
-        let frame = match (&a, &b) {
-            (AnyImage::U8(x), AnyImage::U8(y)) => AnyImage::U8(
-                morph_frame(x, y, &pa, &pb, t, method, Interpolation::Bilinear)
-                    .with_context(|| names.clone())?,
-            ),
-            (AnyImage::U16(x), AnyImage::U16(y)) => AnyImage::U16(
-                morph_frame(x, y, &pa, &pb, t, method, Interpolation::Bilinear)
-                    .with_context(|| names.clone())?,
-            ),
-            _ => {
-                return Err(bad_input(format!(
-                    "{names}: one image is 8-bit and the other 16-bit; expected the same depth"
-                )))
-            }
-        };
+    let mut sink = |k: usize, frame: AnyImage| -> Result<()> {
         if folder {
-            std::fs::create_dir_all(&args.output)
-                .with_context(|| format!("cannot create '{}'", args.output.display()))?;
             let path = args.output.join(format!("frame_{k:03}.png"));
             write_atomic(&path, &encode_image(&frame, &path)?)?;
         } else {
             frames.push(frame);
         }
-        progress.inc(1);
-    }
-    progress.finish_and_clear();
+        Ok(())
+    };
+    sequence(
+        &a,
+        &b,
+        &pa,
+        &pb,
+        &times,
+        method,
+        &WarpSettings::default(),
+        &mut sink,
+        &|n| bar.inc(n as u64),
+    )
+    .with_context(|| names.clone())?;
+    bar.finish_and_clear();
     if folder {
         say!(
             "wrote {} frames into {}",

@@ -6,13 +6,13 @@ use crate::output::{check_not_input, write_atomic};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use morphkit::cage::{Cage2, CageOutside, CageWarp, Coordinates2, Green2, MeanValue2};
-use morphkit::geom::Point2;
+use morphkit::map_image;
 use morphkit::points::read_points;
-use morphkit::raster::draw::draw_line;
+use morphkit::raster::draw::{draw_polygon, overlay_color};
 use morphkit::raster::io::{encode_image, output_format, read_image};
-use morphkit::raster::{AnyImage, Image, Interpolation, Sample};
+use morphkit::raster::{Image, Interpolation, Sample};
 use morphkit::warp::{
-    ControlPoints, MlsKind, MovingLeastSquares, Outside, PiecewiseAffine, ThinPlateSpline,
+    ControlPointWarp, ControlPoints, Method, Outside, PiecewiseAffine, Warp, WarpSettings,
     WarpWarning,
 };
 use std::path::{Path, PathBuf};
@@ -51,8 +51,8 @@ pub struct Args {
     #[arg(long = "to", value_name = "DST_POINTS")]
     to: Option<PathBuf>,
     /// Warp method for control points [default: affine].
-    #[arg(long, value_enum)]
-    method: Option<Method>,
+    #[arg(long, value_parser = crate::method_arg::parser())]
+    method: Option<String>,
     /// A polygon cage (its vertices in order, a point file), instead of control points.
     #[arg(long, value_name = "CAGE_POINTS")]
     cage: Option<PathBuf>,
@@ -90,20 +90,6 @@ pub struct Args {
     /// Output image; the format follows the extension.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Method {
-    /// Piecewise affine over the Delaunay triangulation of the destination points.
-    Affine,
-    /// Thin-plate spline (Bookstein 1989): smooth, exact at the control points.
-    Tps,
-    /// Moving least squares, affine (Schaefer, McPhail & Warren 2006).
-    MlsAffine,
-    /// Moving least squares, similarity.
-    MlsSimilarity,
-    /// Moving least squares, as-rigid-as-possible.
-    MlsRigid,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -205,65 +191,38 @@ pub fn run(args: Args) -> Result<()> {
             )))
         }
     };
-    let method = args.method.unwrap_or(Method::Affine);
+    let method = crate::method_arg::method(args.method.as_deref(), args.regularization);
     let names = format!("{} → {}", from.display(), to.display());
     let points = ControlPoints::new(&src, &dst, w, h, outside, 3).with_context(|| names.clone())?;
-    if !(args.tolerance > 0.0 && args.tolerance.is_finite()) {
-        return Err(bad_input(format!(
-            "--tolerance {}: expected a positive number of pixels",
-            args.tolerance
-        )));
-    }
+    check_tolerance(args.tolerance)?;
     if !(args.regularization >= 0.0 && args.regularization.is_finite()) {
         return Err(bad_input(format!(
             "--regularization {}: expected a number ≥ 0",
             args.regularization
         )));
     }
-    let interpolation = interpolation(args.interp);
-    let transparent = outside == Outside::Transparent;
-    let start = Instant::now();
-    // The destination triangulation: the affine warp's own, or for the overlay.
-    let affine = PiecewiseAffine::new(points.clone());
-    let mut deviation = None;
-    let out = match method {
-        Method::Affine => {
-            let mut warp = affine.clone().with_context(|| names.clone())?;
-            warp.antialias = args.antialias;
-            report_warnings(warp.warnings(), warp.points.user, from, to);
-            match &image {
-                AnyImage::U8(img) => AnyImage::U8(warp.warp(img, interpolation, transparent)),
-                AnyImage::U16(img) => AnyImage::U16(warp.warp(img, interpolation, transparent)),
-            }
-        }
-        Method::Tps | Method::MlsAffine | Method::MlsSimilarity | Method::MlsRigid => {
-            report_warnings(&points.warnings, points.user, from, to);
-            let mut map = SmoothMap::new(method, &points, args.regularization)
-                .with_context(|| names.clone())?;
-            map.set_antialias(args.antialias);
-            let (out, bound) = match &image {
-                AnyImage::U8(img) => {
-                    let (o, b) = map.warp(img, interpolation, args.tolerance);
-                    (AnyImage::U8(o), b)
-                }
-                AnyImage::U16(img) => {
-                    let (o, b) = map.warp(img, interpolation, args.tolerance);
-                    (AnyImage::U16(o), b)
-                }
-            };
-            deviation = Some(bound);
-            out
-        }
+    let settings = WarpSettings {
+        interpolation: interpolation(args.interp),
+        antialias: args.antialias,
+        tolerance: args.tolerance,
+        add_alpha: outside == Outside::Transparent,
     };
+    let start = Instant::now();
+    let warp = method.prepare(&points).with_context(|| names.clone())?;
+    report_warnings(warp.warnings(&points), points.user, from, to);
+    let (out, deviation) = warp.warp_any(&image, &settings);
     let elapsed = start.elapsed();
     write_atomic(&args.output, &encode_image(&out, &args.output)?)?;
     if let Some(path) = &args.overlay {
-        let warp = affine
-            .with_context(|| format!("--overlay draws the triangulation of {}", to.display()))?;
-        let drawn = match out {
-            AnyImage::U8(img) => AnyImage::U8(overlay(img, &warp)),
-            AnyImage::U16(img) => AnyImage::U16(overlay(img, &warp)),
+        // The destination triangulation: the affine warp's own, else made for the picture.
+        let affine = match warp {
+            ControlPointWarp::PiecewiseAffine(w) => w,
+            _ => PiecewiseAffine::new(points.clone()).with_context(|| {
+                format!("--overlay draws the triangulation of {}", to.display())
+            })?,
         };
+        let mut drawn = out;
+        map_image!(&mut drawn, img => affine.draw_triangulation(img); plain);
         write_atomic(path, &encode_image(&drawn, path)?)?;
     }
     if args.stats {
@@ -274,11 +233,21 @@ pub fn run(args: Args) -> Result<()> {
             points.src.len(),
             elapsed.as_secs_f64() * 1e3
         );
-        if let Some(bound) = deviation {
-            say!("largest deviation from the exact map at the check points: {bound:.4} px");
+        if method != Method::PiecewiseAffine {
+            say!("largest deviation from the exact map at the check points: {deviation:.4} px");
         }
     }
     Ok(())
+}
+
+fn check_tolerance(tolerance: f64) -> Result<()> {
+    if tolerance > 0.0 && tolerance.is_finite() {
+        Ok(())
+    } else {
+        Err(bad_input(format!(
+            "--tolerance {tolerance}: expected a positive number of pixels"
+        )))
+    }
 }
 
 fn interpolation(interp: Interp) -> Interpolation {
@@ -309,12 +278,7 @@ fn run_cage(args: &Args, rest_path: &PathBuf, moved_path: &PathBuf) -> Result<()
         check_not_input(out, &inputs)?;
         output_format(out).map_err(|e| bad_input(format!("output: {e}")))?;
     }
-    if !(args.tolerance > 0.0 && args.tolerance.is_finite()) {
-        return Err(bad_input(format!(
-            "--tolerance {}: expected a positive number of pixels",
-            args.tolerance
-        )));
-    }
+    check_tolerance(args.tolerance)?;
     let green = args.coords == Some(CoordsArg::Green);
     let outside = match args.outside {
         None if green => CageOutside::Transparent,
@@ -354,9 +318,8 @@ fn run_cage(args: &Args, rest_path: &PathBuf, moved_path: &PathBuf) -> Result<()
     }
     let (w, h) = image.size();
     let start = Instant::now();
-    let mut warp = CageWarp::new(coords.as_ref(), &moved, w, h, outside, args.tolerance)
+    let warp = CageWarp::new(coords.as_ref(), &moved, w, h, outside, args.tolerance)
         .with_context(|| format!("{} → {}", name(rest_path), name(moved_path)))?;
-    warp.antialias = args.antialias;
     if warp.fold_overs > 0 {
         eprintln!(
             "warning: fold-over: {} of {} mesh triangles are turned over by the deformed cage {}; the image folds over itself there",
@@ -365,18 +328,18 @@ fn run_cage(args: &Args, rest_path: &PathBuf, moved_path: &PathBuf) -> Result<()
             name(moved_path)
         );
     }
-    let interpolation = interpolation(args.interp);
-    let out = match &image {
-        AnyImage::U8(img) => AnyImage::U8(warp.warp(img, interpolation, true)),
-        AnyImage::U16(img) => AnyImage::U16(warp.warp(img, interpolation, true)),
+    let settings = WarpSettings {
+        interpolation: interpolation(args.interp),
+        antialias: args.antialias,
+        tolerance: args.tolerance,
+        add_alpha: true,
     };
+    let (out, _) = warp.warp_any(&image, &settings);
     let elapsed = start.elapsed();
     write_atomic(&args.output, &encode_image(&out, &args.output)?)?;
     if let Some(path) = &args.overlay {
-        let drawn = match out {
-            AnyImage::U8(img) => AnyImage::U8(cage_overlay(img, &moved)),
-            AnyImage::U16(img) => AnyImage::U16(cage_overlay(img, &moved)),
-        };
+        let mut drawn = out;
+        map_image!(&mut drawn, img => draw_polygon(img, &moved, &overlay_color_of(img)); plain);
         write_atomic(path, &encode_image(&drawn, path)?)?;
     }
     if args.stats {
@@ -396,65 +359,9 @@ fn run_cage(args: &Args, rest_path: &PathBuf, moved_path: &PathBuf) -> Result<()
     Ok(())
 }
 
-/// The warped image with the deformed cage drawn in yellow.
-fn cage_overlay<T: Sample>(mut img: Image<T>, cage: &[Point2]) -> Image<T> {
-    let colour = [T::MAX, T::MAX * 0.85, 0.0, T::MAX];
-    for (i, &p) in cage.iter().enumerate() {
-        draw_line(&mut img, p, cage[(i + 1) % cage.len()], &colour);
-    }
-    img
-}
-
-/// The warps whose map costs O(n) per point, evaluated within a tolerance.
-enum SmoothMap {
-    Tps(ThinPlateSpline),
-    Mls(MovingLeastSquares),
-}
-
-impl SmoothMap {
-    fn new(
-        method: Method,
-        points: &ControlPoints,
-        regularization: f64,
-    ) -> Result<Self, morphkit::warp::WarpError> {
-        let mls = |kind| MovingLeastSquares::new(points, kind).map(SmoothMap::Mls);
-        match method {
-            Method::MlsAffine => mls(MlsKind::Affine),
-            Method::MlsSimilarity => mls(MlsKind::Similarity),
-            Method::MlsRigid => mls(MlsKind::Rigid),
-            _ => ThinPlateSpline::new(points, regularization).map(SmoothMap::Tps),
-        }
-    }
-
-    fn set_antialias(&mut self, on: bool) {
-        match self {
-            SmoothMap::Tps(t) => t.antialias = on,
-            SmoothMap::Mls(m) => m.antialias = on,
-        }
-    }
-
-    fn warp<T: Sample>(
-        &self,
-        img: &Image<T>,
-        interpolation: Interpolation,
-        tolerance: f64,
-    ) -> (Image<T>, f64) {
-        match self {
-            SmoothMap::Tps(t) => t.warp(img, interpolation, tolerance),
-            SmoothMap::Mls(m) => m.warp(img, interpolation, tolerance),
-        }
-    }
-}
-
-/// The warped image with the destination triangulation drawn in yellow, user points' edges
-/// and anchor edges alike.
-fn overlay<T: Sample>(mut img: Image<T>, warp: &PiecewiseAffine) -> Image<T> {
-    let colour = [T::MAX, T::MAX * 0.85, 0.0, T::MAX];
-    let dst = &warp.points.dst;
-    for (a, b) in warp.triangulation.edges() {
-        draw_line(&mut img, dst[a as usize], dst[b as usize], &colour);
-    }
-    img
+/// The overlay colour in the sample range of `img`'s type.
+fn overlay_color_of<T: Sample>(_img: &Image<T>) -> [f32; 4] {
+    overlay_color::<T>()
 }
 
 fn point_name(index: u32, user: usize) -> String {

@@ -3,7 +3,7 @@
 use crate::output::write_atomic;
 use anyhow::{Context, Result};
 use morphkit::geom::Point2;
-use morphkit::morph::{morph_frame, WarpMethod};
+use morphkit::morph::{frame_times, sequence};
 use morphkit::points::{parse_points, PointFormat};
 use morphkit::random;
 use morphkit::raster::draw::draw_line;
@@ -17,6 +17,7 @@ use morphkit::triangulation::{
 use morphkit::warp::{
     ControlPoints, MlsKind, MovingLeastSquares, Outside, PiecewiseAffine, ThinPlateSpline,
 };
+use morphkit::warp::{Method, WarpSettings};
 use std::fmt::Write;
 use std::path::PathBuf;
 
@@ -188,21 +189,23 @@ pub fn run(args: Args) -> Result<()> {
         let (r, g, b) = (px[0], px[1], px[2]);
         (px[0], px[1], px[2]) = (255 - b / 2, g, 255 - r / 3); // a different palette
     }
-    let frames: Vec<AnyImage> = (0..16)
-        .map(|k| {
-            let t = k as f64 / 15.0;
-            morph_frame(
-                &grid_image,
-                &target,
-                &src,
-                &dst,
-                t,
-                WarpMethod::ThinPlateSpline { tolerance: 0.05 },
-                Interpolation::Bilinear,
-            )
-            .map(AnyImage::U8)
-        })
-        .collect::<Result<_, _>>()?;
+    let mut frames = Vec::new();
+    sequence(
+        &AnyImage::U8(grid_image.clone()),
+        &AnyImage::U8(target),
+        &src,
+        &dst,
+        &frame_times(16),
+        Method::ThinPlateSpline {
+            regularization: 0.0,
+        },
+        &WarpSettings::default(),
+        &mut |_, frame| {
+            frames.push(frame);
+            Ok::<(), anyhow::Error>(())
+        },
+        &morphkit::progress::silent,
+    )?;
     let file = "morph.gif";
     let caption = "a morph from the grid to its warped, recoloured copy: points interpolated, both images warped (thin-plate spline) and cross-dissolved, 16 frames".to_string();
     gallery.add(file, caption, &encode_gif(&frames, 90, file)?)?;

@@ -67,6 +67,7 @@ use super::polygon::ear_clipping;
 use super::{check_deformed, CageError, Coordinates2};
 use crate::geom::{barycentric, from_barycentric, orient2d, Point2};
 use crate::raster::affine_triangles::AffineTriangles;
+use crate::raster::image_warp::{Warp, WarpSettings, Warped};
 use crate::raster::{Image, Interpolation, Sample};
 use rayon::prelude::*;
 
@@ -365,15 +366,13 @@ impl CageWarp {
         interpolation: Interpolation,
         add_alpha: bool,
     ) -> Image<T> {
-        let mut out = if self.outside == CageOutside::Keep {
-            img.clone()
-        } else {
-            let alpha = add_alpha && !img.has_alpha();
-            Image::new(img.width, img.height, img.channels + usize::from(alpha))
+        let settings = WarpSettings {
+            interpolation,
+            antialias: self.antialias,
+            add_alpha,
+            ..WarpSettings::default()
         };
-        self.drawing
-            .draw_into(img, &mut out, interpolation, self.antialias);
-        out
+        self.warp_image(img, &settings).image
     }
 }
 
@@ -426,6 +425,26 @@ pub fn warp_image_by_cage<T: Sample>(
     let warp = CageWarp::new(coords, deformed, img.width, img.height, outside, tolerance)?;
     let out = warp.warp(img, interpolation, true);
     Ok((out, warp))
+}
+
+impl Warp for CageWarp {
+    /// [`CageWarp::warp`] with `settings`' interpolation, anti-aliasing and alpha; the mesh
+    /// was refined to the tolerance given to [`CageWarp::new`], and
+    /// [`max_deviation`](Warped::max_deviation) is the one measured then.
+    fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T> {
+        let mut out = if self.outside == CageOutside::Keep {
+            img.clone()
+        } else {
+            let alpha = settings.add_alpha && !img.has_alpha();
+            Image::new(img.width, img.height, img.channels + usize::from(alpha))
+        };
+        self.drawing
+            .draw_into(img, &mut out, settings.interpolation, settings.antialias);
+        Warped {
+            image: out,
+            max_deviation: self.max_deviation,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -9,10 +9,11 @@
 //! # Complexity
 //! m warps and one accumulation pass per image; memory for one f32 accumulator image.
 
-use super::frame::{warp_to, MorphError, WarpMethod};
+use super::frame::{warp_to, MorphError};
 use crate::geom::Point2;
-use crate::raster::{Image, Interpolation, Sample};
-use crate::warp::WarpError;
+use crate::raster::{AnyImage, Image, Sample};
+use crate::warp::{Method, WarpError, WarpSettings};
+use std::borrow::Borrow;
 
 /// Why images cannot be averaged.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -31,6 +32,8 @@ pub enum AverageError {
     Image { index: usize, source: MorphError },
     #[error("image {index}: {source}")]
     Warp { index: usize, source: WarpError },
+    #[error("the images mix 8-bit and 16-bit; expected one depth")]
+    MixedDepths,
 }
 
 /// The mean shape of the point sets (all the same length).
@@ -49,13 +52,13 @@ pub fn mean_shape(point_sets: &[Vec<Point2>]) -> Vec<Point2> {
 
 /// Warps every image to the mean shape and averages them. Returns the average and the mean
 /// shape.
-pub fn average<T: Sample>(
-    images: &[Image<T>],
+pub fn average<T: Sample, I: Borrow<Image<T>>>(
+    images: &[I],
     point_sets: &[Vec<Point2>],
-    method: WarpMethod,
-    interpolation: Interpolation,
+    method: Method,
+    settings: &WarpSettings,
 ) -> Result<(Image<T>, Vec<Point2>), AverageError> {
-    let first = images.first().ok_or(AverageError::Empty)?;
+    let first: &Image<T> = images.first().ok_or(AverageError::Empty)?.borrow();
     if images.len() != point_sets.len() {
         return Err(AverageError::CountMismatch {
             images: images.len(),
@@ -73,6 +76,7 @@ pub fn average<T: Sample>(
     let shape = mean_shape(point_sets);
     let mut sum = vec![0.0f32; first.data.len()];
     for (index, (img, pts)) in images.iter().zip(point_sets).enumerate() {
+        let img: &Image<T> = img.borrow();
         let err = |source| AverageError::Image { index, source };
         if (img.width, img.height, img.channels) != (first.width, first.height, first.channels) {
             let dims = |i: &Image<T>| (i.width, i.height, i.channels);
@@ -81,7 +85,7 @@ pub fn average<T: Sample>(
                 b: dims(img),
             }));
         }
-        let warped = warp_to(img, pts, &shape, method, interpolation)
+        let warped = warp_to(img, pts, &shape, method, settings)
             .map_err(|source| AverageError::Warp { index, source })?;
         sum.iter_mut()
             .zip(&warped.data)
@@ -98,6 +102,47 @@ pub fn average<T: Sample>(
         },
         shape,
     ))
+}
+
+/// [`average`] of images of either depth (all the same one, else
+/// [`AverageError::MixedDepths`]).
+pub fn average_any(
+    images: &[AnyImage],
+    point_sets: &[Vec<Point2>],
+    method: Method,
+    settings: &WarpSettings,
+) -> Result<(AnyImage, Vec<Point2>), AverageError> {
+    let u8s: Option<Vec<&Image<u8>>> = images
+        .iter()
+        .map(|i| {
+            if let AnyImage::U8(x) = i {
+                Some(x)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let u16s: Option<Vec<&Image<u16>>> = images
+        .iter()
+        .map(|i| {
+            if let AnyImage::U16(x) = i {
+                Some(x)
+            } else {
+                None
+            }
+        })
+        .collect();
+    match (u8s, u16s) {
+        (Some(imgs), _) => {
+            let (a, s) = average(&imgs, point_sets, method, settings)?;
+            Ok((AnyImage::U8(a), s))
+        }
+        (_, Some(imgs)) => {
+            let (a, s) = average(&imgs, point_sets, method, settings)?;
+            Ok((AnyImage::U16(a), s))
+        }
+        _ => Err(AverageError::MixedDepths),
+    }
 }
 
 #[cfg(test)]
@@ -120,8 +165,8 @@ mod tests {
         let (avg, shape) = average(
             &[mk(10), mk(20), mk(60)],
             &[pts.clone(), pts.clone(), pts.clone()],
-            WarpMethod::PiecewiseAffine,
-            Interpolation::Bilinear,
+            Method::PiecewiseAffine,
+            &WarpSettings::default(),
         )
         .unwrap();
         assert!(avg.data.iter().all(|&v| v == 30));
@@ -129,20 +174,15 @@ mod tests {
         let moved: Vec<Point2> = pts.iter().map(|p| Point2::new(p.x + 2.0, p.y)).collect();
         assert_eq!(mean_shape(&[pts.clone(), moved])[0], Point2::new(4.0, 3.0));
         assert!(matches!(
-            average::<u8>(
-                &[],
-                &[],
-                WarpMethod::PiecewiseAffine,
-                Interpolation::Bilinear
-            ),
+            average::<u8, Image<u8>>(&[], &[], Method::PiecewiseAffine, &WarpSettings::default()),
             Err(AverageError::Empty)
         ));
         assert!(matches!(
             average(
                 &[mk(1)],
                 &[pts[..2].to_vec(), pts.clone()],
-                WarpMethod::PiecewiseAffine,
-                Interpolation::Bilinear
+                Method::PiecewiseAffine,
+                &WarpSettings::default()
             ),
             Err(AverageError::CountMismatch { .. })
         ));

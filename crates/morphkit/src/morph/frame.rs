@@ -7,35 +7,26 @@
 //! it is B. Both images must have the same size and channels.
 //!
 //! # Complexity
-//! With the piecewise affine warp the frame is one fused pass: P(t) is triangulated once,
-//! each triangle scanned once, and both images sampled and blended per span before the single
-//! write. With the spline, two warps and a blend pass.
+//! With the piecewise affine warp (without anti-aliasing) the frame is one fused pass: P(t)
+//! is triangulated once, each triangle scanned once, and both images sampled and blended per
+//! span before the single write. With any other [`Method`], two warps and a blend pass.
 //!
 //! ```
 //! use morphkit::geom::Point2;
-//! use morphkit::morph::{morph_frame, WarpMethod};
-//! use morphkit::raster::{Image, Interpolation};
+//! use morphkit::morph::morph_frame;
+//! use morphkit::raster::Image;
+//! use morphkit::warp::{Method, WarpSettings};
 //! let (a, b) = (Image::<u8>::new(32, 32, 3), Image::<u8>::new(32, 32, 3));
 //! let pa = [Point2::new(8.0, 8.0), Point2::new(24.0, 8.0), Point2::new(16.0, 24.0)];
 //! let pb = [Point2::new(10.0, 8.0), Point2::new(22.0, 10.0), Point2::new(16.0, 20.0)];
-//! let mid = morph_frame(&a, &b, &pa, &pb, 0.5, WarpMethod::PiecewiseAffine, Interpolation::Bilinear).unwrap();
+//! let mid = morph_frame(&a, &b, &pa, &pb, 0.5, Method::PiecewiseAffine, &WarpSettings::default()).unwrap();
 //! assert_eq!((mid.width, mid.height), (32, 32));
 //! ```
 
 use crate::geom::Point2;
-use crate::raster::{Image, Interpolation, Sample};
-use crate::warp::{ControlPoints, Outside, PiecewiseAffine, ThinPlateSpline, WarpError};
+use crate::raster::{Image, Sample};
+use crate::warp::{ControlPoints, Method, Outside, PiecewiseAffine, Warp, WarpError, WarpSettings};
 use rayon::prelude::*;
-
-/// The warp a morph uses for both images.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub enum WarpMethod {
-    /// Piecewise affine over the Delaunay triangulation of the intermediate points (default).
-    #[default]
-    PiecewiseAffine,
-    /// Thin-plate spline, evaluated within `tolerance` pixels of the exact spline.
-    ThinPlateSpline { tolerance: f64 },
-}
 
 /// Why a morph frame cannot be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -45,6 +36,8 @@ pub enum MorphError {
         a: (usize, usize, usize),
         b: (usize, usize, usize),
     },
+    #[error("one image is 8-bit and the other 16-bit; expected the same depth")]
+    DifferentDepths,
     #[error("t = {0} is outside [0, 1]")]
     TimeOutOfRange(f64),
     #[error("image {which}: {source}")]
@@ -66,8 +59,8 @@ pub fn morph_frame<T: Sample>(
     pa: &[Point2],
     pb: &[Point2],
     t: f64,
-    method: WarpMethod,
-    interpolation: Interpolation,
+    method: Method,
+    settings: &WarpSettings,
 ) -> Result<Image<T>, MorphError> {
     let shape = |i: &Image<T>| (i.width, i.height, i.channels);
     if shape(a) != shape(b) {
@@ -80,7 +73,7 @@ pub fn morph_frame<T: Sample>(
         return Err(MorphError::TimeOutOfRange(t));
     }
     let pt = intermediate_points(pa, pb, t);
-    if method == WarpMethod::PiecewiseAffine {
+    if method == Method::PiecewiseAffine && !settings.antialias {
         // Fused: one triangulation of P(t), one scan, both images sampled and blended per span.
         let err_a = |source| MorphError::Warp { which: 'A', source };
         let err_b = |source| MorphError::Warp { which: 'B', source };
@@ -89,11 +82,11 @@ pub fn morph_frame<T: Sample>(
         let cp_b =
             ControlPoints::new(pb, &pt, b.width, b.height, Outside::Anchor, 3).map_err(err_b)?;
         let warp = PiecewiseAffine::new(cp_a).map_err(err_a)?;
-        return Ok(warp.warp_blend(a, b, &cp_b.src, t, interpolation));
+        return Ok(warp.warp_blend(a, b, &cp_b.src, t, settings.interpolation));
     }
-    let wa = warp_to(a, pa, &pt, method, interpolation)
+    let wa = warp_to(a, pa, &pt, method, settings)
         .map_err(|source| MorphError::Warp { which: 'A', source })?;
-    let wb = warp_to(b, pb, &pt, method, interpolation)
+    let wb = warp_to(b, pb, &pt, method, settings)
         .map_err(|source| MorphError::Warp { which: 'B', source })?;
     Ok(dissolve(&wa, &wb, t))
 }
@@ -103,18 +96,11 @@ pub fn warp_to<T: Sample>(
     img: &Image<T>,
     from: &[Point2],
     to: &[Point2],
-    method: WarpMethod,
-    interpolation: Interpolation,
+    method: Method,
+    settings: &WarpSettings,
 ) -> Result<Image<T>, WarpError> {
     let cp = ControlPoints::new(from, to, img.width, img.height, Outside::Anchor, 3)?;
-    Ok(match method {
-        WarpMethod::PiecewiseAffine => PiecewiseAffine::new(cp)?.warp(img, interpolation, false),
-        WarpMethod::ThinPlateSpline { tolerance } => {
-            ThinPlateSpline::new(&cp, 0.0)?
-                .warp(img, interpolation, tolerance)
-                .0
-        }
-    })
+    Ok(method.prepare(&cp)?.warp_image(img, settings).image)
 }
 
 /// (1 − t)·A + t·B, per sample.
@@ -161,15 +147,17 @@ mod tests {
             Point2::new(21.0, 22.0),
         ];
         for method in [
-            WarpMethod::PiecewiseAffine,
-            WarpMethod::ThinPlateSpline { tolerance: 0.05 },
+            Method::PiecewiseAffine,
+            Method::ThinPlateSpline {
+                regularization: 0.0,
+            },
         ] {
             assert_eq!(
-                morph_frame(&a, &b, &pa, &pb, 0.0, method, Interpolation::Bilinear).unwrap(),
+                morph_frame(&a, &b, &pa, &pb, 0.0, method, &WarpSettings::default()).unwrap(),
                 a
             );
             assert_eq!(
-                morph_frame(&a, &b, &pa, &pb, 1.0, method, Interpolation::Bilinear).unwrap(),
+                morph_frame(&a, &b, &pa, &pb, 1.0, method, &WarpSettings::default()).unwrap(),
                 b
             );
         }
@@ -180,16 +168,16 @@ mod tests {
                 &a,
                 &pa,
                 &pt,
-                WarpMethod::PiecewiseAffine,
-                Interpolation::Bilinear,
+                Method::PiecewiseAffine,
+                &WarpSettings::default(),
             )
             .unwrap(),
             &warp_to(
                 &b,
                 &pb,
                 &pt,
-                WarpMethod::PiecewiseAffine,
-                Interpolation::Bilinear,
+                Method::PiecewiseAffine,
+                &WarpSettings::default(),
             )
             .unwrap(),
             0.3,
@@ -200,8 +188,8 @@ mod tests {
             &pa,
             &pb,
             0.3,
-            WarpMethod::PiecewiseAffine,
-            Interpolation::Bilinear,
+            Method::PiecewiseAffine,
+            &WarpSettings::default(),
         )
         .unwrap();
         assert!(fused
@@ -216,8 +204,8 @@ mod tests {
             &pa,
             &pa,
             0.5,
-            WarpMethod::PiecewiseAffine,
-            Interpolation::Bilinear,
+            Method::PiecewiseAffine,
+            &WarpSettings::default(),
         )
         .unwrap();
         assert_eq!(mid, dissolve(&a, &b, 0.5));
@@ -228,8 +216,8 @@ mod tests {
                 &pa,
                 &pb,
                 0.5,
-                WarpMethod::PiecewiseAffine,
-                Interpolation::Bilinear
+                Method::PiecewiseAffine,
+                &WarpSettings::default()
             ),
             Err(MorphError::DifferentImages { .. })
         ));
@@ -240,8 +228,8 @@ mod tests {
                 &pa,
                 &pb,
                 1.5,
-                WarpMethod::PiecewiseAffine,
-                Interpolation::Bilinear
+                Method::PiecewiseAffine,
+                &WarpSettings::default()
             ),
             Err(MorphError::TimeOutOfRange(_))
         ));

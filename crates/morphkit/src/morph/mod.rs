@@ -3,10 +3,13 @@
 //! | file | what it computes |
 //! |---|---|
 //! | [`frame`] | one morph frame: interpolate the point sets, warp both images to them, cross-dissolve |
+//! | [`sequence`] | the frames at a list of times, one at a time to a sink; bringing two images to one size |
 //! | [`average`] | the mean shape of many point sets, every image warped to it, averaged |
 
 pub mod average;
 pub mod frame;
+pub mod sequence;
 
-pub use average::{average, mean_shape, AverageError};
-pub use frame::{dissolve, intermediate_points, morph_frame, warp_to, MorphError, WarpMethod};
+pub use average::{average, average_any, mean_shape, AverageError};
+pub use frame::{dissolve, intermediate_points, morph_frame, warp_to, MorphError};
+pub use sequence::{frame_times, sequence, to_size};

@@ -58,6 +58,19 @@ fn blend<T: Sample>(img: &mut Image<T>, x: f64, y: f64, cover: f32, color: &[f32
     }
 }
 
+/// The colour of debugging overlays: yellow, opaque, in `T`'s sample range.
+pub fn overlay_color<T: Sample>() -> [f32; 4] {
+    [T::MAX, T::MAX * 0.85, 0.0, T::MAX]
+}
+
+/// Draws the closed polygon through `vertices` (in order, last back to first) with
+/// [`draw_line`].
+pub fn draw_polygon<T: Sample>(img: &mut Image<T>, vertices: &[Point2], color: &[f32]) {
+    for (i, &p) in vertices.iter().enumerate() {
+        draw_line(img, p, vertices[(i + 1) % vertices.len()], color);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -9,6 +9,7 @@
 //! | `bilinear_avx2` | its AVX2 kernel: corners by gathers |
 //! | `bilinear_avx512` | the 8-bit RGB bilinear span kernel with AVX-512: corners by byte permutes, not gathers |
 //! | [`draw`] | anti-aliased lines for debugging overlays |
+//! | [`image_warp`] | [`Warp`](image_warp::Warp): the interface of every image warp, its settings and result |
 //! | [`image`] | [`Image`]: an interleaved 8- or 16-bit buffer with 1–4 channels |
 //! | [`io`] | decoding and encoding PNG, JPEG, TIFF, WebP, GIF through the `image` crate |
 //! | [`resize`] | resizing with a box filter when shrinking |
@@ -27,6 +28,7 @@ pub(crate) mod bilinear_avx512;
 mod bilinear_fixed;
 pub mod draw;
 pub mod image;
+pub mod image_warp;
 pub mod io;
 pub mod refined_grid;
 pub mod resize;

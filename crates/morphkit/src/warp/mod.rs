@@ -6,6 +6,7 @@
 //!
 //! | file | what it computes |
 //! |---|---|
+//! | [`method`] | [`Method`], the choice of warp, and the [`ControlPointWarp`] it prepares |
 //! | [`control_points`] | validation of point pairs, the fixed anchor points on the image frame |
 //! | [`piecewise_affine`] | the lecture's piecewise affine warp over the Delaunay triangulation of the destination points |
 //! | [`moving_least_squares`] | Schaefer et al.'s moving least squares: affine, similarity, rigid |
@@ -15,11 +16,14 @@
 //! and samples the input there, so the output has no holes.
 
 pub mod control_points;
+pub mod method;
 pub mod moving_least_squares;
 pub mod piecewise_affine;
 pub mod thin_plate_spline;
 
+pub use crate::raster::image_warp::{Warp, WarpSettings, Warped};
 pub use control_points::{ControlPoints, Outside};
+pub use method::{ControlPointWarp, Method};
 pub use moving_least_squares::{MlsKind, MovingLeastSquares};
 pub use piecewise_affine::PiecewiseAffine;
 pub use thin_plate_spline::ThinPlateSpline;

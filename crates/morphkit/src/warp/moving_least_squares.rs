@@ -23,6 +23,7 @@
 
 use super::{ControlPoints, WarpError};
 use crate::geom::{orient2d, Point2};
+use crate::raster::image_warp::{Warp, WarpSettings, Warped};
 use crate::raster::refined_grid::warp_by_map;
 use crate::raster::{Image, Interpolation, Sample};
 
@@ -144,16 +145,34 @@ impl MovingLeastSquares {
         interpolation: Interpolation,
         tolerance: f64,
     ) -> (Image<T>, f64) {
+        let settings = WarpSettings {
+            interpolation,
+            antialias: self.antialias,
+            tolerance,
+            ..WarpSettings::default()
+        };
+        let w = self.warp_image(img, &settings);
+        (w.image, w.max_deviation)
+    }
+}
+
+impl Warp for MovingLeastSquares {
+    /// The map within `settings.tolerance` pixels (anti-aliasing from `settings`; every
+    /// output pixel is defined, so no alpha is added).
+    fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T> {
         let mut out = Image::new(img.width, img.height, img.channels);
-        let deviation = warp_by_map(
+        let max_deviation = warp_by_map(
             &|x, y| self.source_at(x, y),
             img,
             &mut out,
-            interpolation,
-            tolerance,
-            self.antialias,
+            settings.interpolation,
+            settings.tolerance,
+            settings.antialias,
         );
-        (out, deviation)
+        Warped {
+            image: out,
+            max_deviation,
+        }
     }
 }
 

@@ -36,6 +36,7 @@
 use super::{ControlPoints, WarpError, WarpWarning};
 use crate::geom::{from_barycentric, orient2d, Point2};
 use crate::raster::affine_triangles::{affine_between, start_of, AffineTriangles};
+use crate::raster::image_warp::{Warp, WarpSettings, Warped};
 use crate::raster::span::{affine_span, Span};
 use crate::raster::{Image, Interpolation, Sample};
 use crate::triangulation::{delaunay, locate, Triangulation};
@@ -109,14 +110,13 @@ impl PiecewiseAffine {
         interpolation: Interpolation,
         add_alpha: bool,
     ) -> Image<T> {
-        let channels = if add_alpha && !img.has_alpha() {
-            img.channels + 1
-        } else {
-            img.channels
+        let settings = WarpSettings {
+            interpolation,
+            antialias: self.antialias,
+            add_alpha,
+            ..WarpSettings::default()
         };
-        let mut out = Image::new(img.width, img.height, channels);
-        self.warp_into(img, &mut out, interpolation);
-        out
+        self.warp_image(img, &settings).image
     }
 
     /// Warps `img` into `out` (any size; its channels must be the input's, or one more for
@@ -228,5 +228,32 @@ impl PiecewiseAffine {
             }
         });
         out
+    }
+}
+
+impl PiecewiseAffine {
+    /// Draws the destination triangulation (user points' and anchors' edges alike) over
+    /// `img` in the overlay colour: the `--overlay` picture of the warp.
+    pub fn draw_triangulation<T: Sample>(&self, img: &mut Image<T>) {
+        let color = crate::raster::draw::overlay_color::<T>();
+        let dst = &self.points.dst;
+        for (a, b) in self.triangulation.edges() {
+            crate::raster::draw::draw_line(img, dst[a as usize], dst[b as usize], &color);
+        }
+    }
+}
+
+impl Warp for PiecewiseAffine {
+    /// The warp with `settings` (its anti-aliasing replaces [`PiecewiseAffine::antialias`];
+    /// the tolerance is not used: the map is exact).
+    fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T> {
+        let alpha = settings.add_alpha && !img.has_alpha();
+        let mut out = Image::new(img.width, img.height, img.channels + usize::from(alpha));
+        self.triangles
+            .draw_into(img, &mut out, settings.interpolation, settings.antialias);
+        Warped {
+            image: out,
+            max_deviation: 0.0,
+        }
     }
 }

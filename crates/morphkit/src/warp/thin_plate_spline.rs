@@ -21,6 +21,7 @@
 
 use super::{ControlPoints, WarpError};
 use crate::geom::{orient2d, Point2};
+use crate::raster::image_warp::{Warp, WarpSettings, Warped};
 use crate::raster::refined_grid::warp_by_map;
 use crate::raster::{Image, Interpolation, Sample};
 use faer::linalg::solvers::Solve;
@@ -232,9 +233,14 @@ impl ThinPlateSpline {
         interpolation: Interpolation,
         tolerance: f64,
     ) -> (Image<T>, f64) {
-        let mut out = Image::new(img.width, img.height, img.channels);
-        let deviation = self.warp_into(img, &mut out, interpolation, tolerance);
-        (out, deviation)
+        let settings = WarpSettings {
+            interpolation,
+            antialias: self.antialias,
+            tolerance,
+            ..WarpSettings::default()
+        };
+        let w = self.warp_image(img, &settings);
+        (w.image, w.max_deviation)
     }
 
     /// [`warp`](Self::warp) into a given output image (any size; the input's channels or one
@@ -255,6 +261,26 @@ impl ThinPlateSpline {
             tolerance,
             self.antialias,
         )
+    }
+}
+
+impl Warp for ThinPlateSpline {
+    /// The spline within `settings.tolerance` pixels (anti-aliasing from `settings`; every
+    /// output pixel is defined, so no alpha is added).
+    fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T> {
+        let mut out = Image::new(img.width, img.height, img.channels);
+        let max_deviation = warp_by_map(
+            &|x, y| self.source_at(x, y),
+            img,
+            &mut out,
+            settings.interpolation,
+            settings.tolerance,
+            settings.antialias,
+        );
+        Warped {
+            image: out,
+            max_deviation,
+        }
     }
 }
 

@@ -1,0 +1,26 @@
+//! The `--method` argument of `warp`, `morph` and `average`: the names of
+//! [`morphkit::warp::Method`], with their help texts.
+
+use clap::builder::{PossibleValue, PossibleValuesParser};
+use morphkit::warp::Method;
+
+/// Accepts the names of [`Method::from_name`].
+pub fn parser() -> PossibleValuesParser {
+    PossibleValuesParser::new([
+        PossibleValue::new("affine")
+            .help("Piecewise affine over the Delaunay triangulation of the destination points"),
+        PossibleValue::new("tps")
+            .help("Thin-plate spline (Bookstein 1989): smooth, exact at the control points"),
+        PossibleValue::new("mls-affine")
+            .help("Moving least squares, affine (Schaefer, McPhail & Warren 2006)"),
+        PossibleValue::new("mls-similarity").help("Moving least squares, similarity"),
+        PossibleValue::new("mls-rigid").help("Moving least squares, as-rigid-as-possible"),
+    ])
+}
+
+/// The method named `name` (default affine; the parser admits only valid names), with the
+/// spline's smoothing λ.
+pub fn method(name: Option<&str>, regularization: f64) -> Method {
+    name.and_then(|n| Method::from_name(n, regularization))
+        .unwrap_or_default()
+}
