@@ -5,10 +5,9 @@ use crate::output::{check_not_input, write_atomic};
 use anyhow::{Context, Result};
 use morphkit::mesh::{read_mesh, Mesh};
 use morphkit::raster::io::{encode_image, output_format};
-use morphkit::raster::{AnyImage, Image};
+use morphkit::raster::AnyImage;
 use morphkit::render::{
-    render, Background, Camera, Culling, DirectedLight, Illumination, MeshData, Pose, Projection,
-    RenderOptions,
+    render_mesh, Background, Culling, DirectedLight, Illumination, Pose, Projection, RenderOptions,
 };
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -209,6 +208,7 @@ pub fn run(a: Args) -> Result<()> {
 pub struct Prepared {
     illumination: Illumination,
     options: RenderOptions,
+    framing: morphkit::render::View,
 }
 
 impl View {
@@ -277,9 +277,22 @@ impl View {
             ..RenderOptions::default()
         };
         options.validate()?;
+        let projection = if a.ortho {
+            Projection::Orthographic {
+                pixels_per_unit: 1.0,
+            }
+        } else {
+            Projection::PerspectiveFov { fov_y_deg: a.fov }
+        };
+        let framing = morphkit::render::View {
+            rotation: Pose::from_euler_deg(a.yaw, a.pitch, a.roll),
+            projection,
+            ..morphkit::render::View::default()
+        };
         Ok(Prepared {
             illumination,
             options,
+            framing,
         })
     }
 }
@@ -292,74 +305,26 @@ pub fn render_to_file(
     prepared: &Prepared,
     output: &Path,
 ) -> Result<()> {
-    let a = view;
     let Prepared {
         illumination,
         options,
+        framing,
     } = prepared;
-    let (width, height, background) = (options.width, options.height, options.background);
-    let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
-    if triangles.is_empty() {
-        return Err(bad_input(format!(
-            "{}: the mesh has no faces to render",
-            name
-        )));
-    }
-    let mut data = MeshData::new(&mesh.positions, &triangles);
-    if mesh.colors.len() == mesh.positions.len() {
-        data = data.with_colors(&mesh.colors);
-    }
-    if mesh.has_per_vertex_normals() {
-        data = data.with_normals(&mesh.normals);
-    }
-    let projection = if a.ortho {
-        Projection::Orthographic {
-            pixels_per_unit: 1.0,
-        }
-    } else {
-        Projection::PerspectiveFov { fov_y_deg: a.fov }
-    };
-    let camera = Camera::framing(
-        &mesh.positions,
-        Pose::from_euler_deg(a.yaw, a.pitch, a.roll),
-        projection,
-        width,
-        height,
-        0.9,
-    );
     let start = Instant::now();
-    let out = render(&data, &camera, illumination, options).with_context(|| name.to_string())?;
+    let out =
+        render_mesh(mesh, framing, illumination, options).with_context(|| name.to_string())?;
     let elapsed = start.elapsed();
-    // An opaque image is written without its alpha channel.
-    let image = if background == Background::Transparent {
-        out.image
-    } else {
-        Image {
-            width,
-            height,
-            channels: 3,
-            data: out
-                .image
-                .data
-                .chunks_exact(4)
-                .flat_map(|p| [p[0], p[1], p[2]])
-                .collect(),
-        }
-    };
-    write_atomic(output, &encode_image(&AnyImage::U8(image), output)?)?;
-    let covered = out
-        .buffers
-        .triangle
-        .iter()
-        .filter(|&&t| t != morphkit::render::NO_TRIANGLE)
-        .count();
+    write_atomic(output, &encode_image(&AnyImage::U8(out.image), output)?)?;
     say!(
-        "rendered {} triangles at {width}×{height} ({} sample{} per pixel{}) in {:.1} ms: {covered} pixels covered → {}",
-        triangles.len(),
-        a.supersample * a.supersample,
-        if a.supersample == 1 { "" } else { "s" },
-        if a.shadows { ", shadows" } else { "" },
+        "rendered {} triangles at {}×{} ({} sample{} per pixel{}) in {:.1} ms: {} pixels covered → {}",
+        out.triangles,
+        options.width,
+        options.height,
+        view.supersample * view.supersample,
+        if view.supersample == 1 { "" } else { "s" },
+        if view.shadows { ", shadows" } else { "" },
         elapsed.as_secs_f64() * 1e3,
+        out.covered,
         output.display()
     );
     Ok(())
