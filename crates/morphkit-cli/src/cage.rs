@@ -9,7 +9,7 @@ use clap::{Subcommand, ValueEnum};
 use morphkit::cage::binding::{Binding, Coords, Storage};
 use morphkit::cage::deform_mesh::deform_mesh;
 use morphkit::cage::distance::min_distance;
-use morphkit::cage::inside::CageInterior;
+use morphkit::cage::inside::check_enclosed;
 use morphkit::cage::make::{box_cage, make_cage, MakeOptions};
 use morphkit::cage::validate::validate;
 use morphkit::cage::{Cage3, CageError};
@@ -240,14 +240,17 @@ fn bind(
     coords: Coords,
     compress: bool,
 ) -> Result<Binding> {
-    let (outside, first) = CageInterior::new(cage).outside(&mesh.positions);
-    if let Some(first) = first {
+    if let Err(CageError::PointsOutside {
+        count,
+        first,
+        point,
+    }) = check_enclosed(cage, &mesh.positions)
+    {
         let what = format!(
-            "{outside} of the {} vertices of {} lie outside the cage {} (the first: vertex {first} at {:?})",
+            "{count} of the {} vertices of {} lie outside the cage {} (the first: vertex {first} at {point:?})",
             mesh.positions.len(),
             mesh_path.display(),
             cage_path.display(),
-            mesh.positions[first]
         );
         match coords {
             Coords::Green => {
