@@ -2,21 +2,29 @@
 //!
 //! Warping, morphing and deforming images, meshes and faces.
 //!
-//! The library is layered; each module only uses the ones below it:
-//! - [`geom`] — points, exact predicates (Shewchuk's, via `robust`), barycentric coordinates;
-//!   [`points`] — reading point-set files; [`safetensors`] — the container of our data files; [`random`] — reproducible random numbers and point sets.
-//! - [`triangulation`] — Delaunay, the naive O(n³) triangulation, Lawson flips, quality
-//!   measures, point location; [`raster`] — image buffers, sampling, triangle scan
-//!   conversion; [`mesh`] — the polygon mesh and its files (OBJ, PLY, STL, OFF), volume,
-//!   closedness, vertex normals, generated primitives.
-//! - [`warp`] — control-point image warps (piecewise affine, thin-plate spline);
-//!   [`morph`] — morph frames between two images; [`ffd`] — free-form deformation of
-//!   space by a lattice of control points (Bernstein or B-spline), its Jacobian;
-//!   [`cage`] — deformation handles: mean value and Green coordinates of a cage, binding;
-//!   [`render`] — a software renderer of meshes (Blanz & Vetter's image formation: pose,
-//!   projection, Phong lighting, cast shadows) with per-pixel depth, triangle and barycentrics.
-//! - [`face`] — the 3D morphable face model: a synthetic face population, PCA of shape and
-//!   colour, sampling, projection, attribute directions, the model file (safetensors).
+//! The library is a house of floors; each module only uses the floors below it (the test
+//! `tests/floors.rs` checks it on the source):
+//! - floor 0: [`geom`] — points, exact predicates (Shewchuk's, via `robust`), barycentric
+//!   coordinates, 3D vectors, segment tests.
+//! - floor 1: [`number_text`] — numbers in text files; [`progress`] — the progress callback;
+//!   [`random`] — reproducible random numbers and point sets; [`safetensors`] — the container
+//!   of our data files.
+//! - floor 2: [`points`] — point-set files; [`triangulation`] — Delaunay, the naive O(n³)
+//!   triangulation, Lawson flips, quality measures, point location; [`mesh`] — the polygon
+//!   mesh and its files (OBJ, PLY, STL, OFF); [`raster`] — images, sampling, triangle scan
+//!   conversion, drawing by affine triangles or by any backward map, the [`Warp`](raster::image_warp::Warp)
+//!   trait every image warp implements.
+//! - floor 3: [`warp`] — control-point image warps (piecewise affine, thin-plate spline,
+//!   moving least squares; [`warp::Method`]); [`ffd`] — free-form deformation by Bernstein or
+//!   B-spline lattices, its Jacobian; [`cage`] — deformation handles: mean value and Green
+//!   coordinates, binding, cage image warps; [`render`] — a software renderer of meshes
+//!   (Blanz & Vetter's image formation) with per-pixel depth, triangle and barycentrics.
+//! - floor 4: [`morph`] — morph frames and sequences, averages; [`face`] — the 3D morphable
+//!   face model.
+//!
+//! Every job of the `morphkit` command line is one call here (the README's "Architecture"
+//! lists them), errors are typed and gathered in [`Error`], and long calls report through a
+//! [`progress::Progress`] callback.
 //!
 //! Coordinates are image pixels: x to the right, y down, the centre of the top-left pixel at
 //! (0, 0). The library does no printing; every fallible function returns a typed error.
