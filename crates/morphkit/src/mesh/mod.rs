@@ -53,8 +53,8 @@ mod robustness_tests;
 pub use error::{Location, MeshError};
 pub use io::{encode_mesh, parse_mesh, read_mesh, write_mesh, Encoded, MeshFormat, WriteOptions};
 
-pub use polygon_mesh::{Mesh, NO_INDEX};
 pub(crate) use polygon_mesh::offsets_fingerprint;
+pub use polygon_mesh::{Mesh, NO_INDEX};
 
 /// What a file held beyond the public fields, by the format it came from.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -66,7 +66,6 @@ pub(crate) enum Extras {
     Stl(Box<stl::StlExtras>),
     Off(Box<off::OffExtras>),
 }
-
 
 /// A closed, outward-oriented tetrahedron, for tests.
 #[cfg(test)]

@@ -30,6 +30,7 @@
 //! with 32-pixel cells it replaces.
 
 use super::affine_triangles::supersampling;
+use super::image_warp::{WarpSettings, Warped};
 use super::span::{affine_span, supersampled_span, Span};
 use super::{Image, Interpolation, Sample};
 use rayon::prelude::*;
@@ -111,6 +112,29 @@ pub fn warp_by_map<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
         })
         .collect();
     bounds.into_iter().fold(0.0, f64::max)
+}
+
+/// [`warp_by_map`] into a new image of `img`'s size and channels, with `settings`'
+/// interpolation, tolerance and anti-aliasing: the [`Warp`](super::image_warp::Warp) of
+/// every map warped on the refined grid (thin-plate spline, moving least squares).
+pub fn warped_by_map<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
+    map: &F,
+    img: &Image<T>,
+    settings: &WarpSettings,
+) -> Warped<T> {
+    let mut image = Image::new(img.width, img.height, img.channels);
+    let max_deviation = warp_by_map(
+        map,
+        img,
+        &mut image,
+        settings.interpolation,
+        settings.tolerance,
+        settings.antialias,
+    );
+    Warped {
+        image,
+        max_deviation,
+    }
 }
 
 /// What every cell of one warp shares.

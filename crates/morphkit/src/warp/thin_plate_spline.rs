@@ -22,7 +22,7 @@
 use super::{ControlPoints, WarpError};
 use crate::geom::{orient2d, Point2};
 use crate::raster::image_warp::{Warp, WarpSettings, Warped};
-use crate::raster::refined_grid::warp_by_map;
+use crate::raster::refined_grid::{warp_by_map, warped_by_map};
 use crate::raster::{Image, Interpolation, Sample};
 use faer::linalg::solvers::Solve;
 use faer::Mat;
@@ -268,19 +268,7 @@ impl Warp for ThinPlateSpline {
     /// The spline within `settings.tolerance` pixels (anti-aliasing from `settings`; every
     /// output pixel is defined, so no alpha is added).
     fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T> {
-        let mut out = Image::new(img.width, img.height, img.channels);
-        let max_deviation = warp_by_map(
-            &|x, y| self.source_at(x, y),
-            img,
-            &mut out,
-            settings.interpolation,
-            settings.tolerance,
-            settings.antialias,
-        );
-        Warped {
-            image: out,
-            max_deviation,
-        }
+        warped_by_map(&|x, y| self.source_at(x, y), img, settings)
     }
 }
 
