@@ -2,9 +2,9 @@
 //! cage or a lattice) and applied to any number of images, with the per-call
 //! [`WarpSettings`] and the [`Warped`] result.
 //!
-//! The piecewise affine, thin-plate spline and moving least squares warps
-//! ([`crate::warp`]) and the cage warp ([`crate::cage`]) implement it, so a front end (the
-//! CLI, a binding, a batch job) warps an image the same way whichever warp it holds, and
+//! The piecewise affine, thin-plate spline and moving least squares warps (the `warp`
+//! module) and the cage warp (`cage`) implement it, so a front end (the CLI, a binding, a
+//! batch job) warps an image the same way whichever warp it holds, and
 //! [`Warp::warp_any`] takes either sample depth of [`AnyImage`].
 //!
 //! ```
