@@ -5,20 +5,16 @@ use crate::output::{check_not_input, write_atomic, write_atomic_with};
 use crate::progress::vertex_bar;
 use anyhow::{Context, Result};
 use clap::{Subcommand, ValueEnum};
-use morphkit::ffd::deform_mesh::{deform_mesh, jacobian_dets, transform_normals};
+use morphkit::ffd::apply_mesh::open_stream;
 use morphkit::ffd::direct_manipulation::drag;
 use morphkit::ffd::image_warp::{fold_count, warp_image};
-use morphkit::ffd::jacobian::det_colour;
 use morphkit::ffd::lattice_file::{read_lattice, to_json};
-use morphkit::ffd::volume::preserve_volume;
-use morphkit::ffd::JacobianStats;
+use morphkit::ffd::{apply_mesh_stream, ApplyMeshOptions, FfdError};
 use morphkit::ffd::{Basis, Ffd, Lattice, Sequence};
-use morphkit::mesh::ply::stream::PlyVertexStream;
-use morphkit::mesh::volume::{closedness, signed_volume, triangles_volume};
 use morphkit::mesh::{encode_mesh, read_mesh, MeshFormat, WriteOptions};
 use morphkit::points::{format_points, read_points, PointFormat};
 use morphkit::raster::io::{encode_image, output_format, read_image};
-use morphkit::raster::{AnyImage, Interpolation};
+use morphkit::raster::Interpolation;
 use morphkit::Point2;
 use std::path::{Path, PathBuf};
 
@@ -410,7 +406,7 @@ fn apply(a: ApplyArgs) -> Result<()> {
     match (kind, out_kind) {
         (InputKind::Image, _) => apply_image(&a, &seq),
         (InputKind::Points(_), InputKind::Points(format)) => apply_points(&a, &seq, format),
-        (InputKind::Mesh(from), InputKind::Mesh(to)) => apply_mesh(&a, lattices, seq, from, to),
+        (InputKind::Mesh(_), InputKind::Mesh(to)) => apply_mesh(&a, &lattices, &seq, to),
         _ => unreachable!("kinds checked above"),
     }
 }
@@ -424,83 +420,72 @@ fn sequence(lattices: &[Lattice], paths: &[PathBuf]) -> Result<Sequence> {
     Ok(Sequence::new(stages))
 }
 
-fn apply_mesh(
-    a: &ApplyArgs,
-    mut lattices: Vec<Lattice>,
-    mut seq: Sequence,
-    from: MeshFormat,
-    to: MeshFormat,
-) -> Result<()> {
-    require_dim(&seq, &a.lattices, 3, "a mesh")?;
+fn apply_mesh(a: &ApplyArgs, lattices: &[Lattice], seq: &Sequence, to: MeshFormat) -> Result<()> {
+    require_dim(seq, &a.lattices, 3, "a mesh")?;
+    let options = ApplyMeshOptions {
+        jacobian: a.jacobian,
+        preserve_volume: a.preserve_volume,
+        ..Default::default()
+    };
     // A binary PLY to PLY deformation streams, in bounded memory.
-    if from == MeshFormat::Ply && to == MeshFormat::Ply && !a.jacobian && !a.preserve_volume {
-        if let Some(stream) = PlyVertexStream::open(&a.input)? {
-            let total = stream.vertices();
-            let bar = vertex_bar(total);
-            write_atomic_with(&a.output, |out| {
-                stream.run(out, 1 << 20, |chunk| {
-                    transform_normals(&seq, &chunk.positions, &mut chunk.normals, &[]);
-                    seq.deform_points(&mut chunk.positions, &|_| {});
-                    bar.set_position((chunk.first + chunk.positions.len()) as u64);
-                })?;
-                Ok(())
-            })?;
-            bar.finish_and_clear();
-            return Ok(());
-        }
+    if let Some(stream) = open_stream(&a.input, to, &options)? {
+        let bar = vertex_bar(stream.vertices());
+        write_atomic_with(&a.output, |out| {
+            apply_mesh_stream(lattices, stream, out, &options, &|n| bar.inc(n as u64))?;
+            Ok(())
+        })?;
+        bar.finish_and_clear();
+        return Ok(());
     }
     let mut mesh = read_mesh(&a.input)?;
-    let closed = closedness(&mesh);
-    let volume_before = signed_volume(&mesh);
-    if a.preserve_volume {
-        if let Err(defect) = &closed {
-            return Err(bad_input(format!(
-                "{}: --preserve-volume needs a closed mesh: {defect}",
-                a.input.display()
-            )));
-        }
-        // Through every lattice but the last, then correct the last.
-        let mut positions = mesh.positions.clone();
-        let last = seq.stages.len() - 1;
-        Sequence::new(seq.stages[..last].to_vec()).deform_points(&mut positions, &|_| {});
-        let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
-        let kept = preserve_volume(&lattices[last], &positions, &triangles, volume_before, 1e-4)
-            .with_context(|| format!("--preserve-volume with {}", a.lattices[last].display()))?;
+    let bar = vertex_bar(mesh.positions.len());
+    let done =
+        match morphkit::ffd::apply_mesh(lattices, &mut mesh, &options, &|n| bar.inc(n as u64)) {
+            Ok(done) => done,
+            Err(FfdError::NotClosed(defect)) => {
+                return Err(bad_input(format!(
+                    "{}: --preserve-volume needs a closed mesh: {defect}",
+                    a.input.display()
+                )))
+            }
+            Err(FfdError::VolumeNotKept { lattice, error }) => {
+                return Err(anyhow::Error::new(*error).context(format!(
+                    "--preserve-volume with {}",
+                    a.lattices[lattice].display()
+                )))
+            }
+            Err(e) => return Err(e.into()),
+        };
+    bar.finish_and_clear();
+    if let Some(kept) = &done.volume_kept {
         say!(
             "volume {:.6}: {:.6} with the lattices as given, {:.6} after correcting {} ({} Newton steps)",
-            volume_before,
+            kept.target,
             kept.before,
             kept.after,
-            a.lattices[last].display(),
+            a.lattices[lattices.len() - 1].display(),
             kept.iterations
         );
-        lattices[last] = kept.lattice;
-        seq = sequence(&lattices, &a.lattices)?;
     }
-    if a.jacobian {
-        let dets = jacobian_dets(&seq, &mesh.positions);
-        let stats = JacobianStats::of(&dets);
-        mesh.colors = dets.iter().map(|&d| det_colour(d)).collect();
+    if let Some(stats) = &done.jacobian {
         say!(
             "det J from {:.4} to {:.4}; {} of {} vertices fold (det J ≤ 0)",
             stats.min,
             stats.max,
             stats.folds,
-            dets.len()
+            done.vertices
         );
     }
-    let bar = vertex_bar(mesh.positions.len());
-    deform_mesh(&seq, &mut mesh, &|done| bar.set_position(done as u64));
-    bar.finish_and_clear();
-    if a.jacobian {
-        match &closed {
-            Ok(()) => say!(
-                "enclosed volume {:.6} before, {:.6} after",
-                volume_before,
-                triangles_volume(&mesh.positions, mesh.triangles())
-            ),
-            Err(defect) => say!("the mesh is not closed ({defect}), so it encloses no volume"),
+    match &done.enclosed {
+        Some(Ok(volume)) => say!(
+            "enclosed volume {:.6} before, {:.6} after",
+            volume.before,
+            volume.after
+        ),
+        Some(Err(defect)) => {
+            say!("the mesh is not closed ({defect}), so it encloses no volume")
         }
+        None => {}
     }
     let encoded = encode_mesh(&mesh, to, &WriteOptions::default())?;
     for w in &encoded.warnings {
@@ -530,14 +515,9 @@ fn apply_image(a: &ApplyArgs, seq: &Sequence) -> Result<()> {
         Interp::Bilinear => Interpolation::Bilinear,
         Interp::Bicubic => Interpolation::Bicubic,
     };
-    let out = match &image {
-        AnyImage::U8(img) => {
-            AnyImage::U8(warp_image(seq, img, interpolation, a.tolerance, a.antialias)?.0)
-        }
-        AnyImage::U16(img) => {
-            AnyImage::U16(warp_image(seq, img, interpolation, a.tolerance, a.antialias)?.0)
-        }
-    };
+    let out = morphkit::map_image!(&image, img => {
+        warp_image(seq, img, interpolation, a.tolerance, a.antialias)?.0
+    });
     write_atomic(&a.output, &encode_image(&out, &a.output)?)
 }
 

@@ -16,7 +16,7 @@
 //! ```
 
 /// A progress callback: `progress(n)` says that `n` more items are done.
-pub type Progress = dyn Fn(usize) + Sync;
+pub type Progress<'a> = dyn Fn(usize) + Sync + 'a;
 
 /// The callback for callers that do not show progress.
 pub fn silent(_done: usize) {}

@@ -10,6 +10,7 @@
 //! | [`deformation`] | [`Ffd`]: a lattice prepared for evaluation; local coordinates; deforming one point |
 //! | [`apply`] | deforming millions of points: SIMD over points, separable contraction, in parallel |
 //! | [`deform_mesh`] | a mesh through a sequence of lattices: positions, normals by the Jacobian, det J per vertex |
+//! | [`apply_mesh`](mod@apply_mesh) | the whole job on a mesh: lattices in order, volume preservation, the det J report; in memory or streamed from a binary PLY |
 //! | [`jacobian`] | J = ∂X̂/∂X, det J (volume change, folds), normals by the cofactor matrix |
 //! | [`direct_manipulation`] | Hsu, Hughes & Kaufman 1992: the smallest lattice change that moves given points to given targets |
 //! | [`compose`] | several lattices applied in sequence, with the chain rule for J |
@@ -23,6 +24,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod apply;
+pub mod apply_mesh;
 pub mod bernstein;
 pub mod bspline;
 pub mod compose;
@@ -35,6 +37,7 @@ pub mod lattice;
 pub mod lattice_file;
 pub mod volume;
 
+pub use apply_mesh::{apply_mesh, apply_mesh_stream, ApplyMeshOptions, MeshApplied};
 pub use compose::Sequence;
 pub use deformation::Ffd;
 pub use jacobian::JacobianStats;
@@ -47,4 +50,13 @@ pub enum FfdError {
     Invalid(String),
     #[error("{file}: {message}")]
     File { file: String, message: String },
+    /// Volume preservation was asked for a mesh that is not closed (its first bad edge).
+    #[error("volume preservation needs a closed mesh: {0}")]
+    NotClosed(crate::mesh::volume::EdgeDefect),
+    /// Volume preservation could not correct lattice `lattice` (its index in the sequence).
+    #[error("volume preservation with lattice {lattice}: {error}")]
+    VolumeNotKept {
+        lattice: usize,
+        error: Box<FfdError>,
+    },
 }
