@@ -16,6 +16,31 @@ use super::procrustes::generalized_procrustes;
 use super::{FaceError, FaceModel};
 use crate::mesh::Mesh;
 
+/// The landmarks of MediaPipe's face mesh: its 468 canonical vertices, which the synthetic
+/// faces keep as vertices 0–467 ([`super::synth`]).
+pub const MEDIAPIPE_LANDMARKS: u32 = 468;
+
+/// The landmark ids ([`BuildOptions::landmarks`]) of a model built from meshes of
+/// `num_vertices` vertices: vertices 0 … `count` − 1 when `count` is given (0: none), else
+/// MediaPipe's 468 ([`MEDIAPIPE_LANDMARKS`], vertices 0–467) when the meshes have at least
+/// that many vertices, as the synthetic faces do, and none when they have fewer. A `count`
+/// beyond the vertices is not checked here; [`ModelBuilder::finish`] reports it.
+///
+/// ```
+/// use morphkit::face::build::landmark_ids;
+/// assert_eq!(landmark_ids(None, 28_881).len(), 468);
+/// assert!(landmark_ids(None, 100).is_empty());
+/// assert_eq!(landmark_ids(Some(3), 28_881), [0, 1, 2]);
+/// ```
+pub fn landmark_ids(count: Option<u32>, num_vertices: usize) -> Vec<u32> {
+    let default = if num_vertices >= MEDIAPIPE_LANDMARKS as usize {
+        MEDIAPIPE_LANDMARKS
+    } else {
+        0
+    };
+    (0..count.unwrap_or(default)).collect()
+}
+
 /// Options of [`build_model`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct BuildOptions {

@@ -15,10 +15,11 @@
 //! | [`synth`] | a synthetic, registered population of faces with colours and labelled attributes |
 //! | [`procrustes`] | similarity (Umeyama) and generalised Procrustes alignment |
 //! | [`pca`] | principal components of m vectors by the m×m Gram matrix |
-//! | [`build`] | a [`FaceModel`] from m registered meshes |
+//! | [`build`] | a [`FaceModel`] from m registered meshes; the default landmarks ([`build::landmark_ids`]) |
 //! | [`model`] | [`FaceModel`]: instances, sampling, projection with a prior, coefficient files |
 //! | [`model_file`] | the model file (safetensors) |
 //! | [`attributes`] | attribute directions ΔS, ΔT from labelled faces (labels CSV, direction JSON) |
+//! | [`variance_chart`] | the chart (SVG) of the variance explained by the first k components |
 //! | `bfm` | (cargo feature `bfm`) import of a Basel Face Model 2017/2019 `.h5` file, with its expression basis |
 //!
 //! Units: shapes are in the units of the meshes (the synthetic faces: cm; an imported Basel
@@ -39,6 +40,7 @@ pub mod pca;
 pub mod procrustes;
 pub mod subdivide;
 pub mod synth;
+pub mod variance_chart;
 
 pub use attributes::{AttributeDirection, Labels};
 pub use build::{build_model, BuildOptions, ModelBuilder};

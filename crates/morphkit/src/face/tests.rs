@@ -298,3 +298,42 @@ fn attributes_reach_the_expression_basis() {
     let (_, c) = dir.apply(&m, &m.mean_coefficients(), 2.0).unwrap();
     assert!((c.expression[0] - 2.0 * dir.expression_coefficients[0]).abs() < 1e-12);
 }
+
+#[test]
+fn landmarks_default_to_mediapipes_on_the_synthetic_faces() {
+    use super::build::{landmark_ids, MEDIAPIPE_LANDMARKS};
+    let n = population().0.num_vertices();
+    assert!(n > 468);
+    let ids = landmark_ids(None, n);
+    assert_eq!(ids, (0..468).collect::<Vec<u32>>());
+    assert_eq!(landmark_ids(None, MEDIAPIPE_LANDMARKS as usize).len(), 468);
+    assert!(landmark_ids(None, 467).is_empty(), "too few vertices: none");
+    assert!(landmark_ids(Some(0), n).is_empty(), "0: none");
+    assert_eq!(
+        landmark_ids(Some(5), 3),
+        [0, 1, 2, 3, 4],
+        "not checked here"
+    );
+    // The default on the population, and the vertices are MediaPipe's canonical ones.
+    let m = build_model(
+        &meshes()[..4],
+        &BuildOptions {
+            landmarks: ids,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(m.landmarks.len(), 468);
+    let (canonical, _) = synth::canonical_face();
+    assert_eq!(&population().0.base_positions()[..468], &canonical[..]);
+    // Too many for the meshes: the builder says so.
+    let e = build_model(
+        &meshes()[..2],
+        &BuildOptions {
+            landmarks: landmark_ids(Some(n as u32 + 1), n),
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("out of range"), "{e}");
+}

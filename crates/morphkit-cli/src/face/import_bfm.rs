@@ -1,0 +1,61 @@
+//! `morphkit face import-bfm`: a Basel Face Model file as a model file (cargo feature `bfm`).
+
+#[cfg(not(feature = "bfm"))]
+use crate::failure::bad_input;
+#[cfg(feature = "bfm")]
+use crate::output::{check_not_input, write_atomic};
+use anyhow::Result;
+#[cfg(feature = "bfm")]
+use morphkit::face::model_file::encode_model;
+use std::path::PathBuf;
+#[cfg(feature = "bfm")]
+use std::time::Instant;
+
+/// Import a Basel Face Model 2017/2019 .h5 file (shape, colour and expression PCAs) as a
+/// model file. Needs a morphkit built with the `bfm` feature (the HDF5 C library).
+#[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit face import-bfm model2019_bfm.h5 -o bfm.safetensors
+  morphkit face import-bfm model2017-1_face12_nomouth.h5 --units cm -o bfm_cm.safetensors
+
+BFM coefficients are standard deviations like ours (statismo stores unit eigenvectors and
+eigenvalues); the expression mean is folded into the shape mean. Build with
+`cargo build --release -p morphkit-cli --features bfm` (Debian: apt-get install libhdf5-dev).")]
+pub struct ImportBfmArgs {
+    /// The Basel Face Model file (.h5).
+    input: PathBuf,
+    /// The length unit of the imported model: mm (the BFM's own), cm (like the synthetic
+    /// faces) or m.
+    #[arg(long, default_value = "mm", value_parser = ["mm", "cm", "m"])]
+    units: String,
+    /// Output model file (.safetensors).
+    #[arg(short, long, value_name = "MODEL")]
+    output: PathBuf,
+}
+
+#[cfg(feature = "bfm")]
+pub fn import_bfm(a: ImportBfmArgs) -> Result<()> {
+    check_not_input(&a.output, &[&a.input])?;
+    let t = Instant::now();
+    let m = morphkit::face::bfm::import_bfm(&a.input, &a.units)?;
+    let read = t.elapsed().as_secs_f64();
+    let bytes = encode_model(&m);
+    write_atomic(&a.output, &bytes)?;
+    say!(
+        "wrote {} ({} MB) from {} in {:.2} s",
+        a.output.display(),
+        bytes.len() / 1_000_000,
+        a.input.display(),
+        read
+    );
+    super::info::summary(&a.output, &m);
+    Ok(())
+}
+
+#[cfg(not(feature = "bfm"))]
+pub fn import_bfm(a: ImportBfmArgs) -> Result<()> {
+    Err(bad_input(format!(
+        "{}: this morphkit was built without HDF5 support, so it cannot read Basel Face Model files; rebuild it with `cargo build --release -p morphkit-cli --features bfm` (needs the HDF5 C library; Debian: apt-get install libhdf5-dev pkg-config)",
+        a.input.display()
+    )))
+}

@@ -1,0 +1,46 @@
+//! `morphkit face project`: a registered mesh projected onto the model.
+
+use super::{load_mesh, load_model, write_mesh_file};
+use crate::output::{check_not_input, write_atomic};
+use anyhow::Result;
+use std::path::{Path, PathBuf};
+
+/// Project a registered mesh onto the model (least squares with the prior).
+#[derive(clap::Args)]
+pub struct ProjectArgs {
+    model: PathBuf,
+    face: PathBuf,
+    /// Prior weight λ (units of σ², e.g. cm²): minimises ‖S(α) − S‖² + λ‖α‖². 0: plain
+    /// least squares.
+    #[arg(long, default_value_t = 0.0, value_name = "λ")]
+    prior: f64,
+    /// Write the coefficients.
+    #[arg(long, value_name = "C.json", required = true)]
+    save_coeffs: PathBuf,
+    /// Also write the reconstruction (in the input's frame).
+    #[arg(short, long, value_name = "RECON.ply")]
+    output: Option<PathBuf>,
+}
+
+pub fn project(a: ProjectArgs) -> Result<()> {
+    let m = load_model(&a.model)?;
+    let inputs: Vec<&Path> = vec![&a.model, &a.face];
+    check_not_input(&a.save_coeffs, &inputs)?;
+    let mesh = load_mesh(&a.face)?;
+    m.check_registered(&mesh, &a.face.display().to_string())?;
+    let p = m.project(&mesh, a.prior)?;
+    write_atomic(&a.save_coeffs, p.coefficients.to_json().as_bytes())?;
+    if let Some(o) = &a.output {
+        check_not_input(o, &inputs)?;
+        write_mesh_file(&p.reconstruction, o)?;
+    }
+    say!(
+        "projected {}: rms vertex distance {:.6} {}, rms colour difference {:.6}; wrote {}",
+        a.face.display(),
+        p.rms_distance,
+        m.units,
+        p.rms_color,
+        a.save_coeffs.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,94 @@
+//! `morphkit face sample` and `morphkit face render`: a face of the model — the mean, a random
+//! one or given coefficients — as a mesh or an image.
+
+use super::{check_face_inputs, coefficients, load_model, write_mesh_file};
+use crate::output::{check_not_input, write_atomic};
+use anyhow::Result;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Write a face: random from the prior, or from a coefficient file.
+#[derive(clap::Args)]
+pub struct SampleArgs {
+    model: PathBuf,
+    /// Random seed for the coefficients.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Standard deviation of the random coefficients (0: the mean face).
+    #[arg(long, default_value_t = 1.0)]
+    sigma: f64,
+    /// Use these coefficients instead of random ones.
+    #[arg(long, value_name = "C.json", conflicts_with_all = ["seed", "sigma"])]
+    coeffs: Option<PathBuf>,
+    /// Also write the coefficients used.
+    #[arg(long, value_name = "C.json")]
+    save_coeffs: Option<PathBuf>,
+    /// Output mesh (.ply keeps the colours; .obj and .off too).
+    #[arg(short, long, value_name = "FACE.ply")]
+    output: PathBuf,
+}
+
+/// Render a face of the model — the mean face, a random one, or given coefficients — with
+/// the camera and light options of `morphkit render`.
+#[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit face render model.safetensors -o mean.png
+  morphkit face render model.safetensors --sigma 1 --seed 7 --yaw 25 --light 1,1,1 --shadows -o face.png
+  morphkit face render model.safetensors --coeffs c.json --supersample 3 -o fit.png")]
+pub struct RenderArgs {
+    model: PathBuf,
+    /// Random seed for the coefficients.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Standard deviation of the random coefficients (0, the default: the mean face).
+    #[arg(long, default_value_t = 0.0)]
+    sigma: f64,
+    /// Render the face with these coefficients.
+    #[arg(long, value_name = "C.json", conflicts_with_all = ["seed", "sigma"])]
+    coeffs: Option<PathBuf>,
+    /// Output image; its extension chooses the format.
+    #[arg(short, long = "output", value_name = "FACE.png")]
+    output: PathBuf,
+    #[command(flatten)]
+    view: crate::render::View,
+}
+
+pub fn sample(a: SampleArgs) -> Result<()> {
+    let t = Instant::now();
+    let m = load_model(&a.model)?;
+    let loaded = t.elapsed().as_secs_f64();
+    let inputs = check_face_inputs(&a.output, &a.model, a.coeffs.as_deref(), a.sigma)?;
+    let c = coefficients(&m, a.coeffs.as_deref(), a.seed, a.sigma)?;
+    let t1 = Instant::now();
+    let face = m.instance(&c)?;
+    write_mesh_file(&face, &a.output)?;
+    let made = t1.elapsed().as_secs_f64();
+    if let Some(p) = &a.save_coeffs {
+        check_not_input(p, &inputs)?;
+        write_atomic(p, c.to_json().as_bytes())?;
+    }
+    say!(
+        "wrote {}: {} vertices (model read in {:.3} s, face made and written in {:.3} s)",
+        a.output.display(),
+        face.positions.len(),
+        loaded,
+        made
+    );
+    Ok(())
+}
+
+pub fn render_face(a: RenderArgs) -> Result<()> {
+    let prepared = a.view.prepare()?;
+    morphkit::raster::io::output_format(&a.output)?;
+    check_face_inputs(&a.output, &a.model, a.coeffs.as_deref(), a.sigma)?;
+    let m = load_model(&a.model)?;
+    let c = coefficients(&m, a.coeffs.as_deref(), a.seed, a.sigma)?;
+    let face = m.instance(&c)?;
+    crate::render::render_to_file(
+        &face,
+        &a.model.display().to_string(),
+        &a.view,
+        &prepared,
+        &a.output,
+    )
+}

@@ -1,0 +1,72 @@
+//! `morphkit face synth`: a synthetic population of registered faces and its labels.
+
+use super::write_mesh_file;
+use crate::failure::bad_input;
+use crate::output::write_atomic;
+use anyhow::{Context, Result};
+use morphkit::face::synth::{face_file_name, labels_csv, Generator};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Write a synthetic population of registered faces (binary PLY with vertex colours) and
+/// labels.csv. The faces are synthetic: MediaPipe's canonical face, subdivided, deformed by
+/// smooth random bumps and painted.
+#[derive(clap::Args)]
+pub struct SynthArgs {
+    /// Number of faces.
+    #[arg(long, default_value_t = 200)]
+    count: usize,
+    /// Random seed (the population is deterministic given it).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Subdivision levels of the 468-vertex canonical face (3: 28 881 vertices; 4: 115k).
+    #[arg(long, default_value_t = 3)]
+    subdivisions: u32,
+    /// Output folder (created if needed).
+    #[arg(short, long, value_name = "DIR")]
+    output: PathBuf,
+}
+
+pub fn synth(a: SynthArgs) -> Result<()> {
+    if a.count == 0 {
+        return Err(bad_input("--count must be at least 1"));
+    }
+    if a.subdivisions > 5 {
+        return Err(bad_input(format!(
+            "--subdivisions {} is too many (at most 5: 462k vertices)",
+            a.subdivisions
+        )));
+    }
+    let t = Instant::now();
+    std::fs::create_dir_all(&a.output)
+        .with_context(|| format!("cannot create '{}'", a.output.display()))?;
+    let g = Generator::new(a.subdivisions);
+    let mut names = Vec::with_capacity(a.count);
+    let mut labels = Vec::with_capacity(a.count);
+    // In batches, so that memory stays bounded for big populations.
+    for start in (0..a.count).step_by(32) {
+        let end = (start + 32).min(a.count);
+        let faces: Vec<_> = (start..end)
+            .map(|i| (i, g.face(a.seed, i as u64)))
+            .collect();
+        for (i, f) in faces {
+            let name = face_file_name(i);
+            write_mesh_file(&f.mesh, &a.output.join(&name))?;
+            names.push(name);
+            labels.push(f.labels);
+        }
+    }
+    write_atomic(
+        &a.output.join("labels.csv"),
+        labels_csv(&names, &labels).as_bytes(),
+    )?;
+    say!(
+        "wrote {} synthetic faces ({} vertices, {} triangles each) and labels.csv to {} in {:.2} s",
+        a.count,
+        g.num_vertices(),
+        g.triangles().len(),
+        a.output.display(),
+        t.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
