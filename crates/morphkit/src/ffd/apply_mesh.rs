@@ -75,8 +75,9 @@ use std::io::Write;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Vertices per streamed chunk by default: 2²⁰ = 1,048,576 (about 40 MB of records and
-/// their f64 copies for positions and normals).
+/// Vertices per streamed chunk by default: 2²⁰ = 1,048,576 — the memory of a stream (for
+/// float `x y z` records: 12 MB of records and 24 MB of their f64 copies; normals add as
+/// much again).
 pub const DEFAULT_CHUNK: usize = 1 << 20;
 
 /// The relative volume tolerance of volume preservation by default: 10⁻⁴ (0.01 %).
