@@ -1,26 +1,18 @@
 //! `morphkit ffd`: free-form deformation — make a lattice, edit it, apply it.
 
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic, write_atomic_with};
-use crate::progress::vertex_bar;
+use crate::output::{check_not_input, write_atomic};
 use anyhow::{Context, Result};
 use clap::{Subcommand, ValueEnum};
-use morphkit::ffd::deform_mesh::{deform_mesh, jacobian_dets, transform_normals};
 use morphkit::ffd::direct_manipulation::drag;
-use morphkit::ffd::image_warp::{fold_count, warp_image};
-use morphkit::ffd::jacobian::det_colour;
 use morphkit::ffd::lattice_file::{read_lattice, to_json};
-use morphkit::ffd::volume::preserve_volume;
-use morphkit::ffd::JacobianStats;
-use morphkit::ffd::{Basis, Ffd, Lattice, Sequence};
-use morphkit::mesh::ply::stream::PlyVertexStream;
-use morphkit::mesh::volume::{closedness, signed_volume, triangles_volume};
-use morphkit::mesh::{encode_mesh, read_mesh, MeshFormat, WriteOptions};
-use morphkit::points::{format_points, read_points, PointFormat};
-use morphkit::raster::io::{encode_image, output_format, read_image};
-use morphkit::raster::{AnyImage, Interpolation};
-use morphkit::Point2;
+use morphkit::ffd::{Basis, Lattice};
+use morphkit::mesh::{read_mesh, MeshFormat};
+use morphkit::points::{read_points, PointFormat};
+use morphkit::raster::io::{output_format, read_image};
 use std::path::{Path, PathBuf};
+
+mod apply;
 
 /// Free-form deformation (Sederberg & Parry 1986) of meshes, images and point sets.
 #[derive(clap::Args)]
@@ -42,7 +34,7 @@ enum Command {
     Init(InitArgs),
     Move(MoveArgs),
     Drag(DragArgs),
-    Apply(ApplyArgs),
+    Apply(apply::ApplyArgs),
 }
 
 /// Write a lattice at rest around an image, a point file or a mesh.
@@ -119,46 +111,6 @@ struct DragArgs {
     #[arg(short, long, value_name = "LATTICE2")]
     output: PathBuf,
 }
-
-/// Deform an image, a point file or a mesh by one or more lattices.
-#[derive(clap::Args)]
-struct ApplyArgs {
-    /// Image, point file or mesh.
-    input: PathBuf,
-    /// A lattice file; several are applied in the order given.
-    #[arg(long = "lattice", value_name = "LATTICE", required = true)]
-    lattices: Vec<PathBuf>,
-    /// Images: interpolation of the input.
-    #[arg(long, value_enum, default_value_t = Interp::Bilinear)]
-    interp: Interp,
-    /// Images: the largest allowed deviation (pixels) of the fast evaluation of the inverse
-    /// map from the exact one.
-    #[arg(long, default_value_t = 0.05, value_name = "PX")]
-    tolerance: f64,
-    /// Images: anti-alias where the deformation shrinks the image (supersampling).
-    #[arg(long)]
-    antialias: bool,
-    /// Meshes: colour the output by det J (the local volume change: white kept, blue
-    /// shrunk, red grown, black folded) and print its range; for closed meshes also the
-    /// enclosed volume before and after.
-    #[arg(long)]
-    jacobian: bool,
-    /// Meshes (closed): change the last lattice as little as possible so that the enclosed
-    /// volume is kept (to 0.01 %).
-    #[arg(long)]
-    preserve_volume: bool,
-    /// Output (same kind as the input; the format follows the extension).
-    #[arg(short, long, value_name = "OUTPUT")]
-    output: PathBuf,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Interp {
-    Nearest,
-    Bilinear,
-    Bicubic,
-}
-
 /// What a file holds, by extension.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum InputKind {
@@ -188,7 +140,7 @@ pub fn run(args: Args) -> Result<()> {
         Command::Init(a) => init(a),
         Command::Move(a) => move_points(a),
         Command::Drag(a) => drag_points(a),
-        Command::Apply(a) => apply(a),
+        Command::Apply(a) => apply::apply(a),
     }
 }
 
@@ -362,194 +314,4 @@ fn drag_points(a: DragArgs) -> Result<()> {
         );
     }
     Ok(())
-}
-
-fn require_dim(seq: &Sequence, paths: &[PathBuf], dim: usize, what: &str) -> Result<()> {
-    for (f, p) in seq.stages.iter().zip(paths) {
-        if f.dim() != dim {
-            return Err(bad_input(format!(
-                "{}: a {}D lattice; {what} needs a {dim}D lattice",
-                p.display(),
-                f.dim()
-            )));
-        }
-    }
-    Ok(())
-}
-
-fn apply(a: ApplyArgs) -> Result<()> {
-    let kind = kind_of(&a.input)?;
-    let out_kind = kind_of(&a.output)?;
-    let same = matches!(
-        (kind, out_kind),
-        (InputKind::Image, InputKind::Image)
-            | (InputKind::Points(_), InputKind::Points(_))
-            | (InputKind::Mesh(_), InputKind::Mesh(_))
-    );
-    if !same {
-        return Err(bad_input(format!(
-            "input '{}' and output '{}' are different kinds of file",
-            a.input.display(),
-            a.output.display()
-        )));
-    }
-    let mut inputs: Vec<&Path> = vec![a.input.as_path()];
-    inputs.extend(a.lattices.iter().map(PathBuf::as_path));
-    check_not_input(&a.output, &inputs)?;
-    if (a.jacobian || a.preserve_volume) && !matches!(kind, InputKind::Mesh(_)) {
-        return Err(bad_input(
-            "--jacobian and --preserve-volume apply to meshes (.obj, .ply, .stl, .off)",
-        ));
-    }
-    let lattices = a
-        .lattices
-        .iter()
-        .map(|p| read_lattice(p))
-        .collect::<Result<Vec<_>, _>>()?;
-    let seq = sequence(&lattices, &a.lattices)?;
-    match (kind, out_kind) {
-        (InputKind::Image, _) => apply_image(&a, &seq),
-        (InputKind::Points(_), InputKind::Points(format)) => apply_points(&a, &seq, format),
-        (InputKind::Mesh(from), InputKind::Mesh(to)) => apply_mesh(&a, lattices, seq, from, to),
-        _ => unreachable!("kinds checked above"),
-    }
-}
-
-fn sequence(lattices: &[Lattice], paths: &[PathBuf]) -> Result<Sequence> {
-    let stages = lattices
-        .iter()
-        .zip(paths)
-        .map(|(l, p)| Ffd::new(l).with_context(|| p.display().to_string()))
-        .collect::<Result<Vec<_>>>()?;
-    Ok(Sequence::new(stages))
-}
-
-fn apply_mesh(
-    a: &ApplyArgs,
-    mut lattices: Vec<Lattice>,
-    mut seq: Sequence,
-    from: MeshFormat,
-    to: MeshFormat,
-) -> Result<()> {
-    require_dim(&seq, &a.lattices, 3, "a mesh")?;
-    // A binary PLY to PLY deformation streams, in bounded memory.
-    if from == MeshFormat::Ply && to == MeshFormat::Ply && !a.jacobian && !a.preserve_volume {
-        if let Some(stream) = PlyVertexStream::open(&a.input)? {
-            let total = stream.vertices();
-            let bar = vertex_bar(total);
-            write_atomic_with(&a.output, |out| {
-                stream.run(out, 1 << 20, |chunk| {
-                    transform_normals(&seq, &chunk.positions, &mut chunk.normals, &[]);
-                    seq.deform_points(&mut chunk.positions, &|_| {});
-                    bar.set_position((chunk.first + chunk.positions.len()) as u64);
-                })?;
-                Ok(())
-            })?;
-            bar.finish_and_clear();
-            return Ok(());
-        }
-    }
-    let mut mesh = read_mesh(&a.input)?;
-    let closed = closedness(&mesh);
-    let volume_before = signed_volume(&mesh);
-    if a.preserve_volume {
-        if let Err(defect) = &closed {
-            return Err(bad_input(format!(
-                "{}: --preserve-volume needs a closed mesh: {defect}",
-                a.input.display()
-            )));
-        }
-        // Through every lattice but the last, then correct the last.
-        let mut positions = mesh.positions.clone();
-        let last = seq.stages.len() - 1;
-        Sequence::new(seq.stages[..last].to_vec()).deform_points(&mut positions, &|_| {});
-        let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
-        let kept = preserve_volume(&lattices[last], &positions, &triangles, volume_before, 1e-4)
-            .with_context(|| format!("--preserve-volume with {}", a.lattices[last].display()))?;
-        say!(
-            "volume {:.6}: {:.6} with the lattices as given, {:.6} after correcting {} ({} Newton steps)",
-            volume_before,
-            kept.before,
-            kept.after,
-            a.lattices[last].display(),
-            kept.iterations
-        );
-        lattices[last] = kept.lattice;
-        seq = sequence(&lattices, &a.lattices)?;
-    }
-    if a.jacobian {
-        let dets = jacobian_dets(&seq, &mesh.positions);
-        let stats = JacobianStats::of(&dets);
-        mesh.colors = dets.iter().map(|&d| det_colour(d)).collect();
-        say!(
-            "det J from {:.4} to {:.4}; {} of {} vertices fold (det J ≤ 0)",
-            stats.min,
-            stats.max,
-            stats.folds,
-            dets.len()
-        );
-    }
-    let bar = vertex_bar(mesh.positions.len());
-    deform_mesh(&seq, &mut mesh, &|done| bar.set_position(done as u64));
-    bar.finish_and_clear();
-    if a.jacobian {
-        match &closed {
-            Ok(()) => say!(
-                "enclosed volume {:.6} before, {:.6} after",
-                volume_before,
-                triangles_volume(&mesh.positions, mesh.triangles())
-            ),
-            Err(defect) => say!("the mesh is not closed ({defect}), so it encloses no volume"),
-        }
-    }
-    let encoded = encode_mesh(&mesh, to, &WriteOptions::default())?;
-    for w in &encoded.warnings {
-        eprintln!("warning: {}: {w}", a.output.display());
-    }
-    write_atomic(&a.output, &encoded.bytes)
-}
-
-fn apply_image(a: &ApplyArgs, seq: &Sequence) -> Result<()> {
-    require_dim(seq, &a.lattices, 2, "an image")?;
-    if !(a.tolerance > 0.0 && a.tolerance.is_finite()) {
-        return Err(bad_input(format!(
-            "--tolerance {}: expected a positive number of pixels",
-            a.tolerance
-        )));
-    }
-    let image = read_image(&a.input)?;
-    let (w, h) = image.size();
-    let (folds, min_det) = fold_count(seq, w, h, 4);
-    if folds > 0 {
-        eprintln!(
-            "warning: the lattice folds the image over itself (det J ≤ 0 at {folds} of the points of a 4-pixel grid; smallest det J {min_det:.3})"
-        );
-    }
-    let interpolation = match a.interp {
-        Interp::Nearest => Interpolation::Nearest,
-        Interp::Bilinear => Interpolation::Bilinear,
-        Interp::Bicubic => Interpolation::Bicubic,
-    };
-    let out = match &image {
-        AnyImage::U8(img) => {
-            AnyImage::U8(warp_image(seq, img, interpolation, a.tolerance, a.antialias)?.0)
-        }
-        AnyImage::U16(img) => {
-            AnyImage::U16(warp_image(seq, img, interpolation, a.tolerance, a.antialias)?.0)
-        }
-    };
-    write_atomic(&a.output, &encode_image(&out, &a.output)?)
-}
-
-fn apply_points(a: &ApplyArgs, seq: &Sequence, format: PointFormat) -> Result<()> {
-    require_dim(seq, &a.lattices, 2, "a point file")?;
-    let pts = read_points(&a.input)?;
-    let moved: Vec<Point2> = pts
-        .iter()
-        .map(|p| {
-            let q = seq.deform([p.x, p.y, 0.0]);
-            Point2::new(q[0], q[1])
-        })
-        .collect();
-    write_atomic(&a.output, format_points(&moved, format).as_bytes())
 }
