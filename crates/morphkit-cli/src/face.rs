@@ -23,7 +23,7 @@ use std::time::Instant;
   morphkit face project model.safetensors faces/face_0007.ply --save-coeffs c7.json -o recon.ply
   morphkit face attribute model.safetensors --faces faces/ --labels faces/labels.csv --column smile -o smile.json
   morphkit face edit model.safetensors --coeffs c7.json --attribute smile.json --amount 2 -o smiling.ply
-  morphkit face import-bfm model2019_bfm.h5 -o bfm.safetensors      (build with --features bfm)
+  morphkit face import-bfm model2019_bfm.h5 -o bfm.safetensors
 
 Coefficients are in standard deviations (prior exp(-|α|²/2)); coefficient files are JSON
 {\"shape\": [...], \"color\": [...]} (plus \"expression\": [...] for a model with an
@@ -47,15 +47,14 @@ enum Command {
 }
 
 /// Import a Basel Face Model 2017/2019 .h5 file (shape, colour and expression PCAs) as a
-/// model file. Needs a morphkit built with the `bfm` feature (the HDF5 C library).
+/// model file.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
   morphkit face import-bfm model2019_bfm.h5 -o bfm.safetensors
   morphkit face import-bfm model2017-1_face12_nomouth.h5 --units cm -o bfm_cm.safetensors
 
 BFM coefficients are standard deviations like ours (statismo stores unit eigenvectors and
-eigenvalues); the expression mean is folded into the shape mean. Build with
-`cargo build --release -p morphkit-cli --features bfm` (Debian: apt-get install libhdf5-dev).")]
+eigenvalues); the expression mean is folded into the shape mean.")]
 struct ImportBfmArgs {
     /// The Basel Face Model file (.h5).
     input: PathBuf,
@@ -242,7 +241,6 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-#[cfg(feature = "bfm")]
 fn import_bfm(a: ImportBfmArgs) -> Result<()> {
     check_not_input(&a.output, &[&a.input])?;
     let t = Instant::now();
@@ -259,14 +257,6 @@ fn import_bfm(a: ImportBfmArgs) -> Result<()> {
     );
     summary(&a.output, &m);
     Ok(())
-}
-
-#[cfg(not(feature = "bfm"))]
-fn import_bfm(a: ImportBfmArgs) -> Result<()> {
-    Err(bad_input(format!(
-        "{}: this morphkit was built without HDF5 support, so it cannot read Basel Face Model files; rebuild it with `cargo build --release -p morphkit-cli --features bfm` (needs the HDF5 C library; Debian: apt-get install libhdf5-dev pkg-config)",
-        a.input.display()
-    )))
 }
 
 fn mesh_format(path: &Path) -> Result<MeshFormat> {

@@ -1,11 +1,12 @@
 //! `morphkit face import-bfm` on files in the Basel Face Model layout that the test writes
-//! (with the library's HDF5 writer), then `face info` and `face sample` on the imported
-//! model, and bad input. Built only with the `bfm` feature.
+//! (with the library's HDF5 writer, pure Rust) and on the fixture h5py wrote
+//! (`crates/morphkit/tests/data`), then `face info` and `face sample` on the imported
+//! model, and bad input. Part of the default build: no feature or C library needed.
 
 mod common;
 
 use common::{assert_input_error, morphkit, scratch, stderr, stdout};
-use morphkit::face::bfm::{hdf5, write_bfm_layout, BfmGroup};
+use morphkit::face::bfm::{bfm_layout, write_bfm_layout, write_h5, BfmGroup};
 use morphkit::face::model_file::read_model;
 use morphkit::face::Coefficients;
 use morphkit::mesh::read_mesh;
@@ -60,15 +61,7 @@ fn write(path: &Path, groups: &[(&str, BfmGroup)]) {
     write_bfm_layout(path, &refs).unwrap();
 }
 
-/// One test, not two: the HDF5 library opens files without close-on-exec, so a `morphkit`
-/// spawned by one test thread while another thread has its HDF5 file open would inherit
-/// that file, with its lock, and make the other test's import fail to open it.
 #[test]
-fn import_bfm() {
-    import_then_info_and_sample();
-    bad_bfm_files_exit_2_with_the_dataset_named();
-}
-
 fn import_then_info_and_sample() {
     let dir = scratch("bfm-import");
     write(&dir.join("bfm.h5"), &groups());
@@ -139,6 +132,39 @@ fn import_then_info_and_sample() {
     assert!((face.colors[1][0] as f64 - red.clamp(0.0, 1.0)).abs() < 2e-3);
 }
 
+/// The file h5py wrote (see `make_bfm_fixture.py` there): 5 vertices, 3 triangles, f32 and
+/// f64 datasets, gzip-compressed chunks.
+#[test]
+fn import_the_h5py_fixture() {
+    let dir = scratch("bfm-fixture");
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../morphkit/tests/data/bfm_fixture.h5")
+        .canonicalize()
+        .unwrap();
+    let out = ok(&morphkit(
+        &[
+            "face",
+            "import-bfm",
+            fixture.to_str().unwrap(),
+            "-o",
+            "fixture.safetensors",
+        ],
+        &dir,
+    ));
+    assert!(out.contains("expression 2 components"), "{out}");
+    let info = ok(&morphkit(&["face", "info", "fixture.safetensors"], &dir));
+    for want in [
+        "vertices      5",
+        "triangles     3",
+        "units         mm",
+        "shape      3 components, σ₁ = 3.0000",
+        "Basel Face Model bfm_fixture.h5",
+    ] {
+        assert!(info.contains(want), "{want:?} not in {info}");
+    }
+}
+
+#[test]
 fn bad_bfm_files_exit_2_with_the_dataset_named() {
     let dir = scratch("bfm-bad");
     std::fs::write(dir.join("text.h5"), "not hdf5\n").unwrap();
@@ -148,11 +174,11 @@ fn bad_bfm_files_exit_2_with_the_dataset_named() {
     );
     assert_input_error(&o, "text.h5: not an HDF5 file");
 
-    write(&dir.join("no_mean.h5"), &groups());
-    hdf5::File::open_rw(dir.join("no_mean.h5"))
-        .unwrap()
-        .unlink("shape/model/mean")
-        .unwrap();
+    let g = groups();
+    let refs: Vec<(&str, &BfmGroup)> = g.iter().map(|(n, g)| (*n, g)).collect();
+    let mut layout = bfm_layout(&refs);
+    layout.retain(|d| d.path != "shape/model/mean");
+    write_h5(&dir.join("no_mean.h5"), &layout).unwrap();
     let o = morphkit(
         &["face", "import-bfm", "no_mean.h5", "-o", "m.safetensors"],
         &dir,

@@ -476,12 +476,13 @@ fn bad_input() {
     );
 }
 
-#[cfg(not(feature = "bfm"))]
+/// Without any feature: the import is part of the default build (pure-Rust HDF5); the
+/// Basel Face Model files themselves are tested in bfm_cli.rs.
 #[test]
-fn import_bfm_without_the_feature_says_how_to_get_it() {
-    let dir = scratch("face-no-bfm");
+fn import_bfm_is_in_the_default_build() {
+    let dir = scratch("face-bfm-default");
     std::fs::write(dir.join("m.h5"), "x").unwrap();
     let o = morphkit(&["face", "import-bfm", "m.h5", "-o", "m.safetensors"], &dir);
-    assert_input_error(&o, "built without HDF5 support");
-    assert!(stderr(&o).contains("--features bfm") && stderr(&o).contains("libhdf5-dev"));
+    assert_input_error(&o, "m.h5: not an HDF5 file");
+    assert!(!stderr(&o).contains("--features bfm"), "{}", stderr(&o));
 }

@@ -1,6 +1,7 @@
 //! Import of the Basel Face Model (BFM 2017, Gerig et al., "Morphable Face Models — An Open
-//! Framework", FG 2018; BFM 2019) from its HDF5 file into a [`FaceModel`]. Needs the cargo
-//! feature `bfm` (the HDF5 C library, Debian: `libhdf5-dev`, read through `hdf5-metno`).
+//! Framework", FG 2018; BFM 2019) from its HDF5 file into a [`FaceModel`]. The file is read
+//! by the pure-Rust `hdf5-pure` crate: no HDF5 C library is needed, and the module is part
+//! of the default build (the cargo feature `bfm` is kept, as a no-op, for old command lines).
 //!
 //! **Layout** (statismo's file format, one statistical model per group): groups `shape`,
 //! `color` and, optionally, `expression`, each with
@@ -13,7 +14,11 @@
 //! | `representer/points` | [3, n] float | the reference mesh's vertices (checked against n) |
 //! | `representer/cells` | [3, t] integer | the triangles (required in `shape`) |
 //!
-//! Anything else (`model/noiseVariance`, `catalog`, `metadata`, `version`, …) is ignored.
+//! Floats may be stored as f32 or f64 (read as f32), integers with any width and sign;
+//! datasets may be contiguous or chunked, gzip (deflate) compressed, with or without the
+//! shuffle filter (all tested, on files of this module's writer and on one h5py wrote,
+//! `tests/data/bfm_fixture.h5`). Anything else (`model/noiseVariance`, `catalog`,
+//! `metadata`, attributes, …) is ignored.
 //!
 //! **Convention.** A face is μ + Σⱼ cⱼ √λⱼ uⱼ with cⱼ ~ N(0, 1): statismo's file format
 //! version 0.9 (which the BFM 2017 and 2019 files use) stores the *orthonormal* basis U in
@@ -38,7 +43,8 @@
 //!
 //! Errors name the file, the dataset path and what was expected (a missing group or dataset,
 //! a wrong shape, a wrong dtype, a non-unit basis column, a vertex id out of range).
-//! Reading is O(n k) (a transpose of each basis); memory about twice the file's bases.
+//! Reading is O(n k) (a transpose of each basis); the file is read on demand, not loaded
+//! whole, so memory is about twice the file's bases (decompressed).
 //!
 //! ```no_run
 //! let model = morphkit::face::bfm::import_bfm("model2019_bfm.h5".as_ref(), "mm").unwrap();
@@ -48,12 +54,12 @@
 
 use super::pca::Pca;
 use super::{FaceError, FaceModel};
-use hdf5::types::TypeDescriptor;
+use hdf5_pure::{DType, DatasetBuilder, FileBuilder, GroupBuilder};
 use std::path::Path;
 
-/// The HDF5 binding this module reads with, so that callers (and tests) can write files
-/// with the same library.
-pub use hdf5;
+/// The HDF5 library this module reads and writes with (pure Rust), so that callers (and
+/// tests) can inspect files with the same library.
+pub use hdf5_pure;
 
 /// The units a model can be imported in, with their factor from millimetres.
 pub const UNITS: [(&str, f64); 3] = [("mm", 1.0), ("cm", 0.1), ("m", 0.001)];
@@ -73,9 +79,10 @@ pub fn import_bfm(path: &Path, units: &str) -> Result<FaceModel, FaceError> {
     let file = path.display().to_string();
     let err = |m: String| FaceError::file(&file, m);
     std::fs::metadata(path).map_err(|e| err(format!("cannot read: {e}")))?;
-    let h5 = hdf5::File::open(path).map_err(|e| {
+    // Streaming: metadata and chunks are read when needed, the file is not loaded whole.
+    let h5 = hdf5_pure::File::open_streaming(path).map_err(|e| {
         err(format!(
-            "not an HDF5 file, or it cannot be opened by the HDF5 library ({e}); expected a Basel Face Model .h5"
+            "not an HDF5 file, or it cannot be opened as one ({e}); expected a Basel Face Model .h5"
         ))
     })?;
     let reader = Reader {
@@ -86,7 +93,7 @@ pub fn import_bfm(path: &Path, units: &str) -> Result<FaceModel, FaceError> {
     let n3 = Some(shape.pca.dim());
     let color = reader.group("color", 1.0, n3)?;
     let mut shape_pca = shape.pca;
-    let expression = match reader.h5.link_exists("expression") {
+    let expression = match reader.exists("expression")? {
         true => {
             let mut p = reader.group("expression", scale, n3)?.pca;
             for (m, e) in shape_pca.mean.iter_mut().zip(&mut p.mean) {
@@ -122,7 +129,7 @@ struct Group {
 
 struct Reader<'a> {
     /// The open file.
-    h5: &'a hdf5::File,
+    h5: &'a hdf5_pure::File,
     file: &'a str,
 }
 
@@ -131,15 +138,28 @@ impl Reader<'_> {
         FaceError::file(self.file, m)
     }
 
+    /// Whether something (a group, a dataset, …) is at `path`; an error if the file cannot
+    /// be read there.
+    fn exists(&self, path: &str) -> Result<bool, FaceError> {
+        match self.h5.group(path) {
+            Ok(_) => Ok(true),
+            // Something that is not a group: `path` itself, or a part along it (then
+            // nothing can be at `path`).
+            Err(hdf5_pure::Error::NotAGroup(p)) => Ok(p.trim_matches('/') == path),
+            Err(hdf5_pure::Error::Format(hdf5_pure::FormatError::PathNotFound(_))) => Ok(false),
+            Err(e) => Err(self.err(format!("cannot read {path}: {e}"))),
+        }
+    }
+
     /// The dataset at `path`, or an error naming the first missing part of the path.
-    fn dataset(&self, path: &str) -> Result<hdf5::Dataset, FaceError> {
+    fn dataset(&self, path: &str) -> Result<hdf5_pure::Dataset, FaceError> {
         let mut at = String::new();
         for part in path.split('/') {
             if !at.is_empty() {
                 at.push('/');
             }
             at.push_str(part);
-            if !self.h5.link_exists(&at) {
+            if !self.exists(&at)? {
                 let what = if at == path { "dataset" } else { "group" };
                 return Err(self.err(format!(
                     "{what} {at} is missing; expected a dataset {path} (Basel Face Model layout)"
@@ -152,14 +172,25 @@ impl Reader<'_> {
     }
 
     /// Checks the dtype class: floating point or (`integer`) integers.
-    fn check_dtype(&self, ds: &hdf5::Dataset, path: &str, integer: bool) -> Result<(), FaceError> {
+    fn check_dtype(
+        &self,
+        ds: &hdf5_pure::Dataset,
+        path: &str,
+        integer: bool,
+    ) -> Result<(), FaceError> {
         let t = ds
             .dtype()
-            .and_then(|t| t.to_descriptor())
             .map_err(|e| self.err(format!("dataset {path}: unreadable dtype: {e}")))?;
         let ok = match t {
-            TypeDescriptor::Float(_) => !integer,
-            TypeDescriptor::Integer(_) | TypeDescriptor::Unsigned(_) => integer,
+            DType::F32 | DType::F64 => !integer,
+            DType::I8
+            | DType::I16
+            | DType::I32
+            | DType::I64
+            | DType::U8
+            | DType::U16
+            | DType::U32
+            | DType::U64 => integer,
             _ => false,
         };
         if ok {
@@ -179,12 +210,17 @@ impl Reader<'_> {
     /// The shape of `ds`, checked against `want` (None: any size).
     fn check_shape(
         &self,
-        ds: &hdf5::Dataset,
+        ds: &hdf5_pure::Dataset,
         path: &str,
         want: &[Option<usize>],
         meaning: &str,
     ) -> Result<Vec<usize>, FaceError> {
-        let shape = ds.shape();
+        let shape: Vec<usize> = ds
+            .shape()
+            .map_err(|e| self.err(format!("dataset {path}: unreadable shape: {e}")))?
+            .into_iter()
+            .map(|s| s as usize)
+            .collect();
         let ok = shape.len() == want.len()
             && shape
                 .iter()
@@ -212,8 +248,9 @@ impl Reader<'_> {
         let ds = self.dataset(path)?;
         self.check_dtype(&ds, path, false)?;
         let shape = self.check_shape(&ds, path, want, meaning)?;
+        // f64 values are rounded to f32.
         let v: Vec<f32> = ds
-            .read_raw::<f32>()
+            .read_f32()
             .map_err(|e| self.err(format!("dataset {path}: cannot read: {e}")))?;
         if let Some(i) = v.iter().position(|x| !x.is_finite()) {
             return Err(self.err(format!("dataset {path}: value {i} is not finite (as f32)")));
@@ -229,12 +266,11 @@ impl Reader<'_> {
                 format!("{prefix}/majorVersion"),
                 format!("{prefix}/minorVersion"),
             );
-            if self.h5.link_exists(&prefix) && self.h5.link_exists(&ma) && self.h5.link_exists(&mi)
-            {
+            if self.exists(&prefix)? && self.exists(&ma)? && self.exists(&mi)? {
                 let read = |p: &str| -> Result<i64, FaceError> {
                     let ds = self.dataset(p)?;
                     self.check_dtype(&ds, p, true)?;
-                    ds.read_raw::<i64>()
+                    ds.read_i64()
                         .ok()
                         .filter(|v| v.len() == 1)
                         .map(|v| v[0])
@@ -285,10 +321,7 @@ impl Reader<'_> {
             )));
         }
         // Required in `shape`; checked against n where present.
-        if with_cells
-            || self.h5.link_exists(&p("representer"))
-                && self.h5.link_exists(&p("representer/points"))
-        {
+        if with_cells || self.exists(&p("representer"))? && self.exists(&p("representer/points"))? {
             self.floats(
                 &p("representer/points"),
                 &[Some(3), Some(n)],
@@ -352,7 +385,7 @@ impl Reader<'_> {
         )?;
         let t = shape[1];
         let v = ds
-            .read_raw::<i64>()
+            .read_i64()
             .map_err(|e| self.err(format!("dataset {path}: cannot read: {e}")))?;
         if let Some(i) = v.iter().position(|&x| x < 0 || x as usize >= n) {
             return Err(self.err(format!(
@@ -384,58 +417,173 @@ pub struct BfmGroup {
     pub cells: Vec<u32>,
 }
 
-/// Writes groups (`shape`, `color`, `expression`, …) in the Basel Face Model layout to a new
-/// HDF5 file, with statismo's version 0.9 at the root — the convention [`import_bfm`] reads.
-/// The shapes come from the slice lengths (basis: [len / k, k]); nothing is checked, so that
-/// tests can write broken files too.
-pub fn write_bfm_layout(path: &Path, groups: &[(&str, &BfmGroup)]) -> Result<(), FaceError> {
-    let file = path.display().to_string();
-    let err = |e: hdf5::Error| FaceError::file(&file, format!("cannot write HDF5: {e}"));
-    let h5 = hdf5::File::create(path).map_err(err)?;
-    let version = h5.create_group("version").map_err(err)?;
-    for (name, v) in [("majorVersion", 0i32), ("minorVersion", 9)] {
-        version
-            .new_dataset::<i32>()
-            .create(name)
-            .and_then(|d| d.write_scalar(&v))
-            .map_err(err)?;
+/// The values of one dataset written by [`write_h5`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum H5Values {
+    F32(Vec<f32>),
+    F64(Vec<f64>),
+    I32(Vec<i32>),
+    U32(Vec<u32>),
+}
+
+impl H5Values {
+    fn len(&self) -> usize {
+        match self {
+            H5Values::F32(v) => v.len(),
+            H5Values::F64(v) => v.len(),
+            H5Values::I32(v) => v.len(),
+            H5Values::U32(v) => v.len(),
+        }
     }
+}
+
+/// One dataset for [`write_h5`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct H5Dataset {
+    /// From the root, e.g. `shape/model/mean`; the groups along it are created.
+    pub path: String,
+    /// Row-major; `[]` for a scalar (one value).
+    pub shape: Vec<usize>,
+    pub values: H5Values,
+    /// `Some(chunk shape)`: chunked storage, each chunk deflate (gzip) compressed; `None`:
+    /// contiguous.
+    pub gzip_chunks: Option<Vec<usize>>,
+}
+
+impl H5Dataset {
+    pub fn new(path: &str, shape: Vec<usize>, values: H5Values) -> H5Dataset {
+        H5Dataset {
+            path: path.to_string(),
+            shape,
+            values,
+            gzip_chunks: None,
+        }
+    }
+}
+
+/// The datasets of groups (`shape`, `color`, `expression`, …) in the Basel Face Model
+/// layout, with statismo's version 0.9 at the root (`version/majorVersion`,
+/// `version/minorVersion`, scalar i32) — the convention [`import_bfm`] reads. The shapes come
+/// from the slice lengths (basis: [len / k, k]); nothing is checked, so that tests can write
+/// broken files too (and edit the list before [`write_h5`]).
+pub fn bfm_layout(groups: &[(&str, &BfmGroup)]) -> Vec<H5Dataset> {
+    let mut out = vec![
+        H5Dataset::new("version/majorVersion", vec![], H5Values::I32(vec![0])),
+        H5Dataset::new("version/minorVersion", vec![], H5Values::I32(vec![9])),
+    ];
     for (name, g) in groups {
         let k = g.variance.len().max(1);
-        let mut arrays: Vec<(&str, &[f32], Vec<usize>)> = vec![
-            ("model/mean", &g.mean, vec![g.mean.len()]),
-            (
-                "model/pcaBasis",
-                &g.basis,
-                vec![g.basis.len() / k, g.variance.len()],
-            ),
-            ("model/pcaVariance", &g.variance, vec![g.variance.len()]),
-        ];
+        let f = |sub: &str, v: &[f32], shape: Vec<usize>| {
+            H5Dataset::new(&format!("{name}/{sub}"), shape, H5Values::F32(v.to_vec()))
+        };
+        out.push(f("model/mean", &g.mean, vec![g.mean.len()]));
+        out.push(f(
+            "model/pcaBasis",
+            &g.basis,
+            vec![g.basis.len() / k, g.variance.len()],
+        ));
+        out.push(f("model/pcaVariance", &g.variance, vec![g.variance.len()]));
         if !g.points.is_empty() {
-            arrays.push(("representer/points", &g.points, vec![3, g.points.len() / 3]));
-        }
-        h5.create_group(&format!("{name}/model")).map_err(err)?;
-        h5.create_group(&format!("{name}/representer"))
-            .map_err(err)?;
-        for (sub, data, shape) in arrays {
-            h5.new_dataset::<f32>()
-                .shape(shape)
-                .create(format!("{name}/{sub}").as_str())
-                .and_then(|d| d.write_raw(data))
-                .map_err(err)?;
+            out.push(f(
+                "representer/points",
+                &g.points,
+                vec![3, g.points.len() / 3],
+            ));
         }
         if !g.cells.is_empty() {
-            h5.new_dataset::<u32>()
-                .shape([3, g.cells.len() / 3])
-                .create(format!("{name}/representer/cells").as_str())
-                .and_then(|d| d.write_raw(&g.cells))
-                .map_err(err)?;
+            out.push(H5Dataset::new(
+                &format!("{name}/representer/cells"),
+                vec![3, g.cells.len() / 3],
+                H5Values::U32(g.cells.clone()),
+            ));
         }
     }
-    drop(version);
-    // Closed explicitly (not at drop), so that the file is complete and unlocked for other
-    // processes when this returns.
-    h5.close().map_err(err)
+    out
+}
+
+/// Writes groups in the Basel Face Model layout to a new HDF5 file: [`write_h5`] of
+/// [`bfm_layout`].
+pub fn write_bfm_layout(path: &Path, groups: &[(&str, &BfmGroup)]) -> Result<(), FaceError> {
+    write_h5(path, &bfm_layout(groups))
+}
+
+/// Writes datasets to a new HDF5 file (replacing `path`), with the groups their paths
+/// need, in order of first appearance. Errors name the file (a shape that does not match
+/// the number of values, for instance).
+pub fn write_h5(path: &Path, datasets: &[H5Dataset]) -> Result<(), FaceError> {
+    let file = path.display().to_string();
+    let err = |m: String| FaceError::file(&file, format!("cannot write HDF5: {m}"));
+    for d in datasets {
+        let n = d.shape.iter().product::<usize>();
+        if n != d.values.len() {
+            return Err(err(format!(
+                "dataset {}: shape {:?} holds {n} values, given {}",
+                d.path,
+                d.shape,
+                d.values.len()
+            )));
+        }
+    }
+    let mut root = FileBuilder::new();
+    let (here, groups) = children("", datasets);
+    for d in here {
+        fill(root.create_dataset(leaf(&d.path)), d);
+    }
+    for g in groups {
+        let built = group(root.create_group(&g), &format!("{g}/"), datasets);
+        root.add_group(built);
+    }
+    root.write(path).map_err(|e| err(e.to_string()))
+}
+
+/// The datasets directly in the group `prefix` (`""`: the root, else ending in `/`), and
+/// the names of its subgroups.
+fn children<'a>(prefix: &str, datasets: &'a [H5Dataset]) -> (Vec<&'a H5Dataset>, Vec<String>) {
+    let (mut here, mut groups) = (Vec::new(), Vec::<String>::new());
+    for d in datasets {
+        let Some(rest) = d.path.strip_prefix(prefix) else {
+            continue;
+        };
+        match rest.split_once('/') {
+            None => here.push(d),
+            Some((g, _)) => {
+                if !groups.iter().any(|x| x == g) {
+                    groups.push(g.to_string());
+                }
+            }
+        }
+    }
+    (here, groups)
+}
+
+fn leaf(path: &str) -> &str {
+    path.rsplit('/').next().unwrap_or(path)
+}
+
+fn group(mut b: GroupBuilder, prefix: &str, datasets: &[H5Dataset]) -> hdf5_pure::FinishedGroup {
+    let (here, groups) = children(prefix, datasets);
+    for d in here {
+        fill(b.create_dataset(leaf(&d.path)), d);
+    }
+    for g in groups {
+        let built = group(b.create_group(&g), &format!("{prefix}{g}/"), datasets);
+        b.add_group(built);
+    }
+    b.finish()
+}
+
+fn fill(b: &mut DatasetBuilder, d: &H5Dataset) {
+    match &d.values {
+        H5Values::F32(v) => b.with_f32_data(v),
+        H5Values::F64(v) => b.with_f64_data(v),
+        H5Values::I32(v) => b.with_i32_data(v),
+        H5Values::U32(v) => b.with_u32_data(v),
+    };
+    let dims = |s: &[usize]| s.iter().map(|&x| x as u64).collect::<Vec<u64>>();
+    b.with_shape(&dims(&d.shape));
+    if let Some(c) = &d.gzip_chunks {
+        b.with_chunks(&dims(c)).with_deflate(6);
+    }
 }
 
 #[cfg(test)]
@@ -534,18 +682,33 @@ mod tests {
         path
     }
 
-    fn standard(name: &str) -> PathBuf {
+    /// The datasets of the standard file (shape, color and expression of [`known`]).
+    fn standard_layout() -> Vec<H5Dataset> {
         let (s, c, e) = known();
-        let no_cells = |k: &Known| BfmGroup {
-            cells: Vec::new(),
-            ..k.group(&[])
-        };
-        write(
-            name,
-            &s.group(&TRIANGLES),
-            &no_cells(&c),
-            Some(&no_cells(&e)),
-        )
+        let (s, c, e) = (s.group(&TRIANGLES), c.group(&[]), e.group(&[]));
+        bfm_layout(&[("shape", &s), ("color", &c), ("expression", &e)])
+    }
+
+    fn standard(name: &str) -> PathBuf {
+        write_datasets(name, &standard_layout())
+    }
+
+    fn write_datasets(name: &str, datasets: &[H5Dataset]) -> PathBuf {
+        let path = dir().join(name);
+        write_h5(&path, datasets).unwrap();
+        path
+    }
+
+    fn find<'a>(datasets: &'a mut [H5Dataset], path: &str) -> &'a mut H5Dataset {
+        datasets.iter_mut().find(|d| d.path == path).unwrap()
+    }
+
+    fn without(datasets: &[H5Dataset], prefix: &str) -> Vec<H5Dataset> {
+        datasets
+            .iter()
+            .filter(|d| !d.path.starts_with(prefix))
+            .cloned()
+            .collect()
     }
 
     fn close(a: &[f64], b: &[f64], tol: f64) -> bool {
@@ -642,22 +805,23 @@ mod tests {
             g
         };
         let k = s.variance.len();
-        let path = write(
-            "v08.h5",
+        // Version 0.9 and no version at all read as 0.9: the same basis is then not unit.
+        let msg = error_of(&write(
+            "v09.h5",
             &scale(s.group(&TRIANGLES)),
-            &scale(c.group(&[])),
+            &c.group(&[]),
             None,
+        ));
+        assert!(
+            msg.contains("shape/model/pcaBasis: column 0 has norm 3.0"),
+            "{msg}"
         );
-        {
-            let h5 = hdf5::File::open_rw(&path).unwrap();
-            h5.unlink("version/minorVersion").unwrap();
-            let d = h5
-                .new_dataset::<i32>()
-                .create("version/minorVersion")
-                .unwrap();
-            d.write_scalar(&8).unwrap();
-        }
-        let m = import_bfm(&path, "mm").unwrap();
+        let mut v08 = bfm_layout(&[
+            ("shape", &scale(s.group(&TRIANGLES))),
+            ("color", &scale(c.group(&[]))),
+        ]);
+        find(&mut v08, "version/minorVersion").values = H5Values::I32(vec![8]);
+        let m = import_bfm(&write_datasets("v08.h5", &v08), "mm").unwrap();
         assert!(close(&m.shape.sigma, &reference.shape.sigma, 1e-6));
         let diff = m
             .shape
@@ -679,31 +843,108 @@ mod tests {
     #[test]
     fn chunked_gzip_compressed_datasets_are_read() {
         let reference = import_bfm(&standard("plain_expr.h5"), "mm").unwrap();
-        let path = standard("gzip.h5");
-        {
-            let h5 = hdf5::File::open_rw(&path).unwrap();
-            for name in ["shape/model/pcaBasis", "expression/model/mean"] {
-                let ds = h5.dataset(name).unwrap();
-                let (shape, data) = (ds.shape(), ds.read_raw::<f32>().unwrap());
-                drop(ds);
-                h5.unlink(name).unwrap();
-                let chunk: Vec<usize> = shape.iter().map(|&s| s.div_ceil(2)).collect();
-                let ds = h5
-                    .new_dataset::<f32>()
-                    .shape(shape)
-                    .chunk(chunk)
-                    .deflate(6)
-                    .create(name)
-                    .unwrap();
-                ds.write_raw(&data).unwrap();
-                assert!(ds.is_chunked() && !ds.filters().is_empty());
-            }
+        let mut layout = standard_layout();
+        let names = ["shape/model/pcaBasis", "expression/model/mean"];
+        for name in names {
+            let d = find(&mut layout, name);
+            // Chunks that do not divide the shape: partial edge chunks too.
+            d.gzip_chunks = Some(d.shape.iter().map(|&s| s.div_ceil(2)).collect());
+        }
+        let path = write_datasets("gzip.h5", &layout);
+        let h5 = hdf5_pure::File::open(&path).unwrap();
+        for name in names {
+            let ds = h5.dataset(name).unwrap();
+            assert!(ds.is_chunked() && ds.filters() == [1], "{name}: deflate"); // 1: deflate
         }
         let m = import_bfm(&path, "mm").unwrap();
         assert_eq!(
             (m.shape, m.expression),
             (reference.shape, reference.expression)
         );
+    }
+
+    #[test]
+    fn f64_and_integer_datasets_of_any_width_are_read() {
+        let reference = import_bfm(&standard("plain_f32.h5"), "mm").unwrap();
+        let mut layout = standard_layout();
+        for d in &mut layout {
+            d.values = match &d.values {
+                H5Values::F32(v) => H5Values::F64(v.iter().map(|&x| x as f64).collect()),
+                H5Values::U32(v) => H5Values::I32(v.iter().map(|&x| x as i32).collect()),
+                other => other.clone(),
+            };
+        }
+        let m = import_bfm(&write_datasets("f64.h5", &layout), "mm").unwrap();
+        assert_eq!(
+            (m.shape, m.color, m.expression, m.triangles),
+            (
+                reference.shape,
+                reference.color,
+                reference.expression,
+                reference.triangles
+            )
+        );
+    }
+
+    /// `tests/data/bfm_fixture.h5` was written by h5py (the HDF5 C library) and
+    /// `bfm_fixture.json` holds what the import must make of it, both by
+    /// `tests/data/make_bfm_fixture.py`: a check that does not share this module's writer.
+    #[test]
+    fn the_h5py_fixture_imports_to_the_values_its_script_wrote() {
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+        let json = std::fs::read_to_string(data.join("bfm_fixture.json")).unwrap();
+        let want: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let floats = |v: &serde_json::Value| -> Vec<f64> {
+            let flat = |v: &serde_json::Value| match v.as_array() {
+                Some(a) => a.clone(),
+                None => vec![v.clone()],
+            };
+            flat(v)
+                .iter()
+                .flat_map(flat)
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        };
+        // Stored as f32 or f64, read as f32: relative 1e-6 (f32 rounding) and a little.
+        let near = |got: &[f64], want: &[f64], what: &str| {
+            assert_eq!(got.len(), want.len(), "{what}");
+            for (i, (g, w)) in got.iter().zip(want).enumerate() {
+                assert!(
+                    (g - w).abs() <= 2e-6 * (1.0 + w.abs()),
+                    "{what}[{i}]: {g} vs {w}"
+                );
+            }
+        };
+        for (units, scale) in [("mm", 1.0), ("cm", 0.1)] {
+            let m = import_bfm(&data.join("bfm_fixture.h5"), units).unwrap();
+            assert_eq!(m.num_vertices() as u64, want["vertices"].as_u64().unwrap());
+            let triangles: Vec<[u32; 3]> = serde_json::from_value(want["triangles"].clone())
+                .unwrap_or_else(|_| panic!("triangles"));
+            assert_eq!(m.triangles, triangles);
+            for (name, pca, length) in [
+                ("shape", &m.shape, scale),
+                ("color", &m.color, 1.0),
+                ("expression", &m.expression, scale),
+            ] {
+                let w = &want[name];
+                let f32s = |v: &[f32], s: f64| v.iter().map(|&x| x as f64 / s).collect::<Vec<_>>();
+                near(&f32s(&pca.mean, length), &floats(&w["mean"]), name);
+                near(&f32s(&pca.basis, 1.0), &floats(&w["basis"]), name);
+                let sigma: Vec<f64> = pca.sigma.iter().map(|s| s / length).collect();
+                near(&sigma, &floats(&w["sigma"]), name);
+            }
+            let c = &want["coefficients"];
+            let coeffs = Coefficients {
+                shape: floats(&c["shape"]),
+                color: floats(&c["color"]),
+                expression: floats(&c["expression"]),
+            };
+            let face = m.instance(&coeffs).unwrap();
+            let positions: Vec<f64> = face.positions.iter().flatten().map(|v| v / scale).collect();
+            near(&positions, &floats(&want["face"]["positions"]), "positions");
+            let colors: Vec<f64> = face.colors.iter().flatten().map(|&v| v as f64).collect();
+            near(&colors, &floats(&want["face"]["colors"]), "colors");
+        }
     }
 
     fn error_of(path: &Path) -> String {
@@ -722,20 +963,27 @@ mod tests {
         );
         assert!(error_of(&dir().join("absent.h5")).contains("cannot read"));
 
-        let path = standard("no_mean.h5");
-        hdf5::File::open_rw(&path)
-            .unwrap()
-            .unlink("shape/model/mean")
-            .unwrap();
+        let path = write_datasets(
+            "no_mean.h5",
+            &without(&standard_layout(), "shape/model/mean"),
+        );
         let msg = error_of(&path);
         assert!(
             msg.contains("no_mean.h5") && msg.contains("dataset shape/model/mean is missing"),
             "{msg}"
         );
 
-        let path = write("no_color.h5", &s.group(&TRIANGLES), &c.group(&[]), None);
-        hdf5::File::open_rw(&path).unwrap().unlink("color").unwrap();
+        let path = write_datasets("no_color.h5", &without(&standard_layout(), "color/"));
         assert!(error_of(&path).contains("group color is missing"));
+        let path = write_datasets(
+            "no_basis.h5",
+            &without(&standard_layout(), "expression/model/pcaBasis"),
+        );
+        let msg = error_of(&path);
+        assert!(
+            msg.contains("dataset expression/model/pcaBasis is missing; expected a dataset expression/model/pcaBasis"),
+            "{msg}"
+        );
 
         let mut wide = s.group(&TRIANGLES);
         wide.basis.extend([0.0; 3]); // one row too many: [16, 3]
@@ -766,21 +1014,37 @@ mod tests {
             "{msg}"
         );
 
-        let path = write("float_cells.h5", &s.group(&TRIANGLES), &c.group(&[]), None);
-        {
-            let h5 = hdf5::File::open_rw(&path).unwrap();
-            h5.unlink("shape/representer/cells").unwrap();
-            let d = h5
-                .new_dataset::<f32>()
-                .shape([3, 3])
-                .create("shape/representer/cells")
-                .unwrap();
-            d.write_raw(&[0.0f32; 9]).unwrap();
-        }
-        let msg = error_of(&path);
+        let mut layout = standard_layout();
+        find(&mut layout, "shape/representer/cells").values = H5Values::F32(vec![0.0; 9]);
+        let msg = error_of(&write_datasets("float_cells.h5", &layout));
         assert!(
-            msg.contains("dataset shape/representer/cells: dtype")
-                && msg.contains("expected integers"),
+            msg.contains("dataset shape/representer/cells: dtype f32, expected integers"),
+            "{msg}"
+        );
+        let mut layout = standard_layout();
+        find(&mut layout, "color/model/mean").values = H5Values::I32(vec![0; D]);
+        let msg = error_of(&write_datasets("int_mean.h5", &layout));
+        assert!(
+            msg.contains("dataset color/model/mean: dtype i32, expected floating point"),
+            "{msg}"
+        );
+        let mut layout = standard_layout();
+        find(&mut layout, "shape/model/pcaVariance").values = H5Values::F64(vec![1e39, 1.0, 0.5]);
+        let msg = error_of(&write_datasets("huge.h5", &layout));
+        assert!(
+            msg.contains("dataset shape/model/pcaVariance: value 0 is not finite (as f32)"),
+            "{msg}"
+        );
+        // A dataset where a group should be.
+        let mut layout = without(&standard_layout(), "expression/");
+        layout.push(H5Dataset::new(
+            "expression",
+            vec![1],
+            H5Values::F32(vec![0.0]),
+        ));
+        let msg = error_of(&write_datasets("flat_expr.h5", &layout));
+        assert!(
+            msg.contains("flat_expr.h5") && msg.contains("expression/model/mean"),
             "{msg}"
         );
 

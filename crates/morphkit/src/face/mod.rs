@@ -19,7 +19,7 @@
 //! | [`model`] | [`FaceModel`]: instances, sampling, projection with a prior, coefficient files |
 //! | [`model_file`] | the model file (safetensors) |
 //! | [`attributes`] | attribute directions ΔS, ΔT from labelled faces (labels CSV, direction JSON) |
-//! | `bfm` | (cargo feature `bfm`) import of a Basel Face Model 2017/2019 `.h5` file, with its expression basis |
+//! | [`bfm`] | import of a Basel Face Model 2017/2019 `.h5` file, with its expression basis |
 //!
 //! Units: shapes are in the units of the meshes (the synthetic faces: cm; an imported Basel
 //! Face Model: mm unless converted, see `bfm`), recorded in [`FaceModel::units`]; colours are
@@ -30,7 +30,6 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod attributes;
-#[cfg(feature = "bfm")]
 pub mod bfm;
 pub mod build;
 pub mod model;
