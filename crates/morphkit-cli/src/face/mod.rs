@@ -28,7 +28,7 @@ mod synth;
   morphkit face project model.safetensors faces/face_0007.ply --save-coeffs c7.json -o recon.ply
   morphkit face attribute model.safetensors --faces faces/ --labels faces/labels.csv --column smile -o smile.json
   morphkit face edit model.safetensors --coeffs c7.json --attribute smile.json --amount 2 -o smiling.ply
-  morphkit face import-bfm model2019_bfm.h5 -o bfm.safetensors      (build with --features bfm)
+  morphkit face import-bfm model2019_bfm.h5 -o bfm.safetensors
 
 Coefficients are in standard deviations (prior exp(-|α|²/2)); coefficient files are JSON
 {\"shape\": [...], \"color\": [...]} (plus \"expression\": [...] for a model with an
