@@ -22,7 +22,11 @@ use morphkit::warp::{ControlPoints, Method, MlsKind, Outside, Warp, WarpSettings
 fn stripes() -> Image<u8> {
     let mut img = Image::<u8>::new(130, 200, 1);
     for (i, v) in img.data.iter_mut().enumerate() {
-        *v = if (i / img.width).is_multiple_of(2) { 255 } else { 0 };
+        *v = if (i / img.width).is_multiple_of(2) {
+            255
+        } else {
+            0
+        };
     }
     img
 }

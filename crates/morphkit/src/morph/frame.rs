@@ -38,6 +38,8 @@ pub enum MorphError {
     },
     #[error("one image is 8-bit and the other 16-bit; expected the same depth")]
     DifferentDepths,
+    #[error("the two eye centres coincide; expected two distinct eyes to align the face")]
+    CoincidentEyes,
     #[error("t = {0} is outside [0, 1]")]
     TimeOutOfRange(f64),
     #[error("image {which}: {source}")]
