@@ -19,6 +19,7 @@ mod demo;
 mod face;
 mod failure;
 mod ffd;
+mod landmarks;
 mod mesh;
 mod morph;
 mod output;
@@ -55,6 +56,7 @@ enum Command {
     Render(render::Args),
     Face(face::Args),
     Cage(cage::Args),
+    Landmarks(landmarks::Args),
 }
 
 fn main() -> ExitCode {
@@ -79,6 +81,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render::run(args),
         Command::Face(args) => face::run(args),
         Command::Cage(args) => cage::run(args),
+        Command::Landmarks(args) => landmarks::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -34,6 +34,7 @@ pub mod cage;
 pub mod face;
 pub mod ffd;
 pub mod geom;
+pub mod landmarks;
 pub mod mesh;
 pub mod morph;
 pub mod points;
@@ -71,4 +72,6 @@ pub enum Error {
     Face(#[from] face::FaceError),
     #[error(transparent)]
     Cage(#[from] cage::CageError),
+    #[error(transparent)]
+    Landmarks(#[from] landmarks::LandmarkError),
 }

@@ -1,0 +1,164 @@
+//! The rotated square crop that feeds both networks (MediaPipe's `ImageToTensorCalculator`).
+//!
+//! A region of interest is a rectangle in image pixels: centre, width, height and a rotation
+//! (radians, clockwise on screen, i.e. from +x towards +y with y down). The crop maps the
+//! rectangle's corners onto the tensor's corners — MediaPipe's OpenCV path builds the same
+//! map with `getPerspectiveTransform(boxPoints(roi), {(0, H), (0, 0), (W, 0), (W, H)})` — so
+//! tensor pixel (i, j) samples the image at
+//! `centre + R(rotation) · ((i / W − ½)·width, (j / H − ½)·height)`, pixel centres at
+//! integers, by bilinear interpolation of the 8-bit image with sub-pixel positions rounded to
+//! 1/32 pixel (OpenCV's `INTER_LINEAR` table) and the result rounded to 8 bits, as
+//! `warpPerspective` on a `CV_8UC3` image does. Points found in tensor coordinates map back
+//! through [`Roi::to_image`], the same map. Cost: O(W·H), 3 channels.
+
+use super::Rgb8;
+use crate::geom::Point2;
+
+/// A rotated rectangle in image pixels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Roi {
+    pub center: Point2,
+    pub width: f64,
+    pub height: f64,
+    /// Radians; 0 is upright, positive turns the rectangle's x axis towards +y.
+    pub rotation: f64,
+}
+
+/// What the crop takes where the rectangle leaves the image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Border {
+    /// Black (OpenCV `BORDER_CONSTANT` with 0; the detector's letterbox).
+    Zero,
+    /// The nearest edge pixel (OpenCV `BORDER_REPLICATE`; the face mesh crop).
+    Replicate,
+}
+
+impl Roi {
+    /// The image position of normalised ROI coordinates (u, v) ∈ [0, 1]², (0, 0) the
+    /// rectangle's top-left corner before rotation.
+    pub fn to_image(&self, u: f64, v: f64) -> Point2 {
+        let (s, c) = self.rotation.sin_cos();
+        let x = (u - 0.5) * self.width;
+        let y = (v - 0.5) * self.height;
+        Point2 {
+            x: self.center.x + c * x - s * y,
+            y: self.center.y + s * x + c * y,
+        }
+    }
+}
+
+/// The crop of `img` to an `out_w` × `out_h` RGB tensor, `value = sample · scale + offset`
+/// for each 8-bit sample (NHWC order, as the networks take it).
+pub fn crop_tensor(
+    img: &Rgb8,
+    roi: &Roi,
+    out_w: usize,
+    out_h: usize,
+    border: Border,
+    scale: f32,
+    offset: f32,
+) -> Vec<f32> {
+    let mut out = Vec::with_capacity(out_w * out_h * 3);
+    let (s, c) = roi.rotation.sin_cos();
+    // Image position of tensor pixel (i, j): origin + i·step_i + j·step_j.
+    let (du, dv) = (roi.width / out_w as f64, roi.height / out_h as f64);
+    let step_i = (c * du, s * du);
+    let step_j = (-s * dv, c * dv);
+    let origin = roi.to_image(0.0, 0.0);
+    let (w, h) = (img.width as i64, img.height as i64);
+    let data = &img.data;
+    let tap = |x: i64, y: i64| -> Option<[u8; 3]> {
+        let (x, y) = match border {
+            Border::Zero if x < 0 || y < 0 || x >= w || y >= h => return None,
+            Border::Zero => (x, y),
+            Border::Replicate => (x.clamp(0, w - 1), y.clamp(0, h - 1)),
+        };
+        let k = ((y * w + x) * 3) as usize;
+        Some([data[k], data[k + 1], data[k + 2]])
+    };
+    for j in 0..out_h {
+        for i in 0..out_w {
+            let x = origin.x + i as f64 * step_i.0 + j as f64 * step_j.0;
+            let y = origin.y + i as f64 * step_i.1 + j as f64 * step_j.1;
+            // OpenCV: positions in 1/32 pixel, rounded.
+            let (fx, fy) = ((x * 32.0).round() as i64, (y * 32.0).round() as i64);
+            let (x0, y0) = (fx >> 5, fy >> 5);
+            let (ax, ay) = ((fx & 31) as f32 / 32.0, (fy & 31) as f32 / 32.0);
+            let mut acc = [0f32; 3];
+            for (dy, wy) in [(0, 1.0 - ay), (1, ay)] {
+                for (dx, wx) in [(0, 1.0 - ax), (1, ax)] {
+                    let wgt = wx * wy;
+                    if wgt == 0.0 {
+                        continue;
+                    }
+                    if let Some(px) = tap(x0 + dx, y0 + dy) {
+                        for ch in 0..3 {
+                            acc[ch] += wgt * f32::from(px[ch]);
+                        }
+                    }
+                }
+            }
+            for a in acc {
+                out.push((a + 0.5).floor().clamp(0.0, 255.0) * scale + offset);
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ramp(w: usize, h: usize) -> Rgb8 {
+        let mut data = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                data.extend_from_slice(&[x as u8, y as u8, 7]);
+            }
+        }
+        Rgb8 {
+            width: w,
+            height: h,
+            data,
+        }
+    }
+
+    #[test]
+    fn upright_crop_samples_left_top_plus_step() {
+        let img = ramp(64, 64);
+        let roi = Roi {
+            center: Point2 { x: 32.0, y: 32.0 },
+            width: 32.0,
+            height: 32.0,
+            rotation: 0.0,
+        };
+        let t = crop_tensor(&img, &roi, 16, 16, Border::Zero, 1.0, 0.0);
+        // Tensor pixel (i, j) samples (16 + 2i, 16 + 2j).
+        assert_eq!(t[0..3], [16.0, 16.0, 7.0]);
+        let k = (5 * 16 + 3) * 3;
+        assert_eq!(t[k..k + 3], [22.0, 26.0, 7.0]);
+    }
+
+    #[test]
+    fn rotation_quarter_turn_and_borders() {
+        let img = ramp(64, 64);
+        let roi = Roi {
+            center: Point2 { x: 32.0, y: 32.0 },
+            width: 32.0,
+            height: 32.0,
+            rotation: std::f64::consts::FRAC_PI_2,
+        };
+        // The crop's x axis runs down the image.
+        let p = roi.to_image(1.0, 0.5);
+        assert!((p.x - 32.0).abs() < 1e-9 && (p.y - 48.0).abs() < 1e-9);
+        let outside = Roi {
+            center: Point2 { x: -100.0, y: 10.0 },
+            ..roi
+        };
+        let z = crop_tensor(&img, &outside, 4, 4, Border::Zero, 1.0, 0.0);
+        assert!(z.iter().all(|&v| v == 0.0));
+        let r = crop_tensor(&img, &outside, 4, 4, Border::Replicate, 1.0, 0.0);
+        assert!(r.chunks(3).all(|p| p[0] == 0.0 && p[2] == 7.0));
+    }
+}

@@ -1,0 +1,156 @@
+//! The embedded networks: their bytes, checksums and loading into tract plans.
+//!
+//! The three ONNX files in `crates/morphkit/data/landmarks/` (converted from MediaPipe 0.10.14's
+//! TFLite models by `scripts/convert_landmark_models.sh`; Apache-2.0, Google LLC, see the
+//! `NOTICE` there) are compiled into the library with `include_bytes!`: nothing is read or
+//! downloaded at run time. Each is checked against its SHA-256 before tract parses it, so a
+//! file changed after its checksum was recorded is a typed error, [`LandmarkError::Checksum`],
+//! not a network giving wrong points.
+//!
+//! Loading (parse, type, optimise) takes some tens of milliseconds per network; do it once
+//! (a [`FaceLandmarker`](super::FaceLandmarker)) and reuse the plan.
+
+use super::LandmarkError;
+use sha2::{Digest, Sha256};
+use std::sync::Arc;
+use tract_onnx::prelude::*;
+
+/// An embedded network: name, bytes, SHA-256 (hex) and input size (square, NHWC RGB).
+#[derive(Clone, Copy, Debug)]
+pub struct EmbeddedModel {
+    pub name: &'static str,
+    pub bytes: &'static [u8],
+    pub sha256: &'static str,
+    pub input_size: usize,
+}
+
+/// BlazeFace short range (faces within about 2 m; 128 × 128 input, 896 anchors).
+pub const FACE_DETECTION_SHORT_RANGE: EmbeddedModel = EmbeddedModel {
+    name: "face_detection_short_range.onnx",
+    bytes: include_bytes!("../../data/landmarks/face_detection_short_range.onnx"),
+    sha256: "dcd5402a22be8889e7f001dcf52821c7df986cfbc818b6b459213e6d4d7419ca",
+    input_size: 128,
+};
+
+/// BlazeFace full range (faces within about 5 m; 192 × 192 input, 2304 anchors).
+pub const FACE_DETECTION_FULL_RANGE: EmbeddedModel = EmbeddedModel {
+    name: "face_detection_full_range_sparse.onnx",
+    bytes: include_bytes!("../../data/landmarks/face_detection_full_range_sparse.onnx"),
+    sha256: "80ee2e253f3385bae45516168ac6351cf383e24db738ae37baad876d626413e8",
+    input_size: 192,
+};
+
+/// The face mesh (468 landmarks; 192 × 192 input).
+pub const FACE_LANDMARK: EmbeddedModel = EmbeddedModel {
+    name: "face_landmark.onnx",
+    bytes: include_bytes!("../../data/landmarks/face_landmark.onnx"),
+    sha256: "950d5114101daab4551e559d566da86706cd5302de9d73d5ed28c9d73c48b2e5",
+    input_size: 192,
+};
+
+/// The SHA-256 of `bytes`, lower-case hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// Checks `bytes` against the expected SHA-256 (hex) of the model `name`.
+pub fn verify_checksum(name: &str, bytes: &[u8], expected: &str) -> Result<(), LandmarkError> {
+    let actual = sha256_hex(bytes);
+    if actual.eq_ignore_ascii_case(expected) {
+        Ok(())
+    } else {
+        Err(LandmarkError::Checksum {
+            model: name.to_string(),
+            expected: expected.to_string(),
+            actual,
+        })
+    }
+}
+
+/// A loaded network, ready to run (the plan is shared, read-only; safe across threads).
+#[derive(Clone, Debug)]
+pub struct Network {
+    pub name: &'static str,
+    pub input_size: usize,
+    plan: Arc<TypedSimplePlan>,
+}
+
+impl Network {
+    /// Verifies and loads an embedded model.
+    pub fn load(model: &EmbeddedModel) -> Result<Network, LandmarkError> {
+        verify_checksum(model.name, model.bytes, model.sha256)?;
+        let n = model.input_size;
+        let fail = |e: TractError| LandmarkError::Model {
+            model: model.name.to_string(),
+            message: format!("{e:#}"),
+        };
+        let plan = tract_onnx::onnx()
+            .model_for_read(&mut std::io::Cursor::new(model.bytes))
+            .and_then(|m| m.with_input_fact(0, f32::fact([1, n, n, 3]).into()))
+            .and_then(|m| m.into_optimized())
+            .and_then(|m| m.into_runnable())
+            .map_err(fail)?;
+        Ok(Network {
+            name: model.name,
+            input_size: n,
+            plan,
+        })
+    }
+
+    /// Runs the network on one `input_size`² RGB tensor (NHWC, f32) and returns each output
+    /// flattened, in the model's output order.
+    pub fn run(&self, input: Vec<f32>) -> Result<Vec<Vec<f32>>, LandmarkError> {
+        let n = self.input_size;
+        let fail = |e: TractError| LandmarkError::Model {
+            model: self.name.to_string(),
+            message: format!("{e:#}"),
+        };
+        let tensor = Tensor::from_shape(&[1, n, n, 3], &input).map_err(fail)?;
+        let outputs = self.plan.run(tvec!(tensor.into())).map_err(fail)?;
+        outputs
+            .iter()
+            .map(|t| {
+                t.try_as_plain_ram()
+                    .and_then(|v| v.as_slice::<f32>().map(<[f32]>::to_vec))
+            })
+            .collect::<TractResult<Vec<_>>>()
+            .map_err(fail)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_checksums_match() {
+        for m in [
+            FACE_DETECTION_SHORT_RANGE,
+            FACE_DETECTION_FULL_RANGE,
+            FACE_LANDMARK,
+        ] {
+            verify_checksum(m.name, m.bytes, m.sha256).unwrap();
+        }
+    }
+
+    #[test]
+    fn altered_model_is_a_checksum_error() {
+        let mut bytes = FACE_LANDMARK.bytes.to_vec();
+        let mid = bytes.len() / 2;
+        bytes[mid] ^= 1;
+        let e = verify_checksum(FACE_LANDMARK.name, &bytes, FACE_LANDMARK.sha256).unwrap_err();
+        assert!(matches!(e, LandmarkError::Checksum { .. }), "{e}");
+        assert!(e.to_string().contains("face_landmark.onnx"), "{e}");
+    }
+
+    #[test]
+    fn sha256_known_value() {
+        assert_eq!(
+            sha256_hex(b"abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+    }
+}
