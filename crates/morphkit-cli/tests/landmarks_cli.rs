@@ -170,9 +170,12 @@ fn bad_input_exits_2_and_writes_nothing() {
             "landmarks",
             img.to_str().unwrap(),
             "-o",
+            "x.json",
+            "--overlay",
             img.to_str().unwrap(),
         ],
         &dir,
     );
     assert_input_error(&o, "is the input file");
+    assert!(!dir.join("x.json").exists());
 }
