@@ -13,9 +13,10 @@
 //!    right first), all in input pixels, so divided by the input size and added to the anchor
 //!    centre; score = sigmoid(clamp(logit, ±100)); anchors below the minimum score (0.5) are
 //!    dropped.
-//! 4. **Weighted non-maximum suppression** (`NonMaxSuppressionCalculator`, `WEIGHTED`, IoU
-//!    > 0.3): from the best remaining detection, every detection overlapping it is merged into
-//!    one whose box and keypoints are the score-weighted means, with the best one's score.
+//! 4. **Weighted non-maximum suppression** (`NonMaxSuppressionCalculator`, `WEIGHTED`,
+//!    overlap: IoU above 0.3): from the best remaining detection, every detection overlapping
+//!    it is merged into one whose box and keypoints are the score-weighted means, with the
+//!    best one's score.
 //! 5. **Projection** from the letterboxed square back to image pixels.
 //!
 //! Cost: one network run (a few ms) plus O(anchors) decoding and O(kept²) suppression. Failure modes: faces smaller
