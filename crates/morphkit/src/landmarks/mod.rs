@@ -290,31 +290,37 @@ impl FaceLandmarker {
 
     /// [`detect`](Self::detect) of an 8-bit RGB image.
     pub fn detect_rgb(&self, rgb: &Rgb8) -> Result<Vec<Face>, LandmarkError> {
-        let mut faces = Vec::new();
-        for det in self.detect_faces_rgb(rgb)? {
-            let mut roi = face_mesh::roi_from_detection(&det);
-            let passes = 1 + usize::from(self.options.recrop);
-            let mut mesh = None;
-            for _ in 0..passes {
-                let m = face_mesh::landmarks_in_roi(&self.mesh, rgb, &roi)?;
-                roi = face_mesh::roi_from_landmarks(&m.points);
-                mesh = Some(m);
-            }
-            let Some(m) = mesh else { continue };
-            if m.presence < self.options.min_presence {
-                continue;
-            }
-            faces.push(Face {
-                score: det.score,
-                presence: m.presence,
-                bbox: det.bbox,
-                detection: det,
-                points: m.points,
-                z: m.z,
-                roi: m.roi,
-            });
+        use rayon::prelude::*;
+        // Faces are independent: their meshes run in parallel (rayon), in order.
+        let faces: Vec<Option<Face>> = self
+            .detect_faces_rgb(rgb)?
+            .into_par_iter()
+            .map(|det| self.face_of(rgb, det))
+            .collect::<Result<_, _>>()?;
+        Ok(faces.into_iter().flatten().collect())
+    }
+
+    /// The mesh of one detection (one pass, or two with `recrop`); `None` when its presence
+    /// score is too low.
+    fn face_of(&self, rgb: &Rgb8, det: Detection) -> Result<Option<Face>, LandmarkError> {
+        let mut m =
+            face_mesh::landmarks_in_roi(&self.mesh, rgb, &face_mesh::roi_from_detection(&det))?;
+        if self.options.recrop {
+            let roi = face_mesh::roi_from_landmarks(&m.points);
+            m = face_mesh::landmarks_in_roi(&self.mesh, rgb, &roi)?;
         }
-        Ok(faces)
+        if m.presence < self.options.min_presence {
+            return Ok(None);
+        }
+        Ok(Some(Face {
+            score: det.score,
+            presence: m.presence,
+            bbox: det.bbox,
+            detection: det,
+            points: m.points,
+            z: m.z,
+            roi: m.roi,
+        }))
     }
 
     /// The largest face, or [`LandmarkError::NoFace`].
