@@ -8,7 +8,7 @@
 
 use criterion::Criterion;
 use morphkit::geom::Point2;
-use morphkit::landmarks::{crop, detector, face_mesh, models, FaceLandmarker, Rgb8, Scheme};
+use morphkit::landmarks::{crop, models, FaceLandmarker, Rgb8, Scheme};
 use morphkit::raster::io::read_image;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -186,8 +186,16 @@ fn main() {
         b.iter(|| mesh.run(vec![0.0; 192 * 192 * 3]).unwrap())
     });
     g.finish();
-    let _ = (detector::letterbox(1, 1), face_mesh::MESH_POINTS);
     c.final_summary();
+    // Where the networks' time goes: per kind of tract operation, 50 runs.
+    for net in [&det, &mesh] {
+        let ops = net.profile_ops(50).unwrap();
+        let total: f64 = ops.iter().map(|o| o.1).sum();
+        println!("\n{}: {total:.2} ms a run, by operation:", net.name);
+        for (op, ms) in ops.iter().take(8) {
+            println!("  {op:<28} {ms:>7.3} ms {:>5.1} %", 100.0 * ms / total);
+        }
+    }
     println!("\nsummary (ms/face: median of 20 of detection + 468 landmarks, all faces of the photo / faces; faces: ours/mediapipe/dlib):");
     for r in rows {
         println!("{r}");

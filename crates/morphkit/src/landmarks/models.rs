@@ -121,6 +121,41 @@ impl Network {
     }
 }
 
+impl Network {
+    /// Time per kind of operation (tract's op names, e.g. `Conv`, `Add`), milliseconds per
+    /// run, summed over the network's nodes and averaged over `runs` runs on zeros; largest
+    /// first. For benchmarks: where inference time goes.
+    pub fn profile_ops(&self, runs: usize) -> Result<Vec<(String, f64)>, LandmarkError> {
+        use std::collections::HashMap;
+        use std::time::Instant;
+        let n = self.input_size;
+        let fail = |e: TractError| LandmarkError::Model {
+            model: self.name.to_string(),
+            message: format!("{e:#}"),
+        };
+        let mut state = self.plan.spawn().map_err(fail)?;
+        let mut times: HashMap<String, f64> = HashMap::new();
+        for _ in 0..runs.max(1) {
+            let input = Tensor::from_shape(&[1, n, n, 3], &vec![0f32; n * n * 3]).map_err(fail)?;
+            state
+                .run_plan_with_eval(tvec!(input.into()), |ctx, op_state, node, inputs| {
+                    let t = Instant::now();
+                    let r = tract_onnx::tract_core::plan::eval(ctx, op_state, node, inputs);
+                    *times.entry(node.op().name().to_string()).or_default() +=
+                        t.elapsed().as_secs_f64() * 1e3;
+                    r
+                })
+                .map_err(fail)?;
+        }
+        let mut out: Vec<(String, f64)> = times
+            .into_iter()
+            .map(|(k, v)| (k, v / runs.max(1) as f64))
+            .collect();
+        out.sort_by(|a, b| b.1.total_cmp(&a.1));
+        Ok(out)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
