@@ -85,9 +85,27 @@ pub fn crop_tensor(
             let (x0, y0) = (fx >> 5, fy >> 5);
             let (ax, ay) = ((fx & 31) as f32 / 32.0, (fy & 31) as f32 / 32.0);
             let mut acc = [0f32; 3];
-            for (dy, wy) in [(0, 1.0 - ay), (1, ay)] {
-                for (dx, wx) in [(0, 1.0 - ax), (1, ax)] {
-                    let wgt = wx * wy;
+            let w4 = [
+                (1.0 - ax) * (1.0 - ay),
+                ax * (1.0 - ay),
+                (1.0 - ax) * ay,
+                ax * ay,
+            ];
+            if x0 >= 0 && y0 >= 0 && x0 + 1 < w && y0 + 1 < h {
+                // Inside: the four taps directly (the same sums, in the same order, as below).
+                let k = ((y0 * w + x0) * 3) as usize;
+                let row = (w * 3) as usize;
+                let taps = [k, k + 3, k + row, k + row + 3];
+                for (ch, a) in acc.iter_mut().enumerate() {
+                    for (t, wgt) in taps.iter().zip(w4) {
+                        if wgt != 0.0 {
+                            *a += wgt * f32::from(data[t + ch]);
+                        }
+                    }
+                }
+            } else {
+                for (t, (dx, dy)) in [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().enumerate() {
+                    let wgt = w4[t];
                     if wgt == 0.0 {
                         continue;
                     }

@@ -212,6 +212,11 @@ impl Rgb8 {
             }
         }
         match img {
+            AnyImage::U8(i) if i.channels == 3 => Rgb8 {
+                width: i.width,
+                height: i.height,
+                data: i.data.clone(),
+            },
             AnyImage::U8(i) => convert(i.width, i.height, i.channels, &i.data, |v| v),
             AnyImage::U16(i) => convert(i.width, i.height, i.channels, &i.data, |v| {
                 ((u32::from(v) * 2 + 257) / 514) as u8
