@@ -1,9 +1,10 @@
 //! `morphkit average`: warp every image to the mean shape and average them.
 
+use crate::face_points::{aligned, points_of};
 use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic};
 use anyhow::{Context, Result};
-use morphkit::morph::average_any;
+use morphkit::morph::{average_any, to_size};
 use morphkit::points::{format_points, read_points, PointFormat};
 use morphkit::raster::io::{encode_image, output_format, read_image};
 use morphkit::warp::WarpSettings;
@@ -11,19 +12,29 @@ use std::path::{Path, PathBuf};
 
 /// Average images with corresponding points (the "average face").
 #[derive(clap::Args)]
-#[command(after_help = "Example:
+#[command(after_help = "Examples:
   morphkit average a.png b.png c.png --points a.pts b.pts c.pts -o average.png --save-shape mean.pts
+  morphkit average alice.jpg bob.jpg carol.jpg --align --size 512x512 -o mean.png   (landmarks found automatically)
 
 The mean shape is the point-wise mean of the point files; every image is warped to it and the
-warped images are averaged. Images must have the same size; point files list the same points
-in the same order.")]
+warped images are averaged. Images must have the same size (or give --size WxH, or --align);
+point files list the same points in the same order. Without --points every image must show a
+face: its 468 landmarks (MediaPipe's face mesh) are its points.")]
 pub struct Args {
     /// The images.
     #[arg(required = true, num_args = 1..)]
     images: Vec<PathBuf>,
-    /// One point file per image, in the same order.
-    #[arg(long, required = true, num_args = 1..)]
+    /// One point file per image, in the same order [default: the 468 face landmarks found
+    /// in each image].
+    #[arg(long, num_args = 1..)]
     points: Vec<PathBuf>,
+    /// Align the faces first: a similarity per image puts the eyes at fixed positions of the
+    /// --size output (default: the first image's size). Needs the automatic landmarks.
+    #[arg(long)]
+    align: bool,
+    /// Resize every image (and its points) to WxH first, e.g. 512x512.
+    #[arg(long, value_name = "WxH", value_parser = crate::morph::parse_size)]
+    size: Option<(usize, usize)>,
     /// Warp method [default: affine].
     #[arg(long, value_parser = crate::method_arg::parser())]
     method: Option<String>,
@@ -36,7 +47,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    if args.images.len() != args.points.len() {
+    if !args.points.is_empty() && args.images.len() != args.points.len() {
         return Err(bad_input(format!(
             "{} images but {} point files; expected one point file per image",
             args.images.len(),
@@ -63,16 +74,33 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => None,
     };
-    let point_sets = args
-        .points
-        .iter()
-        .map(|p| read_points(p))
-        .collect::<Result<Vec<_>, _>>()?;
-    let images = args
+    let mut images = args
         .images
         .iter()
         .map(|p| read_image(p))
         .collect::<Result<Vec<_>, _>>()?;
+    let mut point_sets = Vec::with_capacity(images.len());
+    let mut eyes = Vec::with_capacity(images.len());
+    for (k, (img, path)) in images.iter().zip(&args.images).enumerate() {
+        let given = args.points.get(k).map(|p| read_points(p)).transpose()?;
+        let (points, e) = points_of(img, path, given, "--points P…")?;
+        point_sets.push(points);
+        eyes.push(e);
+    }
+    let size = if args.align {
+        Some(args.size.unwrap_or(images[0].size()))
+    } else {
+        args.size
+    };
+    if let Some(size) = size {
+        for (k, path) in args.images.iter().enumerate() {
+            (images[k], point_sets[k]) = if args.align {
+                aligned(&images[k], &point_sets[k], eyes[k], path, size)?
+            } else {
+                to_size(&images[k], &point_sets[k], size)
+            };
+        }
+    }
     let method = crate::method_arg::method(args.method.as_deref(), 0.0);
     let (out, shape) =
         average_any(&images, &point_sets, method, &WarpSettings::default()).context("averaging")?;

@@ -17,8 +17,10 @@ mod cage;
 mod compare;
 mod demo;
 mod face;
+mod face_points;
 mod failure;
 mod ffd;
+mod landmarks;
 mod mesh;
 mod method_arg;
 mod morph;
@@ -55,6 +57,7 @@ enum Command {
     Render(render::Args),
     Face(face::Args),
     Cage(cage::Args),
+    Landmarks(landmarks::Args),
 }
 
 fn main() -> ExitCode {
@@ -79,6 +82,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render::run(args),
         Command::Face(args) => face::run(args),
         Command::Cage(args) => cage::run(args),
+        Command::Landmarks(args) => landmarks::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

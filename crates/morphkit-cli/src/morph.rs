@@ -1,5 +1,6 @@
 //! `morphkit morph`: frames between two images with corresponding points.
 
+use crate::face_points::{aligned, points_of};
 use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic};
 use crate::progress;
@@ -14,27 +15,38 @@ use std::path::{Path, PathBuf};
 /// Morph image A into image B: interpolate the points, warp both, cross-dissolve.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
+  morphkit morph alice.jpg bob.jpg -o morph.gif                 (face landmarks found automatically)
+  morphkit morph alice.jpg bob.jpg --align --size 512x512 --frames 30 -o morph.gif
   morphkit morph a.png b.png --points-a a.pts --points-b b.pts --t 0.5 -o middle.png
   morphkit morph a.png b.png --points-a a.pts --points-b b.pts --frames 30 -o morph.gif
   morphkit morph a.png b.png --points-a a.pts --points-b b.pts --frames 30 -o frames/
 
 The frame at t warps A so that its points move to (1 − t)·PA + t·PB, warps B to the same
-points, and blends (1 − t)·A′ + t·B′. Images of different sizes need --size WxH.")]
+points, and blends (1 − t)·A′ + t·B′. Images of different sizes need --size WxH (or
+--align). Without --points-a/--points-b both images must show a face: its 468 landmarks
+(MediaPipe's face mesh, found by morphkit::landmarks) are the points, and the frame corners
+and edge midpoints stay fixed; two such faces in images of different sizes are aligned by
+their eyes to A's size, as with --align.")]
 pub struct Args {
     /// First image (t = 0).
     a: PathBuf,
     /// Second image (t = 1).
     b: PathBuf,
-    /// Points of image A.
-    #[arg(long, value_name = "PA")]
-    points_a: PathBuf,
-    /// Points of image B, in the same order.
-    #[arg(long, value_name = "PB")]
-    points_b: PathBuf,
+    /// Points of image A [default: the 468 face landmarks found in A].
+    #[arg(long, value_name = "PA", requires = "points_b")]
+    points_a: Option<PathBuf>,
+    /// Points of image B, in the same order [default: the 468 face landmarks found in B].
+    #[arg(long, value_name = "PB", requires = "points_a")]
+    points_b: Option<PathBuf>,
+    /// Align the faces first: a similarity per image puts the eyes at fixed positions of the
+    /// --size output (default: A's size). Needs the automatic landmarks.
+    #[arg(long)]
+    align: bool,
     /// One frame at this t in [0, 1].
     #[arg(long, conflicts_with = "frames")]
     t: Option<f64>,
-    /// N ≥ 2 frames from t = 0 to 1, as an animated GIF (OUT.gif) or PNGs in a folder (OUT/).
+    /// N ≥ 2 frames from t = 0 to 1, as an animated GIF (OUT.gif) or PNGs in a folder (OUT/)
+    /// [default: 30 for a GIF output].
     #[arg(long)]
     frames: Option<usize>,
     /// Warp method for both images [default: affine; with it a frame is one fused pass].
@@ -52,6 +64,9 @@ pub struct Args {
     output: PathBuf,
 }
 
+/// Frames of a GIF when neither --t nor --frames is given.
+const DEFAULT_FRAMES: usize = 30;
+
 pub fn run(args: Args) -> Result<()> {
     let times: Vec<f64> = match (args.t, args.frames) {
         (Some(t), None) if (0.0..=1.0).contains(&t) => vec![t],
@@ -62,6 +77,8 @@ pub fn run(args: Args) -> Result<()> {
                 "--frames {n}: expected at least 2 frames"
             )))
         }
+        // Neither: a GIF gets DEFAULT_FRAMES frames; an image or a folder needs a choice.
+        (None, None) if is_gif(&args.output) => frame_times(DEFAULT_FRAMES),
         _ => {
             return Err(bad_input(
                 "give --t T for one frame or --frames N for a sequence",
@@ -69,19 +86,30 @@ pub fn run(args: Args) -> Result<()> {
         }
     };
     let folder = args.frames.is_some() && !is_gif(&args.output);
-    let inputs = [
-        args.a.as_path(),
-        args.b.as_path(),
-        args.points_a.as_path(),
-        args.points_b.as_path(),
-    ];
+    let mut inputs = vec![args.a.as_path(), args.b.as_path()];
+    inputs.extend(args.points_a.as_deref());
+    inputs.extend(args.points_b.as_deref());
     check_not_input(&args.output, &inputs)?;
     if !folder && !is_gif(&args.output) {
         output_format(&args.output).map_err(|e| bad_input(format!("output: {e}")))?;
     }
     let (mut a, mut b) = (read_image(&args.a)?, read_image(&args.b)?);
-    let (mut pa, mut pb) = (read_points(&args.points_a)?, read_points(&args.points_b)?);
-    if let Some(size) = args.size {
+    let read = |p: &Option<PathBuf>| p.as_deref().map(read_points).transpose();
+    let hand = "--points-a PA --points-b PB";
+    let (mut pa, eyes_a) = points_of(&a, &args.a, read(&args.points_a)?, hand)?;
+    let (mut pb, eyes_b) = points_of(&b, &args.b, read(&args.points_b)?, hand)?;
+    let points_name = |p: &Option<PathBuf>, img: &PathBuf| match p {
+        Some(p) => p.display().to_string(),
+        None => format!("the landmarks of {}", img.display()),
+    };
+    // Faces found automatically in images of different sizes are aligned by their eyes.
+    let auto_align =
+        args.size.is_none() && a.size() != b.size() && eyes_a.is_some() && eyes_b.is_some();
+    if args.align || auto_align {
+        let size = args.size.unwrap_or(a.size());
+        (a, pa) = aligned(&a, &pa, eyes_a, &args.a, size)?;
+        (b, pb) = aligned(&b, &pb, eyes_b, &args.b, size)?;
+    } else if let Some(size) = args.size {
         (a, pa) = to_size(&a, &pa, size);
         (b, pb) = to_size(&b, &pb, size);
     } else if a.size() != b.size() {
@@ -95,9 +123,9 @@ pub fn run(args: Args) -> Result<()> {
     if pa.len() != pb.len() {
         return Err(bad_input(format!(
             "{} has {} points but {} has {}; expected the same points in the same order",
-            args.points_a.display(),
+            points_name(&args.points_a, &args.a),
             pa.len(),
-            args.points_b.display(),
+            points_name(&args.points_b, &args.b),
             pb.len()
         )));
     }
@@ -149,7 +177,7 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-fn parse_size(text: &str) -> Result<(usize, usize), String> {
+pub fn parse_size(text: &str) -> Result<(usize, usize), String> {
     let parsed = text
         .split_once(['x', 'X'])
         .and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)));

@@ -65,4 +65,6 @@ errors! {
     Face(crate::face::FaceError),
     /// A cage, a binding or their files.
     Cage(crate::cage::CageError),
+    /// Face detection and landmarks.
+    Landmarks(crate::landmarks::LandmarkError),
 }

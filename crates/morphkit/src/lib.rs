@@ -42,6 +42,7 @@ pub mod cage;
 pub mod face;
 pub mod ffd;
 pub mod geom;
+pub mod landmarks;
 pub mod mesh;
 pub mod morph;
 pub mod number_text;

@@ -21,9 +21,9 @@ const FLOORS: &[(&str, u32)] = &[
     ("ffd", 3),
     ("cage", 3),
     ("render", 3),
+    ("landmarks", 3),
     ("face", 4),
     ("morph", 4),
-    ("landmarks", 4),
 ];
 
 fn floor(module: &str) -> Option<u32> {
