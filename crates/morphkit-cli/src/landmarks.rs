@@ -203,7 +203,7 @@ fn json(name: &str, width: usize, height: usize, scheme: Scheme, faces: &[Face])
 
 /// The photo (as 8-bit RGB) with each face's box in red and its points as small green
 /// crosses.
-fn overlay(image: &AnyImage, faces: &[Face], scheme: Scheme) -> AnyImage {
+pub(crate) fn overlay(image: &AnyImage, faces: &[Face], scheme: Scheme) -> AnyImage {
     let rgb = Rgb8::from_image(image);
     let mut img = Image {
         width: rgb.width,

@@ -294,6 +294,8 @@ fn demo_writes_the_gallery() {
         "face_delaunay.svg",
         "warp_affine_vs_tps.png",
         "morph.gif",
+        "portraits_landmarks.png",
+        "portraits_morph.gif",
         "index.html",
     ] {
         let p = dir.join("gallery").join(f);

@@ -24,6 +24,7 @@ use std::path::PathBuf;
 mod cages;
 mod faces;
 mod ffd;
+mod portraits;
 mod scene;
 
 /// Write a gallery of results on built-in data (pictures and an index.html).
@@ -258,6 +259,20 @@ pub fn run(args: Args) -> Result<()> {
             &encode_image(&AnyImage::U8(grid), picture.file.as_ref())?,
         )?;
     }
+
+    // 11. Two portraits: face landmarks found automatically, then morphed.
+    let (landmarked, frames) = portraits::portraits()?;
+    gallery.add(
+        "portraits_landmarks.png",
+        "two public-domain portraits with the 468 face landmarks morphkit found in them (BlazeFace detection and MediaPipe's face mesh, run in pure Rust)".to_string(),
+        &encode_image(&AnyImage::U8(landmarked), "portraits_landmarks.png".as_ref())?,
+    )?;
+    let file = "portraits_morph.gif";
+    gallery.add(
+        file,
+        "the morph between them with no hand-placed point: the landmarks found, the faces aligned by their eyes, the piecewise affine warp and cross-dissolve, 24 frames".to_string(),
+        &encode_gif(&frames, 90, file)?,
+    )?;
 
     let index = dir.join("index.html");
     write_atomic(&index, index_html(&gallery.entries).as_bytes())?;

@@ -29,19 +29,23 @@ pub fn read_image(path: &Path) -> Result<AnyImage, ImageIoError> {
         file: file.clone(),
         source,
     })?;
-    let reader = ::image::ImageReader::new(std::io::Cursor::new(bytes))
+    decode_image(&bytes, &file)
+}
+
+/// Decodes an image file's bytes (format from its contents); `file` names it in errors.
+pub fn decode_image(bytes: &[u8], file: &str) -> Result<AnyImage, ImageIoError> {
+    let decode = |e: ::image::ImageError| ImageIoError::Decode {
+        file: file.to_string(),
+        message: e.to_string(),
+    };
+    let mut reader = ::image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| ImageIoError::Decode {
-            file: file.clone(),
+            file: file.to_string(),
             message: e.to_string(),
         })?;
-    let mut reader = reader;
     reader.no_limits();
-    let img = reader.decode().map_err(|e| ImageIoError::Decode {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
-    Ok(from_dynamic(img))
+    Ok(from_dynamic(reader.decode().map_err(decode)?))
 }
 
 /// Our buffer from the `image` crate's.
