@@ -14,7 +14,7 @@
 //!   mesh and its files (OBJ, PLY, STL, OFF); [`raster`] — images, sampling, triangle scan
 //!   conversion, drawing by affine triangles or by any backward map, the [`Warp`](raster::image_warp::Warp)
 //!   trait every image warp implements.
-//! - floor 3: [`warp`] — control-point image warps (piecewise affine, thin-plate spline,
+//! - floor 3: [`landmarks`] — face detection and the 468-point face mesh (MediaPipe's networks, run by tract); [`warp`] — control-point image warps (piecewise affine, thin-plate spline,
 //!   moving least squares; [`warp::Method`]); [`ffd`] — free-form deformation by Bernstein or
 //!   B-spline lattices, its Jacobian; [`cage`] — deformation handles: mean value and Green
 //!   coordinates, binding, cage image warps; [`render`] — a software renderer of meshes
