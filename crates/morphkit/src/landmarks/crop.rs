@@ -80,8 +80,9 @@ pub fn crop_tensor(
         for i in 0..out_w {
             let x = origin.x + i as f64 * step_i.0 + j as f64 * step_j.0;
             let y = origin.y + i as f64 * step_i.1 + j as f64 * step_j.1;
-            // OpenCV: positions in 1/32 pixel, rounded.
-            let (fx, fy) = ((x * 32.0).round() as i64, (y * 32.0).round() as i64);
+            // OpenCV: positions in 1/32 pixel, rounded (without `f64::round`, a libm call
+            // on baseline x86-64).
+            let (fx, fy) = (round_i64(x * 32.0), round_i64(y * 32.0));
             let (x0, y0) = (fx >> 5, fy >> 5);
             let (ax, ay) = ((fx & 31) as f32 / 32.0, (fy & 31) as f32 / 32.0);
             let mut acc = [0f32; 3];
@@ -117,11 +118,21 @@ pub fn crop_tensor(
                 }
             }
             for a in acc {
-                out.push((a + 0.5).floor().clamp(0.0, 255.0) * scale + offset);
+                // a ≥ 0: truncation of a + ½ rounds it.
+                let v = ((a + 0.5) as i32).min(255) as f32;
+                out.push(v * scale + offset);
             }
         }
     }
     out
+}
+
+/// ⌊v + ½⌋ (finite v within i64).
+#[inline(always)]
+fn round_i64(v: f64) -> i64 {
+    let u = v + 0.5;
+    let t = u as i64;
+    t - i64::from((t as f64) > u)
 }
 
 #[cfg(test)]
@@ -139,6 +150,20 @@ mod tests {
             width: w,
             height: h,
             data,
+        }
+    }
+
+    #[test]
+    fn rounding() {
+        for (v, r) in [
+            (0.4, 0),
+            (0.5, 1),
+            (-0.5, 0),
+            (-0.6, -1),
+            (-1.2, -1),
+            (31.5, 32),
+        ] {
+            assert_eq!(round_i64(v), r, "{v}");
         }
     }
 
