@@ -85,24 +85,25 @@ pub fn crop_tensor(
             let (fx, fy) = (round_i64(x * 32.0), round_i64(y * 32.0));
             let (x0, y0) = (fx >> 5, fy >> 5);
             let (ax, ay) = ((fx & 31) as f32 / 32.0, (fy & 31) as f32 / 32.0);
-            let mut acc = [0f32; 3];
             let w4 = [
                 (1.0 - ax) * (1.0 - ay),
                 ax * (1.0 - ay),
                 (1.0 - ax) * ay,
                 ax * ay,
             ];
+            let mut acc = [0f32; 3];
             if x0 >= 0 && y0 >= 0 && x0 + 1 < w && y0 + 1 < h {
-                // Inside: the four taps directly (the same sums, in the same order, as below).
+                // Inside: the four taps directly, summed in registers (the same sums, in the
+                // same order, as below: adding a zero-weight tap changes nothing).
                 let k = ((y0 * w + x0) * 3) as usize;
                 let row = (w * 3) as usize;
-                let taps = [k, k + 3, k + row, k + row + 3];
-                for (ch, a) in acc.iter_mut().enumerate() {
-                    for (t, wgt) in taps.iter().zip(w4) {
-                        if wgt != 0.0 {
-                            *a += wgt * f32::from(data[t + ch]);
-                        }
-                    }
+                let (p00, p01) = (&data[k..k + 3], &data[k + 3..k + 6]);
+                let (p10, p11) = (&data[k + row..k + row + 3], &data[k + row + 3..k + row + 6]);
+                for (c, a) in acc.iter_mut().enumerate() {
+                    *a = w4[0] * f32::from(p00[c])
+                        + w4[1] * f32::from(p01[c])
+                        + w4[2] * f32::from(p10[c])
+                        + w4[3] * f32::from(p11[c]);
                 }
             } else {
                 for (t, (dx, dy)) in [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().enumerate() {
