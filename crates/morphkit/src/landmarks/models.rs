@@ -7,7 +7,8 @@
 //! file changed after its checksum was recorded is a typed error, [`LandmarkError::Checksum`],
 //! not a network giving wrong points.
 //!
-//! Loading (parse, type, optimise) takes some tens of milliseconds per network; do it once
+//! Loading (parse, type, optimise) takes a fraction of a second (0.8 s for two networks in
+//! a debug build of the CLI); do it once
 //! (a [`FaceLandmarker`](super::FaceLandmarker)) and reuse the plan.
 
 use super::LandmarkError;
