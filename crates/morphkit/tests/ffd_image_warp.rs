@@ -8,18 +8,8 @@ use morphkit::ffd::image_warp::{fold_count, warp_image};
 use morphkit::ffd::{Basis, Ffd, Lattice, Sequence};
 use morphkit::raster::{Image, Interpolation};
 
-/// Red = 16·x, green = 16·y: bilinear sampling returns 16 × the source position.
-fn coordinate_image(w: usize, h: usize) -> Image<u16> {
-    let mut img = Image::<u16>::new(w, h, 3);
-    for y in 0..h {
-        for x in 0..w {
-            let i = (y * w + x) * 3;
-            img.data[i] = (16 * x) as u16;
-            img.data[i + 1] = (16 * y) as u16;
-        }
-    }
-    img
-}
+mod common;
+use common::coordinate_image;
 
 /// A degree-3 lattice over the middle of a 320 × 240 image whose inner control points move
 /// by 40–90 px, moving the image's content by up to about 20 px (no fold: det J stays

@@ -8,6 +8,8 @@ use morphkit::raster::sample::sample;
 use morphkit::raster::{Image, Interpolation};
 use morphkit::warp::{ControlPoints, Outside, PiecewiseAffine};
 use proptest::prelude::*;
+mod common;
+use common::coordinate_image;
 
 /// A smooth test pattern (gradients and low-frequency waves), RGB.
 fn pattern(w: usize, h: usize) -> Image<u8> {
@@ -178,20 +180,6 @@ proptest! {
             prop_assert!((m.x - s.x).abs() < 1e-9 && (m.y - s.y).abs() < 1e-9, "{d:?} → {m:?}, expected {s:?}");
         }
     }
-}
-
-/// A 16-bit RGB image whose red and green channels are 16·x and 16·y: bilinear sampling of
-/// it returns 16 × the source position, so a warped copy shows where each pixel came from.
-fn coordinate_image(w: usize, h: usize) -> Image<u16> {
-    let mut img = Image::<u16>::new(w, h, 3);
-    for y in 0..h {
-        for x in 0..w {
-            let i = (y * w + x) * 3;
-            img.data[i] = (16 * x) as u16;
-            img.data[i + 1] = (16 * y) as u16;
-        }
-    }
-    img
 }
 
 /// The largest distance between where each pixel of a warped [`coordinate_image`] came from
