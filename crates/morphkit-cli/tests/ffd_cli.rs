@@ -342,6 +342,27 @@ fn meshes_deform_with_jacobian_volume_and_streaming() {
     ok(&o);
     assert!(stdout(&o).contains("det J from"), "{}", stdout(&o));
     assert!(stdout(&o).contains("enclosed volume"), "{}", stdout(&o));
+    // Streamed in chunks of 100 vertices (the torus has several), then in one chunk: the
+    // streaming path ran (it says so) and the chunking does not change a byte.
+    let o = morphkit(
+        &[
+            "ffd",
+            "apply",
+            "t.ply",
+            "--lattice",
+            "m.json",
+            "--chunk",
+            "100",
+            "-o",
+            "s.ply",
+        ],
+        &dir,
+    );
+    ok(&o);
+    let n = mesh.positions.len();
+    assert!(n > 300, "{n} vertices: too few for several chunks");
+    let said = format!("streamed {n} vertices in {} chunks", n.div_ceil(100));
+    assert!(stdout(&o).contains(&said), "{}", stdout(&o));
     ok(&morphkit(
         &[
             "ffd",
@@ -350,10 +371,14 @@ fn meshes_deform_with_jacobian_volume_and_streaming() {
             "--lattice",
             "m.json",
             "-o",
-            "s.ply",
+            "s1.ply",
         ],
         &dir,
     ));
+    assert_eq!(
+        std::fs::read(dir.join("s.ply")).unwrap(),
+        std::fs::read(dir.join("s1.ply")).unwrap()
+    );
     let (j, s) = (
         read_mesh(&dir.join("j.ply")).unwrap(),
         read_mesh(&dir.join("s.ply")).unwrap(),
@@ -374,7 +399,7 @@ fn meshes_deform_with_jacobian_volume_and_streaming() {
         "the edit changes the volume"
     );
 
-    // --preserve-volume keeps it to 0.1 %.
+    // --preserve-volume keeps it to 0.01 % (the README's promise).
     let o = morphkit(
         &[
             "ffd",
@@ -390,7 +415,7 @@ fn meshes_deform_with_jacobian_volume_and_streaming() {
     );
     ok(&o);
     let v = read_mesh(&dir.join("v.obj")).unwrap();
-    assert!((signed_volume(&v) - v0).abs() <= 1e-3 * v0);
+    assert!((signed_volume(&v) - v0).abs() <= 1e-4 * v0);
 
     // Bad input.
     std::fs::write(

@@ -46,6 +46,10 @@ pub struct ApplyArgs {
     #[arg(long)]
     preserve_volume: bool,
     /// Output (same kind as the input; the format follows the extension).
+    /// Vertices per chunk when a binary PLY is streamed (default 1,048,576; smaller values are
+    /// for tests).
+    #[arg(long, hide = true, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    chunk: Option<u64>,
     #[arg(short, long, value_name = "OUTPUT")]
     output: PathBuf,
 }
@@ -118,19 +122,29 @@ fn sequence(lattices: &[Lattice], paths: &[PathBuf]) -> Result<Sequence> {
 
 fn apply_mesh(a: &ApplyArgs, lattices: &[Lattice], seq: &Sequence, to: MeshFormat) -> Result<()> {
     require_dim(seq, &a.lattices, 3, "a mesh")?;
-    let options = ApplyMeshOptions {
+    let mut options = ApplyMeshOptions {
         jacobian: a.jacobian,
         preserve_volume: a.preserve_volume,
         ..Default::default()
     };
+    if let Some(chunk) = a.chunk {
+        options.chunk = chunk as usize;
+    }
     // A binary PLY to PLY deformation streams, in bounded memory.
     if let Some(stream) = open_stream(&a.input, to, &options)? {
         let bar = vertex_bar(stream.vertices());
+        let mut vertices = 0;
         write_atomic_with(&a.output, |out| {
-            apply_mesh_stream(lattices, stream, out, &options, &|n| bar.inc(n as u64))?;
+            vertices = apply_mesh_stream(lattices, stream, out, &options, &|n| bar.inc(n as u64))?
+                .vertices;
             Ok(())
         })?;
         bar.finish_and_clear();
+        say!(
+            "streamed {vertices} vertices in {} chunks → {}",
+            vertices.div_ceil(options.chunk),
+            a.output.display()
+        );
         return Ok(());
     }
     let mut mesh = read_mesh(&a.input)?;
