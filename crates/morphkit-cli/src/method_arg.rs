@@ -1,7 +1,10 @@
-//! The `--method` argument of `warp`, `morph` and `average`: the names of
-//! [`morphkit::warp::Method`], with their help texts.
+//! The image-warp arguments shared by subcommands: `--method` of `warp`, `morph` and
+//! `average` (the names of [`morphkit::warp::Method`], with their help texts) and `--interp`
+//! of `warp` and `ffd apply`.
 
 use clap::builder::{PossibleValue, PossibleValuesParser};
+use clap::ValueEnum;
+use morphkit::raster::Interpolation;
 use morphkit::warp::Method;
 
 /// Accepts the names of [`Method::from_name`].
@@ -23,4 +26,23 @@ pub fn parser() -> PossibleValuesParser {
 pub fn method(name: Option<&str>, regularization: f64) -> Method {
     name.and_then(|n| Method::from_name(n, regularization))
         .unwrap_or_default()
+}
+
+/// `--interp`: how the input is sampled.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Interp {
+    Nearest,
+    Bilinear,
+    Bicubic,
+}
+
+impl Interp {
+    /// The library's interpolation.
+    pub fn interpolation(self) -> Interpolation {
+        match self {
+            Interp::Nearest => Interpolation::Nearest,
+            Interp::Bilinear => Interpolation::Bilinear,
+            Interp::Bicubic => Interpolation::Bicubic,
+        }
+    }
 }

@@ -2,6 +2,7 @@
 //! deform the image by moving a polygon cage (`--cage`, `--to-cage`).
 
 use crate::failure::bad_input;
+use crate::method_arg::Interp;
 use crate::output::{check_not_input, write_atomic};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
@@ -10,7 +11,7 @@ use morphkit::map_image;
 use morphkit::points::read_points;
 use morphkit::raster::draw::{draw_polygon, overlay_color};
 use morphkit::raster::io::{encode_image, output_format, read_image};
-use morphkit::raster::{Image, Interpolation, Sample};
+use morphkit::raster::{Image, Sample};
 use morphkit::warp::{
     ControlPointWarp, ControlPoints, Method, Outside, PiecewiseAffine, Warp, WarpSettings,
     WarpWarning,
@@ -90,13 +91,6 @@ pub struct Args {
     /// Output image; the format follows the extension.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Interp {
-    Nearest,
-    Bilinear,
-    Bicubic,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -202,7 +196,7 @@ pub fn run(args: Args) -> Result<()> {
         )));
     }
     let settings = WarpSettings {
-        interpolation: interpolation(args.interp),
+        interpolation: args.interp.interpolation(),
         antialias: args.antialias,
         tolerance: args.tolerance,
         add_alpha: outside == Outside::Transparent,
@@ -247,14 +241,6 @@ fn check_tolerance(tolerance: f64) -> Result<()> {
         Err(bad_input(format!(
             "--tolerance {tolerance}: expected a positive number of pixels"
         )))
-    }
-}
-
-fn interpolation(interp: Interp) -> Interpolation {
-    match interp {
-        Interp::Nearest => Interpolation::Nearest,
-        Interp::Bilinear => Interpolation::Bilinear,
-        Interp::Bicubic => Interpolation::Bicubic,
     }
 }
 
@@ -329,7 +315,7 @@ fn run_cage(args: &Args, rest_path: &PathBuf, moved_path: &PathBuf) -> Result<()
         );
     }
     let settings = WarpSettings {
-        interpolation: interpolation(args.interp),
+        interpolation: args.interp.interpolation(),
         antialias: args.antialias,
         tolerance: args.tolerance,
         add_alpha: true,

@@ -192,22 +192,13 @@ pub fn run(args: Args) -> Result<()> {
         let (r, g, b) = (px[0], px[1], px[2]);
         (px[0], px[1], px[2]) = (255 - b / 2, g, 255 - r / 3); // a different palette
     }
-    let mut frames = Vec::new();
-    sequence(
-        &AnyImage::U8(grid_image.clone()),
-        &AnyImage::U8(target),
-        &src,
-        &dst,
-        &frame_times(16),
+    let frames = morph_frames(
+        [&AnyImage::U8(grid_image.clone()), &AnyImage::U8(target)],
+        [&src, &dst],
+        16,
         Method::ThinPlateSpline {
             regularization: 0.0,
         },
-        &WarpSettings::default(),
-        &mut |_, frame| {
-            frames.push(frame);
-            Ok::<(), anyhow::Error>(())
-        },
-        &morphkit::progress::silent,
     )?;
     let file = "morph.gif";
     let caption = "a morph from the grid to its warped, recoloured copy: points interpolated, both images warped (thin-plate spline) and cross-dissolved, 16 frames".to_string();
@@ -283,6 +274,32 @@ pub fn run(args: Args) -> Result<()> {
         index.display()
     );
     Ok(())
+}
+
+/// The `n` frames of a morph between two images with their points, in memory (the demo's
+/// GIFs are small).
+fn morph_frames(
+    images: [&AnyImage; 2],
+    points: [&[Point2]; 2],
+    n: usize,
+    method: Method,
+) -> Result<Vec<AnyImage>> {
+    let mut frames = Vec::new();
+    sequence(
+        images[0],
+        images[1],
+        points[0],
+        points[1],
+        &frame_times(n),
+        method,
+        &WarpSettings::default(),
+        &mut |_, frame| {
+            frames.push(frame);
+            Ok::<(), anyhow::Error>(())
+        },
+        &morphkit::progress::silent,
+    )?;
+    Ok(frames)
 }
 
 /// A white image with a black grid and two colour bands, and control points that push the

@@ -5,11 +5,10 @@
 use anyhow::Result;
 use morphkit::landmarks::{self, Scheme};
 use morphkit::morph::align::align_to_eyes;
-use morphkit::morph::{frame_times, sequence};
 use morphkit::raster::io::decode_image;
 use morphkit::raster::resize::resize;
 use morphkit::raster::{AnyImage, Image, Interpolation};
-use morphkit::warp::{Method, WarpSettings};
+use morphkit::warp::Method;
 
 const ASTRONAUT: &[u8] = include_bytes!("../../../morphkit/tests/data/landmarks/astronaut.png");
 const HOPPER: &[u8] = include_bytes!("../../../morphkit/tests/data/landmarks/grace_hopper.jpg");
@@ -44,20 +43,11 @@ pub fn portraits() -> Result<(Image<u8>, Vec<AnyImage>)> {
             SIZE,
         )?);
     }
-    let mut frames = Vec::new();
-    sequence(
-        &aligned[0].0,
-        &aligned[1].0,
-        &aligned[0].1,
-        &aligned[1].1,
-        &frame_times(24),
+    let frames = super::morph_frames(
+        [&aligned[0].0, &aligned[1].0],
+        [&aligned[0].1, &aligned[1].1],
+        24,
         Method::PiecewiseAffine,
-        &WarpSettings::default(),
-        &mut |_, frame| {
-            frames.push(frame);
-            Ok::<(), anyhow::Error>(())
-        },
-        &morphkit::progress::silent,
     )?;
     Ok((super::side_by_side(&[&overlays[0], &overlays[1]]), frames))
 }

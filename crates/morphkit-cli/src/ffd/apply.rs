@@ -2,10 +2,10 @@
 
 use super::{kind_of, InputKind};
 use crate::failure::bad_input;
+use crate::method_arg::Interp;
 use crate::output::{check_not_input, write_atomic, write_atomic_with};
 use crate::progress::vertex_bar;
 use anyhow::{Context, Result};
-use clap::ValueEnum;
 use morphkit::ffd::apply_mesh::open_stream;
 use morphkit::ffd::image_warp::{fold_count, warp_image};
 use morphkit::ffd::lattice_file::read_lattice;
@@ -14,7 +14,6 @@ use morphkit::ffd::{Ffd, Lattice, Sequence};
 use morphkit::mesh::{encode_mesh, read_mesh, MeshFormat, WriteOptions};
 use morphkit::points::{format_points, read_points, PointFormat};
 use morphkit::raster::io::{encode_image, read_image};
-use morphkit::raster::Interpolation;
 use morphkit::Point2;
 use std::path::{Path, PathBuf};
 
@@ -54,12 +53,6 @@ pub struct ApplyArgs {
     output: PathBuf,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Interp {
-    Nearest,
-    Bilinear,
-    Bicubic,
-}
 fn require_dim(seq: &Sequence, paths: &[PathBuf], dim: usize, what: &str) -> Result<()> {
     for (f, p) in seq.stages.iter().zip(paths) {
         if f.dim() != dim {
@@ -220,11 +213,7 @@ fn apply_image(a: &ApplyArgs, seq: &Sequence) -> Result<()> {
             "warning: the lattice folds the image over itself (det J ≤ 0 at {folds} of the points of a 4-pixel grid; smallest det J {min_det:.3})"
         );
     }
-    let interpolation = match a.interp {
-        Interp::Nearest => Interpolation::Nearest,
-        Interp::Bilinear => Interpolation::Bilinear,
-        Interp::Bicubic => Interpolation::Bicubic,
-    };
+    let interpolation = a.interp.interpolation();
     let out = morphkit::map_image!(&image, img => {
         warp_image(seq, img, interpolation, a.tolerance, a.antialias)?.0
     });
