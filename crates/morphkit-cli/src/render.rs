@@ -40,9 +40,9 @@ pub struct Args {
 /// render`.
 #[derive(clap::Args)]
 pub struct View {
-    /// Image size in pixels.
-    #[arg(long, default_value = "512x512", value_name = "WxH")]
-    size: String,
+    /// Image size in pixels [default: 512x512; `face render --fit`: the photo's size].
+    #[arg(long, value_name = "WxH")]
+    size: Option<String>,
     /// Turn about the vertical axis, degrees (positive turns the front to the right).
     #[arg(
         long,
@@ -86,14 +86,9 @@ pub struct View {
         allow_hyphen_values = true
     )]
     lights: Vec<String>,
-    /// Ambient RGB intensity.
-    #[arg(
-        long,
-        default_value = "0.3,0.3,0.3",
-        value_name = "R,G,B",
-        allow_hyphen_values = true
-    )]
-    ambient: String,
+    /// Ambient RGB intensity [default: 0.3,0.3,0.3; `face render --fit`: the fitted one].
+    #[arg(long, value_name = "R,G,B", allow_hyphen_values = true)]
+    ambient: Option<String>,
     /// Phong specular strength k_s (≥ 0).
     #[arg(
         long,
@@ -204,9 +199,31 @@ pub fn run(a: Args) -> Result<()> {
     )
 }
 
+impl View {
+    /// (yaw, pitch, roll) in degrees.
+    pub fn turn_deg(&self) -> [f64; 3] {
+        [self.yaw, self.pitch, self.roll]
+    }
+
+    /// The size, if `--size` was given.
+    pub fn size_given(&self) -> Result<Option<(usize, usize)>> {
+        self.size.as_deref().map(parse_size).transpose()
+    }
+
+    /// Whether `--light` or `--ambient` was given (they replace a fitted light).
+    pub fn light_given(&self) -> bool {
+        !self.lights.is_empty() || self.ambient.is_some()
+    }
+
+    /// N of `--supersample`.
+    pub fn supersample(&self) -> usize {
+        self.supersample
+    }
+}
+
 /// The checked options of a [`View`].
 pub struct Prepared {
-    illumination: Illumination,
+    pub illumination: Illumination,
     options: RenderOptions,
     framing: morphkit::render::View,
 }
@@ -215,7 +232,7 @@ impl View {
     /// Checks every option and turns them into the renderer's.
     pub fn prepare(&self) -> Result<Prepared> {
         let a = self;
-        let (width, height) = parse_size(&a.size)?;
+        let (width, height) = parse_size(a.size.as_deref().unwrap_or("512x512"))?;
         if !(a.fov > 0.0 && a.fov < 180.0) {
             return Err(bad_input(format!(
                 "--fov {}: expected degrees between 0 and 180",
@@ -246,8 +263,12 @@ impl View {
                 parse_triple(&a.background, "--background", Some((0.0, 1.0)))?.map(|c| c as f32),
             )
         };
-        let ambient =
-            parse_triple(&a.ambient, "--ambient", Some((0.0, f64::MAX)))?.map(|c| c as f32);
+        let ambient = parse_triple(
+            a.ambient.as_deref().unwrap_or("0.3,0.3,0.3"),
+            "--ambient",
+            Some((0.0, f64::MAX)),
+        )?
+        .map(|c| c as f32);
         let lights = if a.lights.is_empty() {
             Illumination::default().lights
         } else {

@@ -12,9 +12,11 @@ use std::path::Path;
 
 mod attribute;
 mod build;
+mod fit;
 mod import_bfm;
 mod info;
 mod project;
+mod render_fit;
 mod sample;
 mod synth;
 
@@ -29,6 +31,8 @@ mod synth;
   morphkit face attribute model.safetensors --faces faces/ --labels faces/labels.csv --column smile -o smile.json
   morphkit face edit model.safetensors --coeffs c7.json --attribute smile.json --amount 2 -o smiling.ply
   morphkit face import-bfm model2019_bfm.h5 -o bfm.safetensors
+  morphkit face fit model.safetensors photo.jpg -o fit.json --overlay check.png
+  morphkit face render model.safetensors --fit fit.json --yaw 30 --composite photo.jpg -o turned.png
 
 Coefficients are in standard deviations (prior exp(-|α|²/2)); coefficient files are JSON
 {\"shape\": [...], \"color\": [...]} (plus \"expression\": [...] for a model with an
@@ -47,6 +51,7 @@ enum Command {
     Project(project::ProjectArgs),
     Attribute(attribute::AttributeArgs),
     Edit(attribute::EditArgs),
+    Fit(fit::FitArgs),
     Render(sample::RenderArgs),
     ImportBfm(import_bfm::ImportBfmArgs),
 }
@@ -60,6 +65,7 @@ pub fn run(args: Args) -> Result<()> {
         Command::Project(a) => project::project(a),
         Command::Attribute(a) => attribute::attribute(a),
         Command::Edit(a) => attribute::edit(a),
+        Command::Fit(a) => fit::fit(a),
         Command::Render(a) => sample::render_face(a),
         Command::ImportBfm(a) => import_bfm::import_bfm(a),
     }

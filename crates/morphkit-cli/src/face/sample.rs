@@ -34,7 +34,13 @@ pub struct SampleArgs {
 #[command(after_help = "Examples:
   morphkit face render model.safetensors -o mean.png
   morphkit face render model.safetensors --sigma 1 --seed 7 --yaw 25 --light 1,1,1 --shadows -o face.png
-  morphkit face render model.safetensors --coeffs c.json --supersample 3 -o fit.png")]
+  morphkit face render model.safetensors --coeffs c.json --supersample 3 -o fit.png
+  morphkit face render model.safetensors --fit fit.json --yaw 30 --composite photo.jpg -o turned.png
+  morphkit face render model.safetensors --fit fit.json --attribute smile.json --amount 2 --texture model -o smile.png
+
+With --fit (a `face fit` result) the face is drawn as the fit saw it, in an image of the photo's
+size (unless --size): --yaw/--pitch/--roll turn it further about its centre, --light/--ambient
+replace the fitted light, and --composite draws it into the photo with a soft edge.")]
 pub struct RenderArgs {
     model: PathBuf,
     /// Random seed for the coefficients.
@@ -46,6 +52,29 @@ pub struct RenderArgs {
     /// Render the face with these coefficients.
     #[arg(long, value_name = "C.json", conflicts_with_all = ["seed", "sigma"])]
     coeffs: Option<PathBuf>,
+    /// Render a fitted face (`face fit`'s FIT.json): its coefficients, camera and light.
+    #[arg(long, value_name = "FIT.json", conflicts_with_all = ["seed", "sigma", "coeffs"])]
+    fit: Option<PathBuf>,
+    /// Change the fitted face along an attribute direction (`face attribute`).
+    #[arg(long, value_name = "DIR.json", requires = "fit")]
+    attribute: Option<PathBuf>,
+    /// How far along --attribute, in label units.
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "A",
+        allow_hyphen_values = true
+    )]
+    amount: f64,
+    /// With --fit: the colours read from the photo (extracted) or the model's fitted colours.
+    #[arg(long, value_enum, default_value_t = super::render_fit::TextureArg::Extracted)]
+    texture: super::render_fit::TextureArg,
+    /// With --fit: draw the face into this photo (the fitted one, usually).
+    #[arg(long, value_name = "PHOTO", requires = "fit")]
+    composite: Option<PathBuf>,
+    /// Width of the soft edge of --composite, pixels (default: 1.5 % of the shorter side).
+    #[arg(long, value_name = "PX")]
+    feather: Option<f64>,
     /// Output image; its extension chooses the format.
     #[arg(short, long = "output", value_name = "FACE.png")]
     output: PathBuf,
@@ -78,6 +107,21 @@ pub fn sample(a: SampleArgs) -> Result<()> {
 }
 
 pub fn render_face(a: RenderArgs) -> Result<()> {
+    if let Some(fit) = &a.fit {
+        return super::render_fit::render_fit(
+            &super::render_fit::FitRender {
+                model: &a.model,
+                fit,
+                attribute: a.attribute.as_deref(),
+                amount: a.amount,
+                texture: a.texture,
+                composite: a.composite.as_deref(),
+                feather: a.feather,
+                output: &a.output,
+            },
+            &a.view,
+        );
+    }
     let prepared = a.view.prepare()?;
     morphkit::raster::io::output_format(&a.output)?;
     check_face_inputs(&a.output, &a.model, a.coeffs.as_deref(), a.sigma)?;

@@ -20,6 +20,7 @@
 //! | [`model_file`] | the model file (safetensors) |
 //! | [`attributes`] | attribute directions ΔS, ΔT from labelled faces (labels CSV, direction JSON) |
 //! | [`variance_chart`] | the chart (SVG) of the variance explained by the first k components |
+//! | [`fit`] | fitting the model to photos: landmarks, camera, shape, light, texture |
 //! | [`bfm`] | import of a Basel Face Model 2017/2019 `.h5` file, with its expression basis |
 //!
 //! Units: shapes are in the units of the meshes (the synthetic faces: cm; an imported Basel
@@ -33,6 +34,7 @@
 pub mod attributes;
 pub mod bfm;
 pub mod build;
+pub mod fit;
 pub mod model;
 pub mod model_file;
 pub mod pca;

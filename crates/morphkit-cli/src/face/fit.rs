@@ -1,0 +1,422 @@
+//! `morphkit face fit`: the model fitted to one or more photos of one face.
+
+use super::{load_model, write_mesh_file};
+use crate::failure::bad_input;
+use crate::output::{check_not_input, write_atomic};
+use anyhow::{Context, Result};
+use clap::ValueEnum;
+use morphkit::face::fit::face_fit::FaceFit;
+use morphkit::face::fit::loss_chart::loss_chart;
+use morphkit::face::fit::{
+    composite, fit_face, fit_to_json, rerender, CameraKind, Correspondence, FitInput, FitOptions,
+    FitProvenance, LandmarkMap, Photo, Rerender,
+};
+use morphkit::face::FaceModel;
+use morphkit::geom::Point2;
+use morphkit::landmarks::models::sha256_hex;
+use morphkit::points::read_points;
+use morphkit::raster::draw::draw_line;
+use morphkit::raster::image::{AnyImage, Image};
+use morphkit::raster::io::{encode_image, output_format, read_image};
+use std::path::{Path, PathBuf};
+
+/// Fit the model to a photo (or several photos of one face): camera and shape from the
+/// landmarks, then light and colour from the photo, then the face's texture.
+#[derive(clap::Args)]
+#[command(after_help = "\
+Examples:
+  morphkit face fit model.safetensors photo.jpg -o fit.json --overlay check.png
+  morphkit face fit model.safetensors photo.jpg --landmarks photo.pts --landmark-map ibug68 -o fit.json
+  morphkit face fit model.safetensors --image a.jpg --landmarks a.pts --image b.jpg --landmarks b.pts -o fit.json
+  morphkit face render model.safetensors --fit fit.json --yaw 30 --composite photo.jpg -o turned.png
+
+Without --landmarks the landmarks are found in the photo (morphkit landmarks). A fit whose
+final landmark error (RMS) exceeds --max-error says so and exits 1 without writing, unless
+--force (then FIT.json says \"converged\": false). FIT.json's fields are in the README.
+
+Stage `full` (analysis-by-synthesis: shape, colour, camera and light refined together against
+the image residual) is not built yet; `landmarks`, the default, fits the camera and shape to
+the landmarks, then light and colour coefficients to the photo by linear least squares.")]
+pub struct FitArgs {
+    /// The model file (safetensors).
+    model: PathBuf,
+    /// The photo (or give photos with --image).
+    image: Option<PathBuf>,
+    /// More photos of the same face (shared shape and colour; camera and light per photo).
+    #[arg(long = "image", value_name = "IMAGE")]
+    images: Vec<PathBuf>,
+    /// Landmark files (.pts, .csv, .txt, .json), one per photo in order; photos without one
+    /// get automatic landmarks.
+    #[arg(long = "landmarks", value_name = "L.pts")]
+    landmarks: Vec<PathBuf>,
+    /// Which model vertex each landmark is: mediapipe468, ibug68 or a MAP.json file.
+    /// Default: by the number of points (468 or 68).
+    #[arg(long, value_name = "MAP")]
+    landmark_map: Option<String>,
+    /// Which stages to run.
+    #[arg(long, value_enum, default_value_t = StageArg::Landmarks)]
+    stage: StageArg,
+    /// Rounds of the landmark fit.
+    #[arg(long, default_value_t = 10, value_name = "N")]
+    iterations: usize,
+    /// Use at most K shape, expression and colour components.
+    #[arg(long, value_name = "K")]
+    components: Option<usize>,
+    /// Weight of the prior (1: the Bayesian weight for the landmark noise).
+    #[arg(long, default_value_t = 1.0, value_name = "W")]
+    prior: f64,
+    /// Landmark noise in pixels (default: 1 % of the landmarks' bounding-box diagonal).
+    #[arg(long, value_name = "PX")]
+    landmark_noise: Option<f64>,
+    /// Camera model.
+    #[arg(long, value_enum, default_value_t = CameraArg::Orthographic)]
+    camera: CameraArg,
+    /// Focal length in pixels of the perspective camera (default 1.2 × the longer side).
+    #[arg(long, value_name = "PX")]
+    focal: Option<f64>,
+    /// Largest acceptable final landmark RMS error, as a fraction of the landmarks'
+    /// bounding-box diagonal.
+    #[arg(long, default_value_t = 0.05, value_name = "FRACTION")]
+    max_error: f64,
+    /// Write the fit even if its landmark error exceeds --max-error (marked in FIT.json).
+    #[arg(long)]
+    force: bool,
+    /// The fit file.
+    #[arg(short, long = "output", value_name = "FIT.json")]
+    output: PathBuf,
+    /// The fitted face (model coordinates, model colours) as a mesh.
+    #[arg(long, value_name = "OUT.ply")]
+    mesh: Option<PathBuf>,
+    /// The fitted face with the texture read from the photo(s).
+    #[arg(long, value_name = "OUT.ply")]
+    texture: Option<PathBuf>,
+    /// The first photo with the fitted face drawn over it and the landmarks (green: given,
+    /// red: fitted).
+    #[arg(long, value_name = "OUT.png")]
+    overlay: Option<PathBuf>,
+    /// |photo − fitted face| × 4 where the face covers the first photo.
+    #[arg(long, value_name = "OUT.png")]
+    residual: Option<PathBuf>,
+    /// The losses per iteration (SVG).
+    #[arg(long, value_name = "LOSS.svg")]
+    plot: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum StageArg {
+    /// Camera and shape from the landmarks, light and colour from the photo.
+    Landmarks,
+    /// Analysis-by-synthesis (not built yet).
+    Full,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum CameraArg {
+    Orthographic,
+    Perspective,
+}
+
+/// One photo with its landmarks.
+struct Input {
+    path: PathBuf,
+    image: AnyImage,
+    photo: Photo,
+    points: Vec<Point2>,
+    correspondences: Vec<Correspondence>,
+}
+
+pub fn fit(a: FitArgs) -> Result<()> {
+    // Arguments first, before any work.
+    if a.stage == StageArg::Full {
+        return Err(bad_input(
+            "--stage full (analysis-by-synthesis) is not built yet; use --stage landmarks, which fits camera, shape, light and colour",
+        ));
+    }
+    let photos: Vec<PathBuf> = a.image.iter().chain(&a.images).cloned().collect();
+    if photos.is_empty() {
+        return Err(bad_input("no photo: give IMAGE or --image"));
+    }
+    if a.landmarks.len() > photos.len() {
+        return Err(bad_input(format!(
+            "{} --landmarks files for {} photos",
+            a.landmarks.len(),
+            photos.len()
+        )));
+    }
+    if !(a.prior.is_finite() && a.prior >= 0.0) {
+        return Err(bad_input(format!(
+            "--prior {}: expected a number ≥ 0",
+            a.prior
+        )));
+    }
+    if !(a.max_error.is_finite() && a.max_error > 0.0) {
+        return Err(bad_input(format!(
+            "--max-error {}: expected a fraction > 0",
+            a.max_error
+        )));
+    }
+    if a.iterations == 0 {
+        return Err(bad_input("--iterations 0: expected at least 1"));
+    }
+    if let Some(f) = a.focal {
+        if !(f.is_finite() && f > 0.0) {
+            return Err(bad_input(format!("--focal {f}: expected pixels > 0")));
+        }
+    }
+    let mut inputs_paths: Vec<&Path> = vec![&a.model];
+    inputs_paths.extend(photos.iter().map(PathBuf::as_path));
+    inputs_paths.extend(a.landmarks.iter().map(PathBuf::as_path));
+    check_not_input(&a.output, &inputs_paths)?;
+    for p in [&a.mesh, &a.texture, &a.overlay, &a.residual, &a.plot]
+        .into_iter()
+        .flatten()
+    {
+        check_not_input(p, &inputs_paths)?;
+    }
+    for p in [&a.overlay, &a.residual].into_iter().flatten() {
+        output_format(p)?;
+    }
+    let model = load_model(&a.model)?;
+    let map = match &a.landmark_map {
+        None => None,
+        Some(name) => Some(match name.parse::<LandmarkMap>() {
+            Ok(m) => m,
+            Err(_) => {
+                let text = std::fs::read_to_string(name)
+                    .map_err(|e| bad_input(format!("--landmark-map {name}: not mediapipe468 or ibug68, and cannot read it as a MAP.json file: {e}")))?;
+                LandmarkMap::from_json(&text, name)?
+            }
+        }),
+    };
+    let mut inputs = Vec::with_capacity(photos.len());
+    for (k, path) in photos.iter().enumerate() {
+        let image = read_image(path)?;
+        let photo = Photo::from_image(&image);
+        let (points, given) = match a.landmarks.get(k) {
+            Some(l) => (read_points(l)?, true),
+            None => (
+                crate::face_points::points_of(&image, path, None, "--landmarks")?.0,
+                false,
+            ),
+        };
+        let name = if given {
+            a.landmarks[k].display().to_string()
+        } else {
+            format!("the landmarks found in {}", path.display())
+        };
+        let this_map = match &map {
+            Some(m) if given => m.clone(),
+            _ => match points.len() {
+                468 => LandmarkMap::MediaPipe468,
+                68 => LandmarkMap::Ibug68,
+                n => {
+                    return Err(bad_input(format!(
+                        "{name}: {n} points; without --landmark-map only 468 (mediapipe468) or 68 (ibug68) are known"
+                    )))
+                }
+            },
+        };
+        let correspondences = this_map
+            .resolve(&model, points.len())
+            .with_context(|| name.clone())?;
+        inputs.push(Input {
+            path: path.clone(),
+            image,
+            photo,
+            points,
+            correspondences,
+        });
+    }
+    let options = FitOptions {
+        landmarks: morphkit::face::fit::LandmarkFitOptions {
+            camera: match a.camera {
+                CameraArg::Orthographic => CameraKind::Orthographic,
+                CameraArg::Perspective => CameraKind::Perspective { focal_px: a.focal },
+            },
+            rounds: a.iterations,
+            components: a.components,
+            prior: a.prior,
+            landmark_sigma_px: a.landmark_noise,
+        },
+        light: morphkit::face::fit::light_fit::LightFitOptions {
+            components: a.components,
+            prior: a.prior,
+            ..Default::default()
+        },
+    };
+    let fit_inputs: Vec<FitInput> = inputs
+        .iter()
+        .map(|i| FitInput {
+            photo: &i.photo,
+            points: &i.points,
+            correspondences: &i.correspondences,
+        })
+        .collect();
+    let fit = fit_face(&model, &fit_inputs, &options)?;
+
+    // Converged? The landmark error against the face's size in each photo.
+    let mut worst: Option<String> = None;
+    for (k, (v, i)) in fit.views.iter().zip(&inputs).enumerate() {
+        let limit = a.max_error * diagonal(&i.points, &i.correspondences);
+        if !(v.landmark_error.rms_px <= limit) {
+            worst = Some(format!(
+                "photo {} ({}): landmark error {:.2} px RMS exceeds --max-error {} ({limit:.2} px)",
+                k + 1,
+                i.path.display(),
+                v.landmark_error.rms_px,
+                a.max_error
+            ));
+        }
+    }
+    if let Some(w) = &worst {
+        if !a.force {
+            anyhow::bail!(
+                "the fit did not converge: {w}; nothing written (--force writes it anyway)"
+            );
+        }
+        eprintln!("warning: the fit did not converge: {w}; written because of --force");
+    }
+    let provenance = FitProvenance {
+        model_file: a.model.display().to_string(),
+        model_sha256: sha256_hex(&std::fs::read(&a.model)?),
+        model_vertices: model.num_vertices(),
+        landmark_map: inputs_map_name(&map, &inputs),
+        images: inputs
+            .iter()
+            .map(|i| i.path.display().to_string())
+            .collect(),
+        converged: worst.is_none(),
+        forced: worst.is_some(),
+    };
+    write_atomic(&a.output, fit_to_json(&fit, &provenance).as_bytes())?;
+    let face = model.instance(&fit.coefficients)?;
+    if let Some(p) = &a.mesh {
+        write_mesh_file(&face, p)?;
+    }
+    if let Some(p) = &a.texture {
+        let mut textured = face.clone();
+        textured.colors = fit.texture.colors.clone();
+        write_mesh_file(&textured, p)?;
+    }
+    if a.overlay.is_some() || a.residual.is_some() {
+        let first = &inputs[0];
+        let drawn = rerender(&face, &fit.views[0], &Rerender::default())?;
+        if let Some(p) = &a.overlay {
+            let img = overlay(&first.image, &drawn.image, first, &fit, &model)?;
+            write_atomic(p, &encode_image(&AnyImage::U8(img), p)?)?;
+        }
+        if let Some(p) = &a.residual {
+            let img = residual(&first.photo, &drawn.image);
+            write_atomic(p, &encode_image(&AnyImage::U8(img), p)?)?;
+        }
+    }
+    if let Some(p) = &a.plot {
+        write_atomic(p, loss_chart(&fit.stages).as_bytes())?;
+    }
+    for (k, v) in fit.views.iter().enumerate() {
+        let [yaw, pitch, roll] = v.camera.euler_deg();
+        say!(
+            "photo {}: landmark error {:.2} px RMS ({:.2} mean, {:.2} max), colour error {:.3} RMS, yaw {yaw:.1}° pitch {pitch:.1}° roll {roll:.1}°",
+            k + 1,
+            v.landmark_error.rms_px,
+            v.landmark_error.mean_px,
+            v.landmark_error.max_px,
+            v.photometric_rms
+        );
+    }
+    let times: Vec<String> = fit
+        .stages
+        .iter()
+        .map(|s| format!("{} {:.1} ms", s.name, s.seconds * 1e3))
+        .collect();
+    say!("wrote {} ({})", a.output.display(), times.join(", "));
+    Ok(())
+}
+
+fn inputs_map_name(map: &Option<LandmarkMap>, inputs: &[Input]) -> String {
+    match map {
+        Some(m) => m.name().to_string(),
+        None => match inputs.first().map(|i| i.points.len()) {
+            Some(68) => "ibug68".into(),
+            _ => "mediapipe468".into(),
+        },
+    }
+}
+
+fn diagonal(points: &[Point2], corr: &[Correspondence]) -> f64 {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for c in corr {
+        let p = points[c.point];
+        lo = [lo[0].min(p.x), lo[1].min(p.y)];
+        hi = [hi[0].max(p.x), hi[1].max(p.y)];
+    }
+    ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt()
+}
+
+fn rgb8(img: &AnyImage) -> Image<u8> {
+    let rgb = morphkit::landmarks::Rgb8::from_image(img);
+    Image {
+        width: rgb.width,
+        height: rgb.height,
+        channels: 3,
+        data: rgb.data,
+    }
+}
+
+/// The photo, the fitted face at 60 % over it, the given landmarks (green) and the fitted
+/// ones (red) as small crosses.
+fn overlay(
+    photo: &AnyImage,
+    drawn: &Image<u8>,
+    input: &Input,
+    fit: &FaceFit,
+    model: &FaceModel,
+) -> Result<Image<u8>> {
+    let mut faded = drawn.clone();
+    for px in faded.data.chunks_exact_mut(4) {
+        px[3] = (px[3] as f32 * 0.6) as u8;
+    }
+    let mut img = composite(&rgb8(photo), &faded, 0.0)?;
+    let shape = model.instance(&fit.coefficients)?;
+    let cross = |img: &mut Image<u8>, p: Point2, colour: &[f32]| {
+        let r = (img.width.max(img.height) as f64 / 400.0).max(1.5);
+        draw_line(
+            img,
+            Point2::new(p.x - r, p.y),
+            Point2::new(p.x + r, p.y),
+            colour,
+        );
+        draw_line(
+            img,
+            Point2::new(p.x, p.y - r),
+            Point2::new(p.x, p.y + r),
+            colour,
+        );
+    };
+    for (c, &v) in input
+        .correspondences
+        .iter()
+        .zip(&fit.views[0].landmark_vertices)
+    {
+        cross(&mut img, input.points[c.point], &[0.0, 255.0, 0.0]);
+        let [u, w] = fit.views[0].camera.project(shape.positions[v as usize]);
+        cross(&mut img, Point2::new(u, w), &[255.0, 0.0, 0.0]);
+    }
+    Ok(img)
+}
+
+/// |photo − drawn| × 4 where the face is drawn, the photo at a quarter brightness elsewhere.
+fn residual(photo: &Photo, drawn: &Image<u8>) -> Image<u8> {
+    let mut out = Image::<u8>::new(photo.width, photo.height, 3);
+    for (i, p) in photo.rgb.iter().enumerate() {
+        let d = &drawn.data[4 * i..4 * i + 4];
+        for c in 0..3 {
+            out.data[3 * i + c] = if d[3] > 0 {
+                ((p[c] - d[c] as f32 / 255.0).abs() * 4.0 * 255.0).min(255.0) as u8
+            } else {
+                (p[c] * 64.0) as u8
+            };
+        }
+    }
+    out
+}

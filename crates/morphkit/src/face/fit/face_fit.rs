@@ -1,0 +1,191 @@
+//! The whole fit of the model to one or more photos of one face: stage 1 ([`fit_landmarks`]:
+//! cameras and shape), the light and the colour coefficients ([`fit_light_and_color`], per
+//! photo; with several photos the colour coefficients of the first), and the texture
+//! ([`extract_texture`]; with several photos, per vertex the weighted mean of what each photo
+//! shows).
+//!
+//! Analysis-by-synthesis proper — refining shape, colour, camera and light together against
+//! the image residual through the renderer — is not part of it yet (see the README).
+
+use super::camera::FitCamera;
+use super::landmark_fit::{fit_landmarks, LandmarkFitOptions, LandmarkView, ReprojectionError};
+use super::landmark_map::Correspondence;
+use super::light_fit::{fit_light_and_color, LightFitOptions};
+use super::photo::Photo;
+use super::texture::{extract_texture, Texture};
+use super::visibility::{vertex_views, VertexViews};
+use crate::face::{Coefficients, FaceError, FaceModel};
+use crate::geom::Point2;
+use crate::mesh::vertex_normals::vertex_normals;
+use crate::mesh::Mesh;
+use crate::render::Illumination;
+use std::time::Instant;
+
+/// One photo and its landmarks.
+#[derive(Clone, Copy, Debug)]
+pub struct FitInput<'a> {
+    pub photo: &'a Photo,
+    pub points: &'a [Point2],
+    pub correspondences: &'a [Correspondence],
+}
+
+/// Options of [`fit_face`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FitOptions {
+    pub landmarks: LandmarkFitOptions,
+    pub light: LightFitOptions,
+}
+
+/// What was fitted for one photo.
+#[derive(Clone, Debug)]
+pub struct ViewFit {
+    pub width: usize,
+    pub height: usize,
+    pub camera: FitCamera,
+    pub illumination: Illumination,
+    pub landmark_error: ReprojectionError,
+    /// RMS colour difference model − photo at the visible vertices (colour units, 0–1).
+    pub photometric_rms: f64,
+    /// The model vertex of each landmark at the end (contour landmarks re-assigned).
+    pub landmark_vertices: Vec<u32>,
+}
+
+/// One stage's report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stage {
+    pub name: &'static str,
+    pub iterations: usize,
+    pub seconds: f64,
+    /// The stage's loss after each iteration.
+    pub losses: Vec<f64>,
+}
+
+/// The result of [`fit_face`].
+#[derive(Clone, Debug)]
+pub struct FaceFit {
+    pub coefficients: Coefficients,
+    pub views: Vec<ViewFit>,
+    /// Per-vertex colours read from the photos, illumination divided out.
+    pub texture: Texture,
+    pub stages: Vec<Stage>,
+}
+
+/// Fits `model` to the photos (see the module docs).
+pub fn fit_face(
+    model: &FaceModel,
+    inputs: &[FitInput],
+    options: &FitOptions,
+) -> Result<FaceFit, FaceError> {
+    let t = Instant::now();
+    let views: Vec<LandmarkView> = inputs
+        .iter()
+        .map(|i| LandmarkView {
+            points: i.points,
+            correspondences: i.correspondences,
+            width: i.photo.width,
+            height: i.photo.height,
+        })
+        .collect();
+    let lf = fit_landmarks(model, &views, &options.landmarks)?;
+    let mut stages = vec![Stage {
+        name: "landmarks",
+        iterations: lf.losses.len(),
+        seconds: t.elapsed().as_secs_f64(),
+        losses: lf.losses.clone(),
+    }];
+
+    let t = Instant::now();
+    let shape = model.shape_vector(&lf.shape, &lf.expression);
+    let positions: Vec<[f64; 3]> = shape.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
+    let normals = vertex_normals(&Mesh::from_triangles(positions.clone(), &model.triangles));
+    let seen: Vec<VertexViews> = inputs
+        .iter()
+        .zip(&lf.cameras)
+        .map(|(i, cam)| {
+            vertex_views(
+                &positions,
+                &normals,
+                &model.triangles,
+                cam,
+                i.photo.width,
+                i.photo.height,
+            )
+        })
+        .collect();
+    let mut lights = Vec::with_capacity(inputs.len());
+    for (k, (i, v)) in inputs.iter().zip(&seen).enumerate() {
+        let fitted = fit_light_and_color(model, v, i.photo, &options.light)
+            .map_err(|e| FaceError::Invalid(format!("image {}: {e}", k + 1)))?;
+        lights.push(fitted);
+    }
+    let color = lights[0].color.clone();
+    stages.push(Stage {
+        name: "light-and-color",
+        iterations: options.light.rounds.max(1),
+        seconds: t.elapsed().as_secs_f64(),
+        losses: lights.iter().map(|l| l.rms).collect(),
+    });
+
+    let coefficients = Coefficients {
+        shape: lf.shape,
+        color,
+        expression: lf.expression,
+    };
+    let face = model.instance(&coefficients)?;
+    let mut sum = vec![[0.0f64; 3]; face.colors.len()];
+    let mut weight = vec![0.0f64; face.colors.len()];
+    for ((i, v), l) in inputs.iter().zip(&seen).zip(&lights) {
+        let tex = extract_texture(v, &face.colors, i.photo, light_of(&l.illumination));
+        for (k, (c, w)) in tex.colors.iter().zip(&tex.from_photo).enumerate() {
+            let w = f64::from(*w).max(1e-6);
+            for ch in 0..3 {
+                sum[k][ch] += w * c[ch] as f64;
+            }
+            weight[k] += w;
+        }
+    }
+    let texture = Texture {
+        colors: sum
+            .iter()
+            .zip(&weight)
+            .map(|(s, w)| s.map(|v| (v / w) as f32))
+            .collect(),
+        from_photo: weight
+            .iter()
+            .map(|&w| (w / inputs.len() as f64).min(1.0) as f32)
+            .collect(),
+    };
+    let views = inputs
+        .iter()
+        .enumerate()
+        .map(|(k, i)| ViewFit {
+            width: i.photo.width,
+            height: i.photo.height,
+            camera: lf.cameras[k],
+            illumination: lights[k].illumination.clone(),
+            landmark_error: lf.errors[k],
+            photometric_rms: lights[k].rms,
+            landmark_vertices: lf.vertices[k].clone(),
+        })
+        .collect();
+    Ok(FaceFit {
+        coefficients,
+        views,
+        texture,
+        stages,
+    })
+}
+
+/// The (ambient, intensity, direction) of the first directed light of `i` (no light: zero
+/// intensity from the camera).
+pub(crate) fn light_of(i: &Illumination) -> super::light_fit::Light {
+    let a = i.ambient.map(f64::from);
+    match i.lights.first() {
+        Some(l) => (
+            a,
+            l.intensity.map(f64::from),
+            crate::geom::vec3::normalize(l.direction),
+        ),
+        None => (a, [0.0; 3], [0.0, 0.0, 1.0]),
+    }
+}

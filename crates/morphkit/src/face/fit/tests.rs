@@ -1,0 +1,391 @@
+//! Fits of a small synthetic model to faces of known shape and pose.
+
+use super::*;
+use crate::face::synth::Generator;
+use crate::face::{build_model, BuildOptions, FaceModel};
+use crate::geom::Point2;
+use crate::render::Pose;
+use std::sync::OnceLock;
+
+/// One subdivision level (1 806 vertices), 20 faces, not aligned.
+fn model() -> &'static FaceModel {
+    static M: OnceLock<FaceModel> = OnceLock::new();
+    M.get_or_init(|| {
+        let g = Generator::new(1);
+        let faces: Vec<_> = g.population(2, 20).into_iter().map(|f| f.mesh).collect();
+        let options = BuildOptions {
+            align: false,
+            landmarks: crate::face::build::landmark_ids(None, g.num_vertices()),
+            ..Default::default()
+        };
+        build_model(&faces, &options).unwrap()
+    })
+}
+
+/// The landmarks of the face with coefficients `alpha` seen by `camera`.
+fn landmarks_of(
+    m: &FaceModel,
+    alpha: &[f64],
+    camera: &FitCamera,
+    map: &LandmarkMap,
+) -> Vec<Point2> {
+    let face = m
+        .instance(&crate::face::Coefficients {
+            shape: alpha.to_vec(),
+            ..Default::default()
+        })
+        .unwrap();
+    map.resolve(m, map.num_points())
+        .unwrap()
+        .iter()
+        .map(|c| {
+            let [u, v] = camera.project(face.positions[c.vertex as usize]);
+            Point2::new(u, v)
+        })
+        .collect()
+}
+
+fn true_camera(model: CameraModel) -> FitCamera {
+    FitCamera {
+        rotation: Pose::from_euler_deg(20.0, -8.0, 4.0).rotation,
+        translation: match model {
+            CameraModel::Orthographic { .. } => [260.0, 240.0, 0.0],
+            CameraModel::Perspective { .. } => [0.5, -0.3, -40.0],
+        },
+        model,
+    }
+}
+
+#[test]
+fn noise_free_landmarks_give_back_the_pose_and_shape() {
+    let m = model();
+    let alpha: Vec<f64> = m.sample(5, 1.0).shape;
+    let truth = true_camera(CameraModel::Orthographic { scale: 25.0 });
+    let points = landmarks_of(m, &alpha, &truth, &LandmarkMap::MediaPipe468);
+    let corr = LandmarkMap::MediaPipe468.resolve(m, points.len()).unwrap();
+    let view = LandmarkView {
+        points: &points,
+        correspondences: &corr,
+        width: 512,
+        height: 512,
+    };
+    let options = LandmarkFitOptions {
+        prior: 1e-9,
+        rounds: 16,
+        ..Default::default()
+    };
+    let fit = fit_landmarks(m, &[view], &options).unwrap();
+    let err = fit.errors[0];
+    assert!(err.max_px < 1e-4, "{err:?} {:?}", fit.losses);
+    let worst = alpha
+        .iter()
+        .zip(&fit.shape)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-3, "coefficients off by {worst}");
+    let [y, p, r] = fit.cameras[0].euler_deg();
+    assert!((y - 20.0).abs() < 1e-4 && (p + 8.0).abs() < 1e-4 && (r - 4.0).abs() < 1e-4);
+    match fit.cameras[0].model {
+        CameraModel::Orthographic { scale } => assert!((scale - 25.0).abs() < 1e-4),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn perspective_landmarks_are_fitted_by_a_perspective_camera() {
+    let m = model();
+    let alpha: Vec<f64> = m.sample(8, 1.0).shape;
+    let truth = true_camera(CameraModel::Perspective {
+        focal_px: 900.0,
+        principal: [255.5, 255.5],
+    });
+    let points = landmarks_of(m, &alpha, &truth, &LandmarkMap::MediaPipe468);
+    let corr = LandmarkMap::MediaPipe468.resolve(m, points.len()).unwrap();
+    let view = LandmarkView {
+        points: &points,
+        correspondences: &corr,
+        width: 512,
+        height: 512,
+    };
+    let fit = |camera| {
+        let options = LandmarkFitOptions {
+            prior: 1e-9,
+            rounds: 16,
+            camera,
+            ..Default::default()
+        };
+        fit_landmarks(m, &[view], &options).unwrap()
+    };
+    let persp = fit(CameraKind::Perspective {
+        focal_px: Some(900.0),
+    });
+    assert!(persp.errors[0].max_px < 1e-3, "{:?}", persp.errors[0]);
+    let [y, _, _] = persp.cameras[0].euler_deg();
+    assert!((y - 20.0).abs() < 1e-3);
+    // The orthographic camera can only approximate it.
+    let ortho = fit(CameraKind::Orthographic);
+    assert!(ortho.errors[0].rms_px > 10.0 * persp.errors[0].rms_px);
+}
+
+#[test]
+fn ibug_contour_landmarks_slide_to_the_silhouette() {
+    let m = model();
+    let alpha: Vec<f64> = m.sample(11, 1.0).shape;
+    let truth = true_camera(CameraModel::Orthographic { scale: 25.0 });
+    // The jaw line as a user's annotation has it: the outline of the turned face, here the
+    // silhouette vertex nearest to where the fixed vertex lands.
+    let face = m
+        .instance(&crate::face::Coefficients {
+            shape: alpha.clone(),
+            ..Default::default()
+        })
+        .unwrap();
+    let outline = contour::Outline::new(&m.triangles);
+    let sil = outline.silhouette(&face.positions, &m.triangles, &truth);
+    let projected: Vec<[f64; 2]> = sil
+        .iter()
+        .map(|&v| truth.project(face.positions[v as usize]))
+        .collect();
+    let mut points = landmarks_of(m, &alpha, &truth, &LandmarkMap::Ibug68);
+    for p in points.iter_mut().take(17) {
+        let v = contour::nearest(&sil, &projected, *p).unwrap();
+        let [u, w] = truth.project(face.positions[v as usize]);
+        *p = Point2::new(u, w);
+    }
+    let corr = LandmarkMap::Ibug68.resolve(m, 68).unwrap();
+    assert_eq!(corr.iter().filter(|c| c.contour).count(), 17);
+    let view = LandmarkView {
+        points: &points,
+        correspondences: &corr,
+        width: 512,
+        height: 512,
+    };
+    let fit = fit_landmarks(m, &[view], &LandmarkFitOptions::default()).unwrap();
+    // Contour points were re-assigned to outline vertices, and the fit explains them better
+    // than with the jaw points held to fixed vertices.
+    assert!(fit.vertices[0][..17]
+        .iter()
+        .zip(&corr)
+        .any(|(v, c)| *v != c.vertex));
+    let fixed: Vec<Correspondence> = corr
+        .iter()
+        .map(|c| Correspondence {
+            contour: false,
+            ..*c
+        })
+        .collect();
+    let held = fit_landmarks(
+        m,
+        &[LandmarkView {
+            correspondences: &fixed,
+            ..view
+        }],
+        &LandmarkFitOptions::default(),
+    )
+    .unwrap();
+    let (slid, held) = (fit.errors[0].rms_px, held.errors[0].rms_px);
+    assert!(
+        slid < 2.0 && slid < 0.5 * held,
+        "sliding {slid} px, fixed {held} px"
+    );
+}
+
+#[test]
+fn bad_landmarks_are_errors_that_say_which() {
+    let m = model();
+    let corr = LandmarkMap::MediaPipe468.resolve(m, 468).unwrap();
+    let good = landmarks_of(
+        m,
+        &[],
+        &true_camera(CameraModel::Orthographic { scale: 25.0 }),
+        &LandmarkMap::MediaPipe468,
+    );
+    let mut outside = good.clone();
+    outside[7] = Point2::new(900.0, 10.0);
+    let mut nan = good.clone();
+    nan[3] = Point2::new(f64::NAN, 1.0);
+    let line: Vec<Point2> = (0..468)
+        .map(|i| Point2::new(i as f64 % 400.0, 100.0))
+        .collect();
+    for (points, says) in [
+        (
+            &outside,
+            "landmark 7 (900.0, 10.0) lies outside the 512×512 image",
+        ),
+        (&nan, "landmark 3 (NaN, 1) is not finite"),
+        (&line, "do not determine a camera"),
+    ] {
+        let view = LandmarkView {
+            points,
+            correspondences: &corr,
+            width: 512,
+            height: 512,
+        };
+        let e = fit_landmarks(m, &[view], &LandmarkFitOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(says), "{e}");
+    }
+    let e = LandmarkMap::Ibug68.resolve(m, 70).unwrap_err().to_string();
+    assert!(
+        e.contains("70 landmarks, but the ibug68 map has 68 points"),
+        "{e}"
+    );
+}
+
+#[test]
+fn light_colour_and_texture_of_a_rendered_face_are_recovered() {
+    use crate::render::{DirectedLight, Illumination};
+    let m = model();
+    let truth_c = m.sample(21, 1.0);
+    let camera = true_camera(CameraModel::Orthographic { scale: 25.0 });
+    let light = Illumination {
+        ambient: [0.35, 0.3, 0.3],
+        lights: vec![DirectedLight {
+            direction: crate::geom::vec3::normalize([0.4, 0.3, 1.0]),
+            intensity: [0.6, 0.65, 0.7],
+        }],
+        ..Illumination::default()
+    };
+    let face = m.instance(&truth_c).unwrap();
+    let view = ViewFit {
+        width: 512,
+        height: 512,
+        camera,
+        illumination: light.clone(),
+        landmark_error: Default::default(),
+        photometric_rms: 0.0,
+        landmark_vertices: Vec::new(),
+    };
+    let how = Rerender {
+        supersample: 1,
+        ..Rerender::default()
+    };
+    let drawn = rerender(&face, &view, &how).unwrap();
+    let photo = Photo::from_image(&crate::raster::AnyImage::U8(drawn.image));
+    let points = landmarks_of(m, &truth_c.shape, &camera, &LandmarkMap::MediaPipe468);
+    let corr = LandmarkMap::MediaPipe468.resolve(m, 468).unwrap();
+    let input = FitInput {
+        photo: &photo,
+        points: &points,
+        correspondences: &corr,
+    };
+    let mut options = FitOptions::default();
+    options.landmarks.prior = 1e-9;
+    let fit = fit_face(m, &[input], &options).unwrap();
+    let got = &fit.views[0].illumination;
+    let dir = got.lights[0].direction;
+    let cos = crate::geom::vec3::dot(dir, light.lights[0].direction);
+    assert!(
+        cos > 3f64.to_radians().cos(),
+        "light direction off by {:.1}°",
+        cos.acos().to_degrees()
+    );
+    // Albedo and light are only known up to a common scale (a brighter skin under a dimmer
+    // light looks the same); the prior picks one. Their ratio is determined.
+    for c in 0..3 {
+        let (a, b) = (
+            got.ambient[c] / got.lights[0].intensity[c],
+            light.ambient[c] / light.lights[0].intensity[c],
+        );
+        assert!((a / b - 1.0).abs() < 0.05, "ambient/directed {a} vs {b}");
+    }
+
+    // With the true light, extraction gives back the albedo where the face is seen square on.
+    let normals = crate::mesh::vertex_normals::vertex_normals(&face);
+    let seen = visibility::vertex_views(&face.positions, &normals, &m.triangles, &camera, 512, 512);
+    let mean = m.instance(&Default::default()).unwrap().colors;
+    let tex = texture::extract_texture(&seen, &mean, &photo, face_fit::light_of(&light));
+    // The fit explains the photo nearly as well as the truth does (whose residual comes from
+    // pixels at the face's edges, which mix in the background).
+    let mut r2 = Vec::new();
+    for i in 0..seen.visible.len() {
+        if seen.visible[i] && seen.cos_view[i] > light_fit::MIN_COS_VIEW {
+            let s = light_fit::shading(seen.normal[i], face_fit::light_of(&light));
+            let o = photo.sample(seen.pixel[i][0], seen.pixel[i][1]).unwrap();
+            r2.extend((0..3).map(|c| (face.colors[i][c] as f64 * s[c] - o[c] as f64).powi(2)));
+        }
+    }
+    let floor = (r2.iter().sum::<f64>() / r2.len() as f64).sqrt();
+    let rms = fit.views[0].photometric_rms;
+    assert!(rms < 1.6 * floor && rms < 0.03, "fit {rms}, truth {floor}");
+    let mut errs: Vec<f32> = tex
+        .colors
+        .iter()
+        .zip(&face.colors)
+        .zip(&tex.from_photo)
+        .filter(|(_, &w)| w > 0.99)
+        .map(|((a, b), _)| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f32::max))
+        .collect();
+    assert!(errs.len() > 300, "{} vertices seen", errs.len());
+    errs.sort_by(f32::total_cmp);
+    let median = errs[errs.len() / 2];
+    assert!(median < 0.01, "median texture error {median}");
+    // Hidden vertices keep the model's colour.
+    let hidden = seen.visible.iter().position(|v| !v).unwrap();
+    assert_eq!(tex.colors[hidden], mean[hidden]);
+}
+
+#[test]
+fn fit_file_round_trips_and_names_what_is_wrong() {
+    let m = model();
+    let alpha = m.sample(3, 1.0).shape;
+    let camera = true_camera(CameraModel::Orthographic { scale: 25.0 });
+    let points = landmarks_of(m, &alpha, &camera, &LandmarkMap::MediaPipe468);
+    let corr = LandmarkMap::MediaPipe468.resolve(m, 468).unwrap();
+    let photo = Photo {
+        width: 512,
+        height: 512,
+        rgb: vec![[0.5; 3]; 512 * 512],
+    };
+    let fit = fit_face(
+        m,
+        &[FitInput {
+            photo: &photo,
+            points: &points,
+            correspondences: &corr,
+        }],
+        &FitOptions::default(),
+    )
+    .unwrap();
+    let provenance = FitProvenance {
+        model_file: "m.safetensors".into(),
+        model_sha256: "ab".into(),
+        model_vertices: m.num_vertices(),
+        landmark_map: "mediapipe468".into(),
+        images: vec!["a.png".into()],
+        converged: true,
+        forced: false,
+    };
+    let text = fit_to_json(&fit, &provenance);
+    let back = fit_from_json(&text, "fit.json").unwrap();
+    assert_eq!(back.provenance, provenance);
+    assert_eq!(back.coefficients, fit.coefficients);
+    let (a, b) = (&back.views[0].camera, &fit.views[0].camera);
+    assert_eq!(
+        (a.rotation, a.translation, a.model),
+        (b.rotation, b.translation, b.model)
+    );
+    assert_eq!(back.views[0].illumination, fit.views[0].illumination);
+    assert_eq!(back.texture.unwrap().colors.len(), m.num_vertices());
+    // P projects a vertex where the camera does.
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let p = &v["cameras"][0]["P"];
+    let x = m.instance(&fit.coefficients).unwrap().positions[10];
+    let row = |i: usize| -> f64 {
+        (0..3)
+            .map(|k| p[i][k].as_f64().unwrap() * x[k])
+            .sum::<f64>()
+            + p[i][3].as_f64().unwrap()
+    };
+    let uv = b.project(x);
+    assert!((row(0) / row(2) - uv[0]).abs() < 1e-9 && (row(1) / row(2) - uv[1]).abs() < 1e-9);
+    for (edit, says) in [
+        (r#""format":"morphkit-face-fit""#, "not a morphkit fit file"),
+        (r#""projection":"orthographic""#, "\"projection\" must be"),
+    ] {
+        let broken = text.replacen(edit, r#""x":0"#, 1);
+        let e = fit_from_json(&broken, "fit.json").unwrap_err().to_string();
+        assert!(e.contains("fit.json") && e.contains(says), "{e}");
+    }
+}
