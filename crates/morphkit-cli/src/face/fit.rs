@@ -63,7 +63,12 @@ pub struct FitArgs {
     #[arg(long, value_name = "K")]
     components: Option<usize>,
     /// Weight of the prior (1: the Bayesian weight for the landmark noise).
-    #[arg(long, default_value_t = 1.0, value_name = "W")]
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "W",
+        allow_hyphen_values = true
+    )]
     prior: f64,
     /// Landmark noise in pixels (default: 1 % of the landmarks' bounding-box diagonal).
     #[arg(long, value_name = "PX")]
