@@ -263,7 +263,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
     let mut worst: Option<String> = None;
     for (k, (v, i)) in fit.views.iter().zip(&inputs).enumerate() {
         let limit = a.max_error * diagonal(&i.points, &i.correspondences);
-        if !(v.landmark_error.rms_px <= limit) {
+        if v.landmark_error.rms_px.is_nan() || v.landmark_error.rms_px > limit {
             worst = Some(format!(
                 "photo {} ({}): landmark error {:.2} px RMS exceeds --max-error {} ({limit:.2} px)",
                 k + 1,
