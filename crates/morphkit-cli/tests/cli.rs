@@ -296,6 +296,7 @@ fn demo_writes_the_gallery() {
         "morph.gif",
         "portraits_landmarks.png",
         "portraits_morph.gif",
+        "portrait_fit.png",
         "index.html",
     ] {
         let p = dir.join("gallery").join(f);

@@ -4,7 +4,9 @@
 
 use anyhow::{Context, Result};
 use morphkit::face::synth::{Generator, ATTRIBUTES};
-use morphkit::face::{attributes::attribute_direction, build_model, BuildOptions};
+use morphkit::face::{
+    attributes::attribute_direction, build_model, AttributeDirection, BuildOptions, FaceModel,
+};
 use morphkit::mesh::Mesh;
 use morphkit::raster::Image;
 use morphkit::render::{render, Camera, Illumination, MeshData, Pose, Projection};
@@ -25,19 +27,28 @@ pub struct Picture {
 /// A model from 120 synthetic faces; ten faces sampled from its prior; the mean face moved
 /// along each learnt attribute direction from −3σ to +3σ of its labels; and one sampled face
 /// under four poses and lights.
-pub fn faces() -> Result<Vec<Picture>> {
+/// Also returns the model and its learnt smile direction, for the fitting page.
+pub fn faces() -> Result<(Vec<Picture>, FaceModel, AttributeDirection)> {
     let generator = Generator::new(3);
     let population = generator.population(7, FACES);
     let meshes: Vec<Mesh> = population.iter().map(|f| f.mesh.clone()).collect();
-    let model = build_model(&meshes, &BuildOptions::default())?;
+    let options = BuildOptions {
+        landmarks: morphkit::face::build::landmark_ids(None, generator.num_vertices()),
+        ..BuildOptions::default()
+    };
+    let model = build_model(&meshes, &options)?;
     let front = |mesh: &Mesh| portrait(mesh, Pose::from_euler_deg(12.0, -5.0, 0.0), &key());
     let sampled = (0..10)
         .map(|k| front(&model.instance(&model.sample(100 + k, 1.0))?))
         .collect::<Result<Vec<_>>>()?;
     let mut attributes = Vec::new();
+    let mut smile = None;
     for (a, name) in ATTRIBUTES.iter().enumerate() {
         let labels: Vec<f64> = population.iter().map(|f| f.labels[a]).collect();
         let direction = attribute_direction(&model, &meshes, &labels, name)?;
+        if *name == "smile" {
+            smile = Some(direction.clone());
+        }
         let row = (-3..=3)
             .map(|k| {
                 let amount = f64::from(k) * direction.label_std;
@@ -74,7 +85,7 @@ pub fn faces() -> Result<Vec<Picture>> {
         model.shape.num_components(),
         model.color.num_components()
     );
-    Ok(vec![
+    let pictures = vec![
         Picture {
             file: "faces_sampled.png",
             rows: vec![sampled[..5].to_vec(), sampled[5..].to_vec()],
@@ -95,7 +106,9 @@ pub fn faces() -> Result<Vec<Picture>> {
             rows: vec![poses],
             caption: "one sampled face under four poses and lights (ambient + one directed light with Phong specular, shadow map: the nose and brows cast shadows)".to_string(),
         },
-    ])
+    ];
+    let smile = smile.context("the synthetic faces have a smile label")?;
+    Ok((pictures, model, smile))
 }
 
 /// The demo's default light: a key light from the upper left of the camera.

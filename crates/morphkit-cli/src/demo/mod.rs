@@ -24,6 +24,7 @@ use std::path::PathBuf;
 mod cages;
 mod faces;
 mod ffd;
+mod fitting;
 mod portraits;
 mod strips;
 use strips::{one_above_another, rgb, rgb_over_white, side_by_side};
@@ -239,7 +240,8 @@ pub fn run(args: Args) -> Result<()> {
     }
 
     // 10. The morphable face model: sampled faces, attribute strips, poses and lights.
-    for picture in faces::faces()? {
+    let (pictures, model, smile) = faces::faces()?;
+    for picture in pictures {
         let rows: Vec<Image<u8>> = picture
             .rows
             .iter()
@@ -265,6 +267,16 @@ pub fn run(args: Args) -> Result<()> {
         file,
         "the morph between them with no hand-placed point: the landmarks found, the faces aligned by their eyes, the piecewise affine warp and cross-dissolve, 24 frames".to_string(),
         &encode_gif(&frames, 90, file)?,
+    )?;
+
+    // 12. The face model fitted to a portrait, and the face drawn anew in it.
+    let (pictures, caption) = fitting::fitting(&model, &smile)?;
+    let strip = side_by_side(&pictures.iter().collect::<Vec<_>>());
+    let file = "portrait_fit.png";
+    gallery.add(
+        file,
+        caption,
+        &encode_image(&AnyImage::U8(strip), file.as_ref())?,
     )?;
 
     let index = dir.join("index.html");

@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use clap::ValueEnum;
 use morphkit::face::fit::face_fit::FaceFit;
 use morphkit::face::fit::loss_chart::loss_chart;
+use morphkit::face::fit::rerender::{residual_image, with_opacity};
 use morphkit::face::fit::{
     composite, fit_face, fit_to_json, rerender, CameraKind, Correspondence, FitInput, FitOptions,
     FitProvenance, LandmarkMap, Photo, Rerender,
@@ -311,7 +312,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
             write_atomic(p, &encode_image(&AnyImage::U8(img), p)?)?;
         }
         if let Some(p) = &a.residual {
-            let img = residual(&first.photo, &drawn.image);
+            let img = residual_image(&rgb8(&first.image), &drawn.image);
             write_atomic(p, &encode_image(&AnyImage::U8(img), p)?)?;
         }
     }
@@ -377,11 +378,7 @@ fn overlay(
     fit: &FaceFit,
     model: &FaceModel,
 ) -> Result<Image<u8>> {
-    let mut faded = drawn.clone();
-    for px in faded.data.chunks_exact_mut(4) {
-        px[3] = (px[3] as f32 * 0.6) as u8;
-    }
-    let mut img = composite(&rgb8(photo), &faded, 0.0)?;
+    let mut img = composite(&rgb8(photo), &with_opacity(drawn, 0.6), 0.0)?;
     let shape = model.instance(&fit.coefficients)?;
     let cross = |img: &mut Image<u8>, p: Point2, colour: &[f32]| {
         let r = (img.width.max(img.height) as f64 / 400.0).max(1.5);
@@ -408,20 +405,4 @@ fn overlay(
         cross(&mut img, Point2::new(u, w), &[255.0, 0.0, 0.0]);
     }
     Ok(img)
-}
-
-/// |photo − drawn| × 4 where the face is drawn, the photo at a quarter brightness elsewhere.
-fn residual(photo: &Photo, drawn: &Image<u8>) -> Image<u8> {
-    let mut out = Image::<u8>::new(photo.width, photo.height, 3);
-    for (i, p) in photo.rgb.iter().enumerate() {
-        let d = &drawn.data[4 * i..4 * i + 4];
-        for c in 0..3 {
-            out.data[3 * i + c] = if d[3] > 0 {
-                ((p[c] - d[c] as f32 / 255.0).abs() * 4.0 * 255.0).min(255.0) as u8
-            } else {
-                (p[c] * 64.0) as u8
-            };
-        }
-    }
-    out
 }

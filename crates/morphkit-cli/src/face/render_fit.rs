@@ -6,6 +6,7 @@ use crate::failure::bad_input;
 use crate::output::{check_not_input, write_atomic};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
+use morphkit::face::fit::rerender::transfer_colors;
 use morphkit::face::fit::{composite, fit_from_json, rerender, Rerender};
 use morphkit::face::AttributeDirection;
 use morphkit::landmarks::models::sha256_hex;
@@ -88,11 +89,7 @@ pub fn render_fit(a: &FitRender, view: &crate::render::View) -> Result<()> {
             Some(t) if t.colors.len() == face.positions.len() => {
                 // The attribute's colour change applies on top of the photo's colours.
                 let model_colors = model.instance(&fit.coefficients)?.colors;
-                for ((c, t), m) in face.colors.iter_mut().zip(&t.colors).zip(&model_colors) {
-                    for k in 0..3 {
-                        c[k] = (t[k] + c[k] - m[k]).clamp(0.0, 1.0);
-                    }
-                }
+                face.colors = transfer_colors(&t.colors, &model_colors, &face.colors);
             }
             _ => {
                 return Err(bad_input(format!(

@@ -168,6 +168,50 @@ fn box_blur(v: &[f32], w: usize, h: usize, r: usize) -> Vec<f32> {
     pass(&rows, h, w, &|line, i| i * w + line)
 }
 
+/// `texture` changed as the model's colours changed from `before` to `after` (an attribute
+/// edit): texture + (after − before), clamped to [0, 1].
+pub fn transfer_colors(
+    texture: &[[f32; 3]],
+    before: &[[f32; 3]],
+    after: &[[f32; 3]],
+) -> Vec<[f32; 3]> {
+    texture
+        .iter()
+        .zip(before.iter().zip(after))
+        .map(|(t, (b, a))| std::array::from_fn(|k| (t[k] + a[k] - b[k]).clamp(0.0, 1.0)))
+        .collect()
+}
+
+/// `layer` (RGBA) with its alpha scaled by `opacity` (0 … 1).
+pub fn with_opacity(layer: &Image<u8>, opacity: f32) -> Image<u8> {
+    let mut out = layer.clone();
+    if out.channels == 4 {
+        for px in out.data.chunks_exact_mut(4) {
+            px[3] = (px[3] as f32 * opacity.clamp(0.0, 1.0)).round() as u8;
+        }
+    }
+    out
+}
+
+/// |photo − drawn| × 4 per channel where `drawn` (RGBA, the photo's size) covers the photo
+/// (8-bit RGB), the photo at a quarter of its brightness elsewhere: where a fit misses.
+pub fn residual_image(photo: &Image<u8>, drawn: &Image<u8>) -> Image<u8> {
+    let mut out = Image::<u8>::new(photo.width, photo.height, 3);
+    let pc = photo.channels;
+    for i in 0..photo.width * photo.height {
+        let d = &drawn.data[4 * i..4 * i + 4];
+        for c in 0..3 {
+            let p = photo.data[i * pc + c.min(pc - 1)];
+            out.data[3 * i + c] = if d[3] > 0 {
+                (u32::from(p.abs_diff(d[c])) * 4).min(255) as u8
+            } else {
+                p / 4
+            };
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
