@@ -5,20 +5,11 @@ mod common;
 use common::*;
 use morphkit::raster::io::{encode_image, read_image};
 use morphkit::raster::{AnyImage, Image};
-use std::path::PathBuf;
-
-fn photo(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../morphkit/tests/data/landmarks")
-        .join(name)
-        .display()
-        .to_string()
-}
 
 #[test]
 fn morph_and_average_of_two_portraits_need_no_points() {
     let dir = scratch("auto_points");
-    let (a, b) = (photo("astronaut.png"), photo("grace_hopper.jpg"));
+    let (a, b) = (portrait("astronaut.png"), portrait("grace_hopper.jpg"));
     // Different sizes (512² and 512 × 600): aligned by the eyes to A's size.
     let o = morphkit(&["morph", &a, &b, "--frames", "3", "-o", "m.gif"], &dir);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -65,7 +56,7 @@ fn no_face_and_hand_points_with_align_are_input_errors() {
     });
     let path = dir.join("grey.png");
     std::fs::write(&path, encode_image(&grey, &path).unwrap()).unwrap();
-    let a = photo("astronaut.png");
+    let a = portrait("astronaut.png");
     let o = morphkit(&["morph", "grey.png", &a, "-o", "x.gif"], &dir);
     assert_input_error(&o, "no face found in grey.png");
     assert!(stderr(&o).contains("--points-a"), "{}", stderr(&o));

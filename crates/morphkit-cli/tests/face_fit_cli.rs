@@ -8,14 +8,6 @@ use morphkit::raster::AnyImage;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-fn photo(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../morphkit/tests/data/landmarks")
-        .join(name)
-        .display()
-        .to_string()
-}
-
 /// A model of 12 synthetic faces, one subdivision level (under 2 000 vertices), and the
 /// astronaut's 68 iBUG landmarks; made once.
 fn setup() -> &'static PathBuf {
@@ -41,7 +33,7 @@ fn setup() -> &'static PathBuf {
             &dir,
         );
         assert!(o.status.success(), "{}", stderr(&o));
-        let a = photo("astronaut.png");
+        let a = portrait("astronaut.png");
         let o = morphkit(
             &["landmarks", &a, "--scheme", "ibug68", "-o", "astronaut.pts"],
             &dir,
@@ -62,7 +54,7 @@ fn a_portrait_is_fitted_and_drawn_again_turned_and_composited() {
     let base = setup();
     let dir = scratch("face_fit_portrait");
     let model = base.join("model.safetensors").display().to_string();
-    let a = photo("astronaut.png");
+    let a = portrait("astronaut.png");
     let o = morphkit(
         &[
             "face",
@@ -171,7 +163,7 @@ fn ibug_landmarks_and_several_photos() {
     let dir = scratch("face_fit_ibug");
     let model = base.join("model.safetensors").display().to_string();
     let pts = base.join("astronaut.pts").display().to_string();
-    let a = photo("astronaut.png");
+    let a = portrait("astronaut.png");
     let o = morphkit(
         &[
             "face",
@@ -217,7 +209,7 @@ fn bad_fit_inputs_are_errors_and_write_nothing() {
     let base = setup();
     let dir = scratch("face_fit_bad");
     let model = base.join("model.safetensors").display().to_string();
-    let a = photo("astronaut.png");
+    let a = portrait("astronaut.png");
     let pts = std::fs::read_to_string(base.join("astronaut.pts")).unwrap();
     // A landmark outside the image.
     let outside = pts.replacen(pts.lines().nth(3).unwrap(), "9999 10", 1);

@@ -44,3 +44,13 @@ pub fn assert_input_error(o: &Output, expected: &str) {
         "{e}"
     );
 }
+
+/// A public-domain portrait of the library's test data (`astronaut.png`, `grace_hopper.jpg`,
+/// `two_faces.png`), as a path.
+pub fn portrait(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../morphkit/tests/data/landmarks")
+        .join(name)
+        .display()
+        .to_string()
+}

@@ -178,7 +178,7 @@ pub fn fit_face(
 
 /// The (ambient, intensity, direction) of the first directed light of `i` (no light: zero
 /// intensity from the camera).
-pub(crate) fn light_of(i: &Illumination) -> super::light_fit::Light {
+pub fn light_of(i: &Illumination) -> super::light_fit::Light {
     let a = i.ambient.map(f64::from);
     match i.lights.first() {
         Some(l) => (

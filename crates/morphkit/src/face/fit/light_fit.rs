@@ -176,7 +176,7 @@ pub(crate) fn albedo(model: &FaceModel, v: usize, beta: &[f64]) -> [f64; 3] {
 }
 
 /// (a, L, l): ambient, light intensity, light direction.
-pub(crate) type Light = ([f64; 3], [f64; 3], [f64; 3]);
+pub type Light = ([f64; 3], [f64; 3], [f64; 3]);
 
 /// a_c + L_c max(0, ⟨n, l⟩) per channel.
 pub(crate) fn shading(n: [f64; 3], (a, l_int, l): Light) -> [f64; 3] {
@@ -202,11 +202,16 @@ fn solve(rows: &[Vec<f64>], targets: &[f64], weights: &[f64], ridge: f64) -> Vec
             }
         }
     }
-    for i in 0..m {
-        a[(i, i)] += ridge;
+    solved(a, &b, ridge)
+}
+
+/// The solution of (h + ridge·I) x = g (non-finite entries as 0).
+fn solved(mut h: Mat<f64>, g: &Mat<f64>, ridge: f64) -> Vec<f64> {
+    for i in 0..h.nrows() {
+        h[(i, i)] += ridge;
     }
-    let x = a.partial_piv_lu().solve(&b);
-    (0..m)
+    let x = h.partial_piv_lu().solve(g);
+    (0..h.nrows())
         .map(|i| {
             if x[(i, 0)].is_finite() {
                 x[(i, 0)]
@@ -282,19 +287,7 @@ fn fit_color(
             }
         }
     }
-    let mut h: Mat<f64> = j.transpose() * &j;
-    for i in 0..kc {
-        h[(i, i)] += options.prior;
-    }
+    let h: Mat<f64> = j.transpose() * &j;
     let g: Mat<f64> = j.transpose() * &r;
-    let x = h.partial_piv_lu().solve(&g);
-    (0..kc)
-        .map(|i| {
-            if x[(i, 0)].is_finite() {
-                x[(i, 0)]
-            } else {
-                0.0
-            }
-        })
-        .collect()
+    solved(h, &g, options.prior)
 }
