@@ -146,6 +146,7 @@ fn bind_then_deform_follows_the_cage() {
         &dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    let said_bind = stdout(&o);
     let o = morphkit(
         &[
             "cage",
@@ -160,11 +161,32 @@ fn bind_then_deform_follows_the_cage() {
         ],
         &dir,
     );
-    assert!(
-        stdout(&o).contains("sparse binding: within"),
-        "{}",
-        stdout(&o)
-    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // "… (sparse binding: within 1.234e-4 of the dense result)": the sparse result is that
+    // close to the dense one (a.ply, the same deformed cage), and not equal to it.
+    let bound = stated_bound(&stdout(&o), "sparse");
+    let d = max_distance(&dir.join("a.ply"), &dir.join("sp.ply"));
+    assert!(d > 0.0 && d <= bound * 1.001 + 1e-6, "{d} > {bound}");
+    // The bound is the tolerance × the deformed cage's size (a few units here): weights
+    // were dropped, so it is not 0, and it is not vacuous.
+    assert!(bound > 0.0 && bound < 0.1, "{bound}");
+    // Weights were dropped: fewer stored than the dense 642 × 26.
+    let stored: usize = said_bind
+        .split("(mvc, ")
+        .nth(1)
+        .and_then(|t| t.split(" stored, sparse)").next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no stored count in {said_bind}"));
+    assert!(stored > 0 && stored < 642 * 26, "{said_bind}");
+}
+
+/// The bound `cage deform` states for a `kind` ("sparse", "compressed") binding.
+fn stated_bound(said: &str, kind: &str) -> f64 {
+    said.split(&format!("{kind} binding: within "))
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no {kind} bound in {said}"))
 }
 
 /// The largest distance between the vertices of two meshes of the same vertex count.
@@ -219,13 +241,7 @@ fn compressed_binding_deforms_within_its_bound() {
             outs.push((out, stdout(&o)));
         }
         // "… (compressed binding: within 1.234e-4 of the dense result)"
-        let said = &outs[1].1;
-        let bound: f64 = said
-            .split("compressed binding: within ")
-            .nth(1)
-            .and_then(|t| t.split_whitespace().next())
-            .and_then(|t| t.parse().ok())
-            .unwrap_or_else(|| panic!("no bound in {said}"));
+        let bound = stated_bound(&outs[1].1, "compressed");
         let d = max_distance(&dir.join(&outs[0].0), &dir.join(&outs[1].0));
         // The bound is printed to 4 digits; f32 rounding adds about 1e-7 of the cage's size.
         assert!(

@@ -144,6 +144,34 @@ fn warps_move_content_and_write_overlays_and_other_formats() {
         &dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    let AnyImage::U8(jpg) = read_image(&dir.join("t.jpg")).unwrap() else {
+        panic!("8-bit")
+    };
+    assert_eq!((jpg.width, jpg.height, jpg.channels), (64, 48, 3));
+    // Black where t.png is transparent, t.png's colours (up to JPEG's loss) where opaque.
+    let (mut opaque, mut clear) = ((0u64, 0usize), (0u64, 0usize));
+    for (p, q) in t.data.chunks_exact(4).zip(jpg.data.chunks_exact(3)) {
+        let d: u64 = (0..3).map(|c| u64::from(p[c].abs_diff(q[c]))).sum();
+        match p[3] {
+            255 => opaque = (opaque.0 + d, opaque.1 + 3),
+            0 => {
+                clear = (
+                    clear.0 + q.iter().map(|&v| u64::from(v)).sum::<u64>(),
+                    clear.1 + 3,
+                )
+            }
+            _ => {}
+        }
+    }
+    assert!(opaque.1 > 1000 && clear.1 > 3000, "{opaque:?} {clear:?}");
+    let (opaque, clear) = (
+        opaque.0 as f64 / opaque.1 as f64,
+        clear.0 as f64 / clear.1 as f64,
+    );
+    assert!(
+        opaque < 12.0 && clear < 12.0,
+        "mean error {opaque}, black level {clear}"
+    );
     // The thin-plate spline: exact at the control points too, and smooth.
     let o = morphkit(
         &[
@@ -176,7 +204,8 @@ fn warps_move_content_and_write_overlays_and_other_formats() {
             "{method} is exact at a control point"
         );
     }
-    for ext in ["tif", "webp", "bmp"] {
+    // The lossless formats hold exactly the pixels of the PNG.
+    for ext in ["png", "tif", "webp", "bmp"] {
         let name = format!("o.{ext}");
         let o = morphkit(
             &[
@@ -185,7 +214,21 @@ fn warps_move_content_and_write_overlays_and_other_formats() {
             &dir,
         );
         assert!(o.status.success(), "{ext}: {}", stderr(&o));
-        assert_eq!(read_image(&dir.join(&name)).unwrap().size(), (64, 48));
+        let AnyImage::U8(img) = read_image(&dir.join(&name)).unwrap() else {
+            panic!("{ext}: 8-bit")
+        };
+        let AnyImage::U8(png) = read_image(&dir.join("o.png")).unwrap() else {
+            panic!()
+        };
+        assert_eq!((img.width, img.height), (64, 48), "{ext}");
+        let rgb = |i: &Image<u8>| -> Vec<u8> {
+            i.data
+                .chunks_exact(i.channels)
+                .flat_map(|p| p[..3].to_vec())
+                .collect()
+        };
+        assert_eq!(rgb(&img), rgb(&png), "{ext}: the pixels of o.png");
+        assert_ne!(rgb(&img), rgb(&input), "{ext}: warped");
     }
 }
 
@@ -503,4 +546,103 @@ fn average_of_images() {
         ),
         "2 images but 1 point files",
     );
+}
+
+#[path = "../../morphkit/tests/common/mod.rs"]
+mod library_common;
+
+#[test]
+fn tps_regularization_gives_the_librarys_smoothing_spline() {
+    use morphkit::geom::Point2;
+    use morphkit::warp::{ControlPoints, Outside, ThinPlateSpline};
+    let dir = scratch("tps-regularization");
+    let (w, h) = (80, 60);
+    save(
+        &dir.join("c.png"),
+        &AnyImage::U16(library_common::coordinate_image(w, h)),
+    );
+    let src = [
+        (24.0, 18.0),
+        (56.0, 12.0),
+        (40.0, 36.0),
+        (17.0, 44.0),
+        (62.0, 48.0),
+    ];
+    let dst = [
+        (20.0, 15.0),
+        (60.0, 15.0),
+        (40.0, 30.0),
+        (20.0, 45.0),
+        (60.0, 45.0),
+    ];
+    let text = |v: &[(f64, f64)]| {
+        v.iter()
+            .map(|(x, y)| format!("{x} {y}\n"))
+            .collect::<String>()
+    };
+    std::fs::write(dir.join("a.txt"), text(&src)).unwrap();
+    std::fs::write(dir.join("b.txt"), text(&dst)).unwrap();
+    let pts = |v: &[(f64, f64)]| {
+        v.iter()
+            .map(|&(x, y)| Point2::new(x, y))
+            .collect::<Vec<_>>()
+    };
+    // The CLI's default: the frame anchored.
+    let cp = ControlPoints::new(&pts(&src), &pts(&dst), w, h, Outside::Anchor, 3).unwrap();
+    let mut missed = vec![];
+    for lambda in ["0", "0.5"] {
+        let name = format!("tps-{lambda}.png");
+        let o = morphkit(
+            &[
+                "warp",
+                "c.png",
+                "--from",
+                "a.txt",
+                "--to",
+                "b.txt",
+                "--method",
+                "tps",
+                "--regularization",
+                lambda,
+                "--tolerance",
+                "0.01",
+                "-o",
+                &name,
+            ],
+            &dir,
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let AnyImage::U16(out) = read_image(&dir.join(&name)).unwrap() else {
+            panic!("16-bit")
+        };
+        let spline = ThinPlateSpline::new(&cp, lambda.parse().unwrap()).unwrap();
+        let came_from = |x: usize, y: usize| {
+            let p = out.pixel(x, y);
+            Point2::new(f64::from(p[0]) / 16.0, f64::from(p[1]) / 16.0)
+        };
+        // Every pixel whose source is inside the image came from the library's spline for
+        // this λ (within the tolerance and the 16-bit quantisation).
+        for y in 0..h {
+            for x in 0..w {
+                let e = spline.source_of(Point2::new(x as f64, y as f64));
+                if e.x < 0.0 || e.y < 0.0 || e.x > (w - 1) as f64 || e.y > (h - 1) as f64 {
+                    continue;
+                }
+                let d = came_from(x, y).distance_squared(e).sqrt();
+                assert!(d < 0.06, "λ {lambda}, ({x}, {y}): {d} px from the spline");
+            }
+        }
+        let worst = dst
+            .iter()
+            .zip(&src)
+            .map(|(&(x, y), &(sx, sy))| {
+                came_from(x as usize, y as usize)
+                    .distance_squared(Point2::new(sx, sy))
+                    .sqrt()
+            })
+            .fold(0.0, f64::max);
+        missed.push(worst);
+    }
+    // λ = 0 interpolates the control points; λ > 0 smooths and misses them.
+    assert!(missed[0] < 0.06 && missed[1] > 0.5, "{missed:?}");
 }

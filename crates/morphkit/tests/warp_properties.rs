@@ -173,7 +173,9 @@ proptest! {
     #[test]
     fn control_points_map_exactly(n in 3usize..40, seed in any::<u64>(), move_by in 0.0f64..30.0) {
         let (src, dst) = random_pairs(n, 200, 150, move_by, seed);
-        let Ok(cp) = ControlPoints::new(&src, &dst, 200, 150, Outside::Anchor, 3) else { return Ok(()) };
+        // Only repeated destination points are rejected (points outside the image are
+        // warnings), and random f64 points do not repeat: construction always succeeds.
+        let cp = ControlPoints::new(&src, &dst, 200, 150, Outside::Anchor, 3).unwrap();
         let warp = PiecewiseAffine::new(cp).unwrap();
         for (s, d) in src.iter().zip(&dst) {
             let m = warp.source_of(*d).unwrap();

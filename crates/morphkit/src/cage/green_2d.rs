@@ -384,7 +384,9 @@ mod tests {
                 let a = k as f64 / n as f64 * std::f64::consts::TAU;
                 Point2::new(r * a.cos(), r * a.sin())
             }).collect();
-            let Ok(g) = Green2::new(&Cage2 { vertices: v.clone() }) else { return Ok(()) };
+            // Strictly increasing angles and positive radii: always a simple polygon, so the
+            // cage is always accepted (a rejection fails the test instead of skipping it).
+            let g = Green2::new(&Cage2 { vertices: v.clone() }).unwrap();
             let (p, q) = (v[0], v[1]);
             let x = Point2::new(t.0 * (p.x + t.1 * (q.x - p.x)), t.0 * (p.y + t.1 * (q.y - p.y)));
             let (c, s) = (sim.1 * sim.0.cos(), sim.1 * sim.0.sin());

@@ -364,7 +364,9 @@ mod tests {
             vertices in star(),
             x in (-6.0f64..6.0, -6.0f64..6.0),
         ) {
-            let Ok(c) = MeanValue2::new(&Cage2 { vertices }) else { return Ok(()) };
+            // star() makes strictly increasing angles below 2π and radii ≥ 0.3: always a
+            // simple polygon, so construction never fails (and the test never skips).
+            let c = MeanValue2::new(&Cage2 { vertices }).unwrap();
             let (unity, linear) = defects(&c, x);
             prop_assert!(unity < 1e-9 && linear < 1e-9, "{:e} {:e}", unity, linear);
             let (w, r) = (weights(&c, x), reference(&c, x));

@@ -337,3 +337,111 @@ fn landmarks_default_to_mediapipes_on_the_synthetic_faces() {
     .unwrap_err();
     assert!(e.to_string().contains("out of range"), "{e}");
 }
+
+/// The residual of the normal equations of min ‖S̄ + Σ cᵢbᵢ − x‖² + λ‖c‖² (bᵢ the scaled
+/// components σᵢsᵢ of `bases`, one after another): per coefficient bᵢ·(fit − x) + λcᵢ, which
+/// is 0 at the minimiser. Returned with the size of the right-hand side bᵢ·(x − S̄), to
+/// compare against.
+fn normal_equation_residual(
+    bases: &[(&Pca, &[f64])],
+    fit: &[f64],
+    x: &[f64],
+    prior: f64,
+) -> (f64, f64) {
+    let (mut residual, mut rhs) = (0.0f64, 0.0f64);
+    let mean: Vec<f64> = bases[0].0.mean.iter().map(|&m| m as f64).collect();
+    for (p, c) in bases {
+        for (i, ci) in c.iter().enumerate() {
+            let (mut g, mut r) = (0.0, 0.0);
+            for (((&b, f), x), m) in p.component(i).iter().zip(fit).zip(x).zip(&mean) {
+                g += b as f64 * (f - x);
+                r += b as f64 * (x - m);
+            }
+            residual = residual.max((p.sigma[i] * g + prior * ci).abs());
+            rhs = rhs.max((p.sigma[i] * r).abs());
+        }
+    }
+    (residual, rhs)
+}
+
+#[test]
+fn projection_with_a_prior_is_the_stated_closed_form() {
+    // README and `model` docs: projection minimises ‖S(α) − S‖² + λ‖α‖², with the closed
+    // form αᵢ = σᵢ sᵢ·(S − S̄)/(σᵢ² + λ) after the similarity fit of an aligned model; the
+    // same for colours. A face the model was not built from, so the fit is not exact.
+    let face = population().0.population(7, 1).remove(0).mesh;
+    let colors: Vec<f64> = face.colors.iter().flatten().map(|&c| c as f64).collect();
+    for align in [false, true] {
+        let m = model(align);
+        let a = m.alignment_of(&face);
+        assert_eq!(a == super::procrustes::Similarity::IDENTITY, !align);
+        let s: Vec<f64> = face.positions.iter().flat_map(|p| a.apply(*p)).collect();
+        let mut previous: Option<Coefficients> = None;
+        for prior in [0.0, 0.05, 1.0, 30.0, 1e4, 1e8] {
+            let c = m.project(&face, prior).unwrap().coefficients;
+            for (p, x, got) in [(&m.shape, &s, &c.shape), (&m.color, &colors, &c.color)] {
+                assert_eq!(got.len(), p.num_components());
+                for (i, &g) in got.iter().enumerate() {
+                    let dot: f64 = p
+                        .component(i)
+                        .iter()
+                        .zip(x.iter().zip(&p.mean))
+                        .map(|(&b, (x, &m))| b as f64 * (x - m as f64))
+                        .sum();
+                    let sigma = p.sigma[i];
+                    let want = sigma * dot / (sigma * sigma + prior);
+                    assert!(
+                        (g - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                        "align {align}, λ {prior}, component {i}: {g} vs {want}"
+                    );
+                }
+                // The closed form is the minimiser: the normal equations hold (to the f32
+                // basis' orthonormality, 1e-4), which a wrong formula would not.
+                let fit = p.reconstruct(got);
+                let (residual, rhs) = normal_equation_residual(&[(p, got)], &fit, x, prior);
+                assert!(
+                    residual <= 1e-3 * rhs,
+                    "align {align}, λ {prior}: {residual} vs {rhs}"
+                );
+            }
+            // A larger λ shrinks every coefficient towards 0 (the prior's mean).
+            if let Some(prev) = previous {
+                for (now, before) in [(&c.shape, &prev.shape), (&c.color, &prev.color)] {
+                    assert!(now.iter().zip(before).all(|(n, b)| n.abs() <= b.abs()));
+                }
+            }
+            previous = Some(c);
+        }
+    }
+}
+
+#[test]
+fn projection_with_an_expression_basis_solves_the_joint_normal_equations() {
+    // With an expression basis the projection is the joint regularised least squares
+    // (BᵀB + λI)c = Bᵀ(S − S̄), B = [σᵢsᵢ | τⱼeⱼ] (model docs): check its normal equations
+    // on a model whose expression direction (the generator's smile) overlaps the identity.
+    let (g, _) = population();
+    let mut m = model(false).clone();
+    let smile: Vec<f64> = g.shape_direction(2).iter().flatten().copied().collect();
+    let norm = smile.iter().map(|x| x * x).sum::<f64>().sqrt();
+    m.expression = Pca {
+        mean: vec![0.0; smile.len()],
+        basis: smile.iter().map(|x| (x / norm) as f32).collect(),
+        sigma: vec![0.3 * norm],
+        total_variance: (0.3 * norm).powi(2),
+    };
+    let face = g.population(7, 1).remove(0).mesh;
+    let s: Vec<f64> = face.positions.iter().flatten().copied().collect();
+    for prior in [0.0, 1.0, 30.0] {
+        let c = m.project(&face, prior).unwrap().coefficients;
+        assert_eq!(c.expression.len(), 1);
+        let fit = m.shape_vector(&c.shape, &c.expression);
+        let (residual, rhs) = normal_equation_residual(
+            &[(&m.shape, &c.shape), (&m.expression, &c.expression)],
+            &fit,
+            &s,
+            prior,
+        );
+        assert!(residual <= 1e-3 * rhs, "λ {prior}: {residual} vs {rhs}");
+    }
+}

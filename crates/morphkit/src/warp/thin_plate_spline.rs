@@ -274,7 +274,148 @@ impl Warp for ThinPlateSpline {
 
 #[cfg(test)]
 mod tests {
-    use super::kernel;
+    use super::*;
+    use crate::warp::{ControlPoints, Outside};
+
+    /// 12 random destination points in a 200 × 150 image, with sources moved by a map that
+    /// is not affine (so the spline bends).
+    fn bent_points() -> ControlPoints {
+        let mut r = crate::random::Rng::new(5);
+        let dst: Vec<Point2> = (0..12)
+            .map(|_| Point2::new(10.0 + 180.0 * r.uniform(), 10.0 + 130.0 * r.uniform()))
+            .collect();
+        let src: Vec<Point2> = dst
+            .iter()
+            .map(|p| Point2::new(p.x + 6.0 * (p.y / 40.0).sin(), p.y + 0.002 * p.x * p.x))
+            .collect();
+        ControlPoints::new(&src, &dst, 200, 150, Outside::Transparent, 3).unwrap()
+    }
+
+    /// Control point i's source minus where the spline maps its destination.
+    fn residuals(t: &ThinPlateSpline, cp: &ControlPoints) -> Vec<[f64; 2]> {
+        cp.dst
+            .iter()
+            .zip(&cp.src)
+            .map(|(&d, s)| {
+                let m = t.source_of(d);
+                [s.x - m.x, s.y - m.y]
+            })
+            .collect()
+    }
+
+    /// The bending energy wᵀKw, summed over both coordinates.
+    fn bending(t: &ThinPlateSpline) -> f64 {
+        let n = t.cx.len();
+        let mut e = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                let k = kernel((t.cx[i] - t.cx[j]).powi(2) + (t.cy[i] - t.cy[j]).powi(2));
+                e += k * (t.wx[i] * t.wx[j] + t.wy[i] * t.wy[j]);
+            }
+        }
+        e
+    }
+
+    /// The least-squares affine map of the destination points onto the source points (3 × 3
+    /// normal equations by Cramer's rule), per coordinate [a₀, a₁, a₂] of a₀ + a₁x + a₂y.
+    fn least_squares_affine(cp: &ControlPoints) -> [[f64; 3]; 2] {
+        let mut m = [[0.0f64; 3]; 3];
+        let mut rhs = [[0.0f64; 3]; 2];
+        for (d, s) in cp.dst.iter().zip(&cp.src) {
+            let row = [1.0, d.x, d.y];
+            for i in 0..3 {
+                for j in 0..3 {
+                    m[i][j] += row[i] * row[j];
+                }
+                rhs[0][i] += row[i] * s.x;
+                rhs[1][i] += row[i] * s.y;
+            }
+        }
+        let det = |m: &[[f64; 3]; 3]| {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        };
+        let d = det(&m);
+        rhs.map(|b| {
+            [0, 1, 2].map(|col| {
+                let mut mc = m;
+                (0..3).for_each(|row| mc[row][col] = b[row]);
+                det(&mc) / d
+            })
+        })
+    }
+
+    #[test]
+    fn regularization_is_the_smoothing_spline() {
+        let cp = bent_points();
+        let exact = ThinPlateSpline::new(&cp, 0.0).unwrap();
+        let r0 = residuals(&exact, &cp);
+        assert!(r0.iter().flatten().all(|r| r.abs() < 1e-9), "{r0:?}");
+        let (mut fit, mut energy) = (0.0, bending(&exact));
+        for lambda in [1e-4, 1e-3, 1e-2, 0.1, 1.0] {
+            let t = ThinPlateSpline::new(&cp, lambda).unwrap();
+            let r = residuals(&t, &cp);
+            // The system's first block row, (K + λI)w + Pa = s, says s(x′ᵢ) = sᵢ − λwᵢ: the
+            // spline misses each point by exactly λ times its weight.
+            for (i, ri) in r.iter().enumerate() {
+                assert!(
+                    (ri[0] - lambda * t.wx[i]).abs() < 1e-9
+                        && (ri[1] - lambda * t.wy[i]).abs() < 1e-9,
+                    "λ {lambda}, point {i}: {ri:?} vs λw = {}, {}",
+                    lambda * t.wx[i],
+                    lambda * t.wy[i]
+                );
+            }
+            // The side conditions Pᵀw = 0: no affine part in the weights.
+            for w in [&t.wx, &t.wy] {
+                let sums = [
+                    w.iter().sum::<f64>(),
+                    w.iter().zip(&t.cx).map(|(w, x)| w * x).sum(),
+                    w.iter().zip(&t.cy).map(|(w, y)| w * y).sum(),
+                ];
+                assert!(sums.iter().all(|s| s.abs() < 1e-6), "{sums:?}");
+            }
+            // The minimiser of Σ misfit² + λ·wᵀKw: a larger λ fits worse and bends less.
+            let f: f64 = r.iter().flatten().map(|x| x * x).sum();
+            let e = bending(&t);
+            assert!(
+                f > fit && e < energy,
+                "λ {lambda}: fit {f} (was {fit}), bending {e} (was {energy})"
+            );
+            (fit, energy) = (f, e);
+        }
+        assert!(fit.sqrt() > 1.0, "λ = 1 no longer interpolates: {fit}");
+    }
+
+    #[test]
+    fn infinite_regularization_tends_to_the_least_squares_affine_map() {
+        let cp = bent_points();
+        let a = least_squares_affine(&cp);
+        let worst = |t: &ThinPlateSpline| {
+            let mut worst = 0.0f64;
+            for y in (0..150).step_by(7) {
+                for x in (0..200).step_by(7) {
+                    let (x, y) = (x as f64, y as f64);
+                    let m = t.source_at(x, y);
+                    let want = a.map(|c| c[0] + c[1] * x + c[2] * y);
+                    worst = worst.max((m[0] - want[0]).hypot(m[1] - want[1]));
+                }
+            }
+            worst
+        };
+        let mut last = worst(&ThinPlateSpline::new(&cp, 0.0).unwrap());
+        assert!(last > 1.0, "the interpolating spline is not affine: {last}");
+        for lambda in [1.0, 1e2, 1e4, 1e6] {
+            let d = worst(&ThinPlateSpline::new(&cp, lambda).unwrap());
+            assert!(
+                d < last,
+                "λ {lambda}: {d} px from the affine fit (was {last})"
+            );
+            last = d;
+        }
+        assert!(last < 1e-3, "{last} px");
+    }
 
     #[test]
     fn inline_logarithm_is_accurate() {
