@@ -18,7 +18,9 @@ tagged for re-evaluation before each run. Mesh Deform is harmonic-coordinate-lik
 value coordinates, so its difference from morphkit's result is printed for information.
 
 Prints `BLENDER_CAGE n=... bind_s=... best_s=... eval_s=... get_s=... runs=... version=...`,
-then the table. Ratios are Blender time / morphkit time (> 1: morphkit is faster).
+then the table. Ratios are Blender time / morphkit time (> 1: morphkit is faster), both
+measured in this run: the table has no row for a peer that was not run (issue 6's reference
+numbers for Blender and a numpy MVC are not timings of this run, so they get no ratio).
 """
 
 import array
@@ -33,9 +35,8 @@ import bpy
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from blender_timing import time_evaluations  # noqa: E402
 
-RUNS = 5
-# The reference measurement in issue 6 (same dragon, 98-vertex box cage, this machine).
-REFERENCE = {"blender_bind_s": 21.7, "blender_eval_s": 0.40, "numpy_bind_s": 62.7, "numpy_apply_s": 0.16}
+# Best of RUNS after one warm-up: the same count as cage_peers.rs gives morphkit (its RUNS).
+RUNS = 10
 
 
 def load():
@@ -186,10 +187,6 @@ def table(rows, runs):
          b["bind_s"], f"{b['bind_load']:.2f}", b["best_s"], f"{b['eval_load']:.2f}")
         for b in runs
     ]
-    peers.append(("Blender Mesh Deform (issue 6 reference)", REFERENCE["blender_bind_s"], "?",
-                  REFERENCE["blender_eval_s"], "?"))
-    peers.append(("numpy MVC (issue 6 reference)", REFERENCE["numpy_bind_s"], "?",
-                  REFERENCE["numpy_apply_s"], "?"))
     mvc, green = dragon.get("mvc"), dragon.get("green")
     print()
     print(

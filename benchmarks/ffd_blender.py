@@ -32,7 +32,8 @@ import bpy
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from blender_timing import time_evaluations  # noqa: E402
 
-RUNS = 3
+# Best of RUNS after one warm-up; ffd_peers passes its own count so every peer gets the same.
+RUNS = int(os.environ.get("MORPHKIT_BENCH_RUNS", "5"))
 
 
 def main():

@@ -5,6 +5,8 @@
 # environment (target/bench-venv). Prints times and ratios (peer / morphkit).
 #
 #   benchmarks/warp.sh            # 512² and 4096²
+#   RUNS=5 benchmarks/warp.sh     # best of 5 (default 3) after a warm-up, for every peer
+#                                 # and for morphkit alike
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="$PWD/target/bench-warp"
@@ -15,7 +17,7 @@ if [ ! -x "$venv/bin/python" ]; then
   "$venv/bin/pip" install -q scikit-image opencv-contrib-python-headless scipy numpy
 fi
 py="$venv/bin/python"
-echo "== $(date -u +%Y-%m-%d) on $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
+echo "== $(date -u '+%Y-%m-%d %H:%M UTC') on $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
 "$py" - "$out" <<'PY'
 import sys
 from pathlib import Path
@@ -39,6 +41,9 @@ for size in sizes:
     np.savetxt(out / f"dst_{size}.txt", dst)
 (out / "sizes.txt").write_text(" ".join(map(str, sizes)))
 PY
-MORPHKIT_BENCH_WARP_DIR="$out" cargo bench -q -p morphkit-benchmarks --bench warp_peers
+runs="${RUNS:-3}"
+echo "== load average:$(uptime | sed 's/.*load average://')"
+MORPHKIT_BENCH_RUNS="$runs" MORPHKIT_BENCH_WARP_DIR="$out" cargo bench -q -p morphkit-benchmarks --bench warp_peers
 echo
-"$py" benchmarks/warp_peers.py "$out"
+"$py" benchmarks/warp_peers.py "$out" "$runs"
+echo "== load average after:$(uptime | sed 's/.*load average://')"

@@ -29,6 +29,9 @@ const SIZES: [usize; 3] = [1_000_000, 5_000_000, 10_000_000];
 const DEGREE: [usize; 3] = [3, 3, 3];
 /// Points compared against the scalar evaluation, per size.
 const CHECKED: usize = 20_000;
+/// Every timing, morphkit's and each peer's (Blender's too, passed to its script): best of
+/// this many runs after one warm-up run.
+const RUNS: usize = 5;
 
 fn lattice() -> Lattice {
     let mut lat = Lattice::rest(
@@ -132,6 +135,7 @@ fn run_blender(bin: &str, lat: &Lattice, pts: &[[f32; 3]]) -> Result<BlenderRun,
         .arg("--")
         .arg(&input)
         .arg(&output)
+        .env("MORPHKIT_BENCH_RUNS", RUNS.to_string())
         .output();
     let _ = std::fs::remove_file(&input);
     let o = result.map_err(|e| format!("running {bin}: {e}"))?;
@@ -220,7 +224,7 @@ fn main() {
         // timing; the points drift by at most 0.05 per pass, which changes no work: every
         // point goes through the same arithmetic, inside or out).
         let mut work = pts.to_vec();
-        let (t32, _) = best_of(5, || ffd.deform_points_f32(&mut work));
+        let (t32, _) = best_of(RUNS, || ffd.deform_points_f32(&mut work));
         let outside = |p: &[f32; 3]| p.iter().any(|&v| !(0.0..=1.0).contains(&v));
         let drifted = work.iter().filter(|p| outside(p)).count();
         let skipped = work.chunks(8).filter(|b| b.iter().all(outside)).count();
@@ -231,7 +235,7 @@ fn main() {
             100.0 * drifted as f64 / n as f64
         );
         // morphkit f32 into a new Vec, like the peers' APIs: copy + deform.
-        let (t32_new, out32) = best_of(5, || {
+        let (t32_new, out32) = best_of(RUNS, || {
             let mut out = pts.to_vec();
             ffd.deform_points_f32(&mut out);
             out
@@ -245,18 +249,26 @@ fn main() {
         let d64 = max_diff(pts, &once64, exact);
         drop(once64);
         let mut work64 = pts64.clone();
-        let (t64, _) = best_of(3, || ffd.deform_points(&mut work64));
+        let (t64, _) = best_of(RUNS, || ffd.deform_points(&mut work64));
         drop(work64);
+        // morphkit f64 into a new Vec: what gmac_rs's API does (f64 in, a new Vec out).
+        let (t64_new, _) = best_of(RUNS, || {
+            let mut out = pts64.clone();
+            ffd.deform_points(&mut out);
+            out
+        });
         println!(
             "morphkit f32 in place {:.2} ms ({:.0} Mvert/s), into a new Vec {:.2} ms, \
-             f64 in place {:.2} ms; max |Δ| vs Ffd::deform: f32 {d32:.1e}, f64 {d64:.1e}",
+             f64 in place {:.2} ms, f64 into a new Vec {:.2} ms; max |Δ| vs Ffd::deform: \
+             f32 {d32:.1e}, f64 {d64:.1e}",
             ms(t32),
             n as f64 / t32.as_secs_f64() / 1e6,
             ms(t32_new),
-            ms(t64)
+            ms(t64),
+            ms(t64_new)
         );
         // gmac_rs: f64 points in, a new Vec out.
-        let (tg, gout) = best_of(3, || gmac_ffd.deform(&pts64, &gmac_nodes).unwrap());
+        let (tg, gout) = best_of(RUNS, || gmac_ffd.deform(&pts64, &gmac_nodes).unwrap());
         let dg = max_diff(pts, &gout, exact);
         drop(gout);
         drop(pts64);
@@ -287,33 +299,42 @@ fn main() {
             },
             Err(_) => None,
         };
-        rows.push((n, t32, t32_new, t64, tg, tb));
+        rows.push((n, t32, t32_new, t64, t64_new, tg, tb));
     }
 
     println!();
+    let threads = rayon::current_num_threads();
     println!(
-        "Ratios: peer time / morphkit f32 in place (and / morphkit f32 into a new Vec). \
-         Degree (3,3,3) Bernstein, {} threads.",
+        "Like for like: × gmac_rs = gmac_rs / morphkit f64 into a new Vec (both f64 in, a new \
+         Vec out); × Blender = Blender / morphkit f32 into a new Vec (Blender's coordinates are \
+         f32 and it copies its evaluated mesh out). In brackets, what morphkit's API also \
+         allows: the peer / morphkit f32 in place (a reused buffer, no allocation). \
+         Degree (3,3,3) Bernstein; best of {RUNS} after a warm-up for every column; threads: \
+         morphkit {threads} (rayon), gmac_rs {threads} (rayon, the same pool), Blender its own \
+         task pool on the machine's {} cores.",
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
     println!(
-        "| points | morphkit f32 | Mvert/s | f32 → new Vec | morphkit f64 | gmac_rs | Blender lattice | × gmac_rs | × Blender |"
+        "| points | morphkit f32 in place | Mvert/s | f32 → new Vec | f64 in place | f64 → new Vec | gmac_rs | Blender lattice | × gmac_rs (vs f32 in place) | × Blender (vs f32 in place) |"
     );
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for (n, t32, t32_new, t64, tg, tb) in rows {
-        let (a, b) = (t32.as_secs_f64(), t32_new.as_secs_f64());
-        let ratio = |peer: f64| format!("{:.1} ({:.1})", peer / a, peer / b);
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for (n, t32, t32_new, t64, t64_new, tg, tb) in rows {
+        let a = t32.as_secs_f64();
+        let ratio = |peer: f64, like: Duration| {
+            format!("{:.1} ({:.1})", peer / like.as_secs_f64(), peer / a)
+        };
         println!(
-            "| {}M | {:.1} ms | {:.0} | {:.1} ms | {:.1} ms | {:.0} ms | {} | {} | {} |",
+            "| {}M | {:.1} ms | {:.0} | {:.1} ms | {:.1} ms | {:.1} ms | {:.0} ms | {} | {} | {} |",
             n / 1_000_000,
             a * 1e3,
             n as f64 / a / 1e6,
-            b * 1e3,
+            ms(t32_new),
             ms(t64),
+            ms(t64_new),
             ms(tg),
             tb.map_or("–".into(), |t| format!("{:.0} ms", t * 1e3)),
-            ratio(tg.as_secs_f64()),
-            tb.map_or("–".into(), ratio),
+            ratio(tg.as_secs_f64(), t64_new),
+            tb.map_or("–".into(), |t| ratio(t, t32_new)),
         );
     }
 }

@@ -8,7 +8,10 @@
 //!
 //! `MORPHKIT_BENCH_WARP_DIR=DIR cargo bench -p morphkit-benchmarks --bench warp_peers`
 //! reads `DIR/<size>.png`, `DIR/src_<size>.txt`, `DIR/dst_<size>.txt` for each size in
-//! `DIR/sizes.txt` and writes `DIR/morphkit_times.csv`.
+//! `DIR/sizes.txt` and writes `DIR/morphkit_times.csv` (with the thread count).
+//!
+//! Every timing is the best of `MORPHKIT_BENCH_RUNS` runs (default 3) after one warm-up run:
+//! `benchmarks/warp.sh` passes the same count to the Python peers.
 
 use morphkit::morph::{morph_frame, warp_to};
 use morphkit::points::read_points;
@@ -28,8 +31,14 @@ fn main() {
         return;
     };
     let sizes = std::fs::read_to_string(dir.join("sizes.txt")).expect("sizes.txt");
+    let runs: usize = std::env::var("MORPHKIT_BENCH_RUNS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(3);
+    let threads = rayon::current_num_threads();
+    println!("morphkit: {threads} threads (rayon), best of {runs} after a warm-up");
     let mut csv = String::from(
-        "size,setup_ms,warp_ms,warp_alloc_ms,morph_frame_ms,tps_ms,tps_max_error_px\n",
+        "size,setup_ms,warp_ms,warp_alloc_ms,morph_frame_ms,tps_ms,tps_max_error_px,threads,runs\n",
     );
     println!(
         "{:<8} {:>9} {:>10} {:>15} {:>19} {:>14} {:>16}",
@@ -49,12 +58,12 @@ fn main() {
         let dst = read_points(&dir.join(format!("dst_{size}.txt"))).expect("dst");
         let cp =
             ControlPoints::new(&src, &dst, img.width, img.height, Outside::Transparent, 3).unwrap();
-        let (t_setup, warp) = best_of(10, || PiecewiseAffine::new(cp.clone()).unwrap());
+        let (t_setup, warp) = best_of(runs, || PiecewiseAffine::new(cp.clone()).unwrap());
         let mut out = Image::new(img.width, img.height, img.channels);
-        let (t_warp, _) = best_of(10, || {
+        let (t_warp, _) = best_of(runs, || {
             warp.warp_into(&img, &mut out, Interpolation::Bilinear)
         });
-        let (t_alloc, _) = best_of(10, || warp.warp(&img, Interpolation::Bilinear, false));
+        let (t_alloc, _) = best_of(runs, || warp.warp(&img, Interpolation::Bilinear, false));
         // A morph frame (its setup and allocation included, like `t_alloc` plus setup): A's
         // points `src`, B's `dst`, at t = 0.5; B is A mirrored, so both are real photos.
         let mut mirrored = img.clone();
@@ -68,7 +77,7 @@ fn main() {
             }
         }
         // One warp of the same kind (frame anchors, setup and allocation included).
-        let (t_one, _) = best_of(10, || {
+        let (t_one, _) = best_of(runs, || {
             warp_to(
                 &img,
                 &src,
@@ -78,7 +87,7 @@ fn main() {
             )
             .unwrap()
         });
-        let (t_morph, _) = best_of(10, || {
+        let (t_morph, _) = best_of(runs, || {
             morph_frame(
                 &img,
                 &mirrored,
@@ -91,7 +100,7 @@ fn main() {
             .unwrap()
         });
         // Thin-plate spline, the solve included.
-        let (t_tps, tps) = best_of(3, || {
+        let (t_tps, tps) = best_of(runs, || {
             let tps = ThinPlateSpline::new(&cp, 0.0).unwrap();
             tps.warp(&img, Interpolation::Bilinear, TOLERANCE);
             tps
@@ -110,7 +119,7 @@ fn main() {
             max_error
         );
         csv.push_str(&format!(
-            "{size},{:.3},{:.3},{:.3},{:.3},{:.3},{max_error:.4}\n",
+            "{size},{:.3},{:.3},{:.3},{:.3},{:.3},{max_error:.4},{threads},{runs}\n",
             ms(t_setup),
             ms(t_warp),
             ms(t_alloc),
