@@ -67,14 +67,39 @@ pub(crate) fn parse_f64(token: &[u8]) -> Option<f64> {
     x.is_finite().then_some(x)
 }
 
-/// The token as text for messages, cut to a readable length.
-pub(crate) fn show(token: &[u8]) -> String {
-    let s = String::from_utf8_lossy(token);
-    if s.chars().count() > 40 {
-        format!("{}…", s.chars().take(40).collect::<String>())
-    } else {
-        s.into_owned()
+/// Quoted input is cut to this many characters in messages.
+const SHOWN_CHARS: usize = 40;
+
+/// Text from an input, for quoting in a message: cut to 40 characters (and `…`), so that a
+/// 100 MB token is not printed back.
+///
+/// ```
+/// use morphkit::number_text::shorten;
+/// assert_eq!(shorten("1.5"), "1.5");
+/// assert_eq!(shorten(&"9".repeat(1000)).chars().count(), 41);
+/// ```
+pub fn shorten(text: &str) -> String {
+    match text.char_indices().nth(SHOWN_CHARS) {
+        Some((cut, _)) => format!("{}…", &text[..cut]),
+        None => text.to_string(),
     }
+}
+
+/// A number for a message, short: `1e308`, not 309 digits (the form of [`push_f64`]).
+///
+/// ```
+/// assert_eq!(morphkit::number_text::shown_number(1e308), "1e308");
+/// assert_eq!(morphkit::number_text::shown_number(-0.25), "-0.25");
+/// ```
+pub fn shown_number(x: f64) -> String {
+    let mut s = String::new();
+    push_f64(&mut s, x);
+    s
+}
+
+/// The token as text for messages, cut to a readable length ([`shorten`]).
+pub(crate) fn show(token: &[u8]) -> String {
+    shorten(&String::from_utf8_lossy(token))
 }
 
 /// Splits a line into whitespace-separated tokens.

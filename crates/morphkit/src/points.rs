@@ -20,7 +20,7 @@
 //! ```
 
 use crate::geom::Point2;
-use crate::number_text::json_number;
+use crate::number_text::{json_number, shorten};
 use std::fmt;
 use std::path::Path;
 
@@ -120,11 +120,17 @@ fn parse_xy(line: &str) -> Result<Point2, String> {
     }
     let mut xy = [0.0; 2];
     for (v, f) in xy.iter_mut().zip(&fields) {
-        *v = f
-            .parse::<f64>()
-            .map_err(|_| format!("'{f}' is not a number; expected \"x y\" or \"x,y\""))?;
+        *v = f.parse::<f64>().map_err(|_| {
+            format!(
+                "'{}' is not a number; expected \"x y\" or \"x,y\"",
+                shorten(f)
+            )
+        })?;
         if !v.is_finite() {
-            return Err(format!("'{f}' is not finite; expected a finite coordinate"));
+            return Err(format!(
+                "'{}' is not finite; expected a finite coordinate",
+                shorten(f)
+            ));
         }
     }
     Ok(Point2::new(xy[0], xy[1]))
@@ -179,7 +185,10 @@ fn parse_pts(text: &str) -> Result<Vec<Point2>, (Option<usize>, String)> {
         let Some((key, value)) = line.split_once(':') else {
             return Err((
                 Some(i + 1),
-                format!("'{line}' is not a header line; expected 'key: value' or '{{'"),
+                format!(
+                    "'{}' is not a header line; expected 'key: value' or '{{'",
+                    shorten(line)
+                ),
             ));
         };
         if key.trim() == "version" && value.trim() != "1" {
@@ -187,7 +196,7 @@ fn parse_pts(text: &str) -> Result<Vec<Point2>, (Option<usize>, String)> {
                 Some(i + 1),
                 format!(
                     "version '{}' is not supported; expected 'version: 1'",
-                    value.trim()
+                    shorten(value.trim())
                 ),
             ));
         }
@@ -203,7 +212,7 @@ fn parse_pts(text: &str) -> Result<Vec<Point2>, (Option<usize>, String)> {
                     Some(i + 1),
                     format!(
                         "n_points '{}' is not a count; expected a whole number",
-                        value.trim()
+                        shorten(value.trim())
                     ),
                 )
             })?;
@@ -270,7 +279,10 @@ fn parse_json(text: &str) -> Result<Vec<Point2>, (Option<usize>, String)> {
                 Some([x, y]) if x.is_finite() && y.is_finite() => Ok(Point2::new(x, y)),
                 _ => Err((
                     None,
-                    format!("point {i} is {v}; expected [x, y] with two finite numbers"),
+                    format!(
+                        "point {i} is {}; expected [x, y] with two finite numbers",
+                        shorten(&v.to_string())
+                    ),
                 )),
             }
         })

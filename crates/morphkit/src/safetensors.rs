@@ -212,13 +212,21 @@ pub fn parse(bytes: &[u8]) -> Result<File<'_>, SafetensorsError> {
             .iter()
             .try_fold(1usize, |a, &d| a.checked_mul(d))
             .ok_or_else(|| terr("shape overflows"))?;
-        if count.checked_mul(size) != Some((e - b) as usize) {
-            return Err(terr(&format!(
-                "shape {shape:?} of {dtype} needs {} bytes, but data_offsets span {}",
-                count * size,
-                e - b
-            ))
-            .into());
+        match count.checked_mul(size) {
+            None => {
+                return Err(terr(&format!(
+                    "shape {shape:?} of {dtype} needs more bytes than a 64-bit address holds"
+                ))
+                .into())
+            }
+            Some(bytes) if bytes != (e - b) as usize => {
+                return Err(terr(&format!(
+                    "shape {shape:?} of {dtype} needs {bytes} bytes, but data_offsets [{b}, {e}] span {}",
+                    e - b
+                ))
+                .into())
+            }
+            Some(_) => {}
         }
         ranges.push((b, e, name.clone()));
         tensors.insert(

@@ -114,6 +114,23 @@ pub struct Binding {
     pub(super) weights: Weights,
     /// The largest dropped sums of vertex and of face weights over all points (0 if dense).
     pub(super) dropped: [f64; 2],
+    /// The SHA-256 (hex) of the bound points' coordinates ([`points_checksum`]), so that the
+    /// binding refuses another mesh with the same vertex count; `None` in files written
+    /// before it was recorded.
+    pub points_sha256: Option<String>,
+}
+
+/// The SHA-256 (64 hex digits) of points' coordinates, as little-endian f64 in order: what a
+/// binding records of the mesh it was made for.
+pub fn points_checksum(points: &[[f64; 3]]) -> String {
+    use sha2::{Digest, Sha256};
+    let mut hash = Sha256::new();
+    for p in points {
+        for c in p {
+            hash.update(c.to_le_bytes());
+        }
+    }
+    hash.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -189,17 +206,41 @@ impl Binding {
                 }
                 progress(done.fetch_add(pts.len(), Ordering::Relaxed) + pts.len());
             });
-        Binding::new(name, cage, points.len(), k, Weights::Dense(weights))
+        Binding::new(name, cage, points, k, Weights::Dense(weights))
     }
 
-    fn new(name: &str, cage: &Cage3, points: usize, columns: usize, weights: Weights) -> Binding {
+    fn new(
+        name: &str,
+        cage: &Cage3,
+        points: &[[f64; 3]],
+        columns: usize,
+        weights: Weights,
+    ) -> Binding {
         Binding {
             coordinates: name.to_string(),
             cage: cage.clone(),
-            points,
+            points: points.len(),
             columns,
             weights,
             dropped: [0.0; 2],
+            points_sha256: Some(points_checksum(points)),
+        }
+    }
+
+    /// Fails when `points` are not the points the binding was made for: another count, or
+    /// (when the binding records it) another checksum.
+    pub fn check_points(&self, points: &[[f64; 3]]) -> Result<(), CageError> {
+        if points.len() != self.points {
+            return Err(CageError::OtherVertexCount {
+                expected: self.points,
+                got: points.len(),
+            });
+        }
+        match &self.points_sha256 {
+            Some(sum) if *sum != points_checksum(points) => Err(CageError::OtherMesh {
+                points: self.points,
+            }),
+            _ => Ok(()),
         }
     }
 
@@ -242,7 +283,7 @@ impl Binding {
             &|p, w| coords.weights(points[p], w),
             progress,
         );
-        Binding::new(name, cage, points.len(), k, Weights::Compressed(compressed))
+        Binding::new(name, cage, points, k, Weights::Compressed(compressed))
     }
 
     /// [`Binding::with_coords`], compressed ([`Binding::bind_compressed`]).
@@ -303,8 +344,8 @@ impl Binding {
     pub fn deform_cage(&self, deformed: &[[f64; 3]]) -> Result<Deformed, CageError> {
         let coords = self.coords().ok_or_else(|| {
             CageError::Invalid(format!(
-                "the binding's coordinates are {:?}; this version knows \"mvc\" and \"green\"",
-                self.coordinates
+                "the binding's coordinates are \"{}\"; this version knows \"mvc\" and \"green\"",
+                crate::number_text::shorten(&self.coordinates)
             ))
         })?;
         let nv = self.cage.vertices.len();
@@ -598,6 +639,47 @@ mod tests {
         bytes[at..at + 6].copy_from_slice(b"spurse");
         let e = Binding::parse(&bytes, "b.safetensors").unwrap_err();
         assert!(e.to_string().contains("storage"), "{e}");
+    }
+
+    #[test]
+    fn a_binding_knows_the_points_it_was_made_for() {
+        let coords = Tet { face_weight: 0.01 };
+        let pts = points(50);
+        let b = Binding::bind(&coords, "tet", &cage(), &pts, &|_| {});
+        assert_eq!(b.points_sha256.as_deref(), Some(&*points_checksum(&pts)));
+        assert!(b.check_points(&pts).is_ok());
+        let mut moved = pts.clone();
+        moved[7][1] += 1e-9;
+        assert_eq!(
+            b.check_points(&moved).unwrap_err(),
+            CageError::OtherMesh { points: 50 }
+        );
+        assert_eq!(
+            b.check_points(&pts[..49]).unwrap_err(),
+            CageError::OtherVertexCount {
+                expected: 50,
+                got: 49
+            }
+        );
+        // A file written before the checksum was recorded is read, and checked by the count.
+        let old = Binding {
+            points_sha256: None,
+            ..b.clone()
+        };
+        let bytes = old.encode();
+        assert!(!bytes.windows(13).any(|w| w == b"points_sha256"));
+        let back = Binding::parse(&bytes, "old.binding").unwrap();
+        assert_eq!(back.points_sha256, None);
+        assert!(back.check_points(&moved).is_ok());
+        assert!(back.check_points(&pts[..49]).is_err());
+        // A malformed checksum is an error naming the key.
+        let mut bad = b.encode();
+        let at = bad
+            .windows(64)
+            .position(|w| w == b.points_sha256.as_ref().unwrap().as_bytes());
+        bad[at.unwrap()] = b'z';
+        let e = Binding::parse(&bad, "bad.binding").unwrap_err();
+        assert!(e.to_string().contains("points_sha256"), "{e}");
     }
 
     /// A similarity (rotation about an oblique axis, scale 1.7, translation).

@@ -7,6 +7,7 @@
 use super::binding::{Binding, Weights};
 use super::compressed_weights::CompressedWeights;
 use super::{Cage3, CageError};
+use crate::number_text::shorten;
 use crate::safetensors::{self, Data};
 
 /// The `format` metadata of a binding file.
@@ -59,6 +60,9 @@ impl Binding {
             ("dropped_vertex_weight", &dropped[0]),
             ("dropped_face_weight", &dropped[1]),
         ];
+        if let Some(sum) = &self.points_sha256 {
+            metadata.push(("points_sha256", sum.as_str()));
+        }
         if let Weights::Compressed(c) = &self.weights {
             // Version 1 readers do not know this storage; dense and sparse files stay "1".
             metadata[1].1 = FORMAT_VERSION_COMPRESSED;
@@ -82,8 +86,12 @@ impl Binding {
         }
         let version = f.meta("format_version");
         if version != Some(FORMAT_VERSION) && version != Some(FORMAT_VERSION_COMPRESSED) {
+            let found = match version {
+                Some(v) => format!("format_version \"{}\" is not supported", shorten(v)),
+                None => "__metadata__.format_version is missing".to_string(),
+            };
             return Err(err(format!(
-                "format_version {version:?} is not supported (expected {FORMAT_VERSION} or {FORMAT_VERSION_COMPRESSED})",
+                "{found}; expected {FORMAT_VERSION} or {FORMAT_VERSION_COMPRESSED}",
             )));
         }
         let number = |key: &str| -> Result<f64, CageError> {
@@ -147,7 +155,7 @@ impl Binding {
             Some("compressed") => {
                 if version != Some(FORMAT_VERSION_COMPRESSED) {
                     return Err(err(format!(
-                        "__metadata__.storage is \"compressed\", which needs format_version {FORMAT_VERSION_COMPRESSED}, not {version:?}"
+                        "__metadata__.storage is \"compressed\", which needs format_version {FORMAT_VERSION_COMPRESSED}, not {FORMAT_VERSION}"
                     )));
                 }
                 let block = number("block_size")? as usize;
@@ -156,10 +164,26 @@ impl Binding {
                 )
             }
             other => {
+                let found = match other {
+                    Some(v) => format!("__metadata__.storage \"{}\" is unknown", shorten(v)),
+                    None => "__metadata__.storage is missing".to_string(),
+                };
                 return Err(err(format!(
-                    "__metadata__.storage is {other:?}, expected \"dense\", \"sparse\" or \"compressed\""
+                    "{found}; expected \"dense\", \"sparse\" or \"compressed\""
+                )));
+            }
+        };
+        let points_sha256 = match f.meta("points_sha256") {
+            Some(sum) if sum.len() == 64 && sum.bytes().all(|b| b.is_ascii_hexdigit()) => {
+                Some(sum.to_ascii_lowercase())
+            }
+            Some(sum) => {
+                return Err(err(format!(
+                    "__metadata__.points_sha256 \"{}\" is not a checksum; expected 64 hex digits",
+                    shorten(sum)
                 )))
             }
+            None => None, // written before the checksum was recorded
         };
         let coordinates = f
             .meta("coordinates")
@@ -175,6 +199,7 @@ impl Binding {
             columns,
             weights,
             dropped,
+            points_sha256,
         })
     }
 }

@@ -39,6 +39,16 @@
 //! interpolate linearly along edges); Green coordinates do not interpolate, so the drawn
 //! region is close to, not exactly, the deformed cage.
 //!
+//! # A bounded mesh
+//! Refinement stops at a budget of triangles (2¹⁸, or one per 16 pixels of a bigger image).
+//! A cage vertex dragged far away (x = 10⁵ … 10⁹) makes the map huge and steep, and
+//! refinement to the tolerance would need billions of triangles; when the budget runs out,
+//! the mesh is rebuilt with a floor on the edge length in the source, chosen so that it fits
+//! (edges at the floor are not split, whatever their deviation, and are measured like every
+//! accepted edge). The floor is a property of the edge alone, so the mesh stays conforming.
+//! [`CageWarp::max_deviation`] then says how close the mesh came, and
+//! [`CageWarp::budget_reached`] that the tolerance could not be asked for.
+//!
 //! # Failure modes
 //! Where the deformation folds (a mapped triangle flips orientation, e.g. when the deformed
 //! cage self-intersects) the output shows whichever layer is drawn last; such triangles are
@@ -70,6 +80,7 @@ use crate::raster::affine_triangles::AffineTriangles;
 use crate::raster::image_warp::{Warp, WarpSettings, Warped};
 use crate::raster::{Image, Interpolation, Sample};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicIsize, Ordering};
 
 /// Edges longer than this in the source (pixels) are always split.
 const MAX_EDGE: f64 = 32.0;
@@ -79,6 +90,10 @@ const MIN_EDGE: f64 = 0.25;
 const ACCEPT: f64 = 0.5;
 /// Safety bound on the refinement depth (a 32 px edge reaches ¼ px in 7 halvings).
 const MAX_DEPTH: u32 = 40;
+/// The smallest triangle budget (module docs: a bounded mesh).
+const MIN_BUDGET: usize = 1 << 18;
+/// Images bigger than [`MIN_BUDGET`] × this many pixels get one triangle per this many pixels.
+const PIXELS_PER_TRIANGLE: usize = 16;
 
 /// What the warp does outside the rest cage (module docs). Default value: transparent.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -111,6 +126,9 @@ pub struct CageWarp {
     /// The largest deviation of the mesh from the exact map measured at the check points
     /// (output pixels; module docs).
     pub max_deviation: f64,
+    /// True when refinement ran into its triangle budget (module docs: a bounded mesh): the
+    /// mesh was made coarser than the tolerance asks, and `max_deviation` says how close it is.
+    pub budget_reached: bool,
     /// What happens outside the cage.
     pub outside: CageOutside,
     /// Anti-alias where the warp shrinks the image: triangles whose map stretches an output
@@ -120,11 +138,15 @@ pub struct CageWarp {
     drawing: AffineTriangles,
 }
 
-/// The map and its evaluation scratch.
+/// The map, the refinement's criteria and its budget.
 struct Map<'a> {
     coords: &'a dyn Coordinates2,
     basis: Vec<Point2>,
     tolerance: f64,
+    /// Edges at most this long in the source are not split.
+    floor: f64,
+    /// Triangles the mesh may still take; refinement gives up when it runs out.
+    left: AtomicIsize,
 }
 
 impl Map<'_> {
@@ -152,10 +174,11 @@ impl Map<'_> {
         let mid = Point2::new(0.5 * (p.x + q.x), 0.5 * (p.y + q.y));
         let fmid = self.at(mid, scratch);
         let source_len = p.distance_squared(q).sqrt();
-        if source_len > MAX_EDGE {
+        let at_floor = source_len <= self.floor;
+        if source_len > MAX_EDGE && !at_floor {
             return Some((mid, fmid));
         }
-        if fp.distance_squared(fq).sqrt() <= MIN_EDGE || source_len <= MIN_EDGE / 16.0 {
+        if fp.distance_squared(fq).sqrt() <= MIN_EDGE && !at_floor {
             return None;
         }
         let mut deviation = 0.0f64;
@@ -167,7 +190,7 @@ impl Map<'_> {
             let chord = Point2::new(fp.x + t * (fq.x - fp.x), fp.y + t * (fq.y - fp.y));
             deviation = deviation.max(chord.distance_squared(f).sqrt());
         }
-        if deviation > self.tolerance * ACCEPT {
+        if deviation > self.tolerance * ACCEPT && !at_floor {
             Some((mid, fmid))
         } else {
             *worst = worst.max(deviation);
@@ -176,6 +199,7 @@ impl Map<'_> {
     }
 
     /// Refines one positively oriented source triangle (with its images) into `out`.
+    /// Returns false when the triangle budget ran out (the mesh is then incomplete).
     fn refine(
         &self,
         s: [Point2; 3],
@@ -184,7 +208,10 @@ impl Map<'_> {
         scratch: &mut [f64],
         worst: &mut f64,
         out: &mut Vec<MappedTriangle>,
-    ) {
+    ) -> bool {
+        if self.left.load(Ordering::Relaxed) <= 0 {
+            return false;
+        }
         let mids: [Option<(Point2, Point2)>; 3] = if depth >= MAX_DEPTH {
             [None; 3]
         } else {
@@ -211,7 +238,7 @@ impl Map<'_> {
                     source: s,
                     mapped: f,
                 });
-                return;
+                return self.left.fetch_sub(1, Ordering::Relaxed) > 0;
             }
             3 => {
                 let m = mids.map(|m| m.expect("all three split"));
@@ -245,7 +272,7 @@ impl Map<'_> {
                 }
             }
         }
-        for child in children {
+        children.into_iter().all(|child| {
             self.refine(
                 child.map(|c| c.0),
                 child.map(|c| c.1),
@@ -253,8 +280,31 @@ impl Map<'_> {
                 scratch,
                 worst,
                 out,
-            );
+            )
+        })
+    }
+
+    /// The mesh of `initial` refined (module docs) with this map's floor, and the largest
+    /// deviation measured; `None` when it needs more triangles than the budget.
+    fn mesh(&self, initial: &[[Point2; 3]]) -> Option<(Vec<MappedTriangle>, f64)> {
+        let refined: Vec<Option<(Vec<MappedTriangle>, f64)>> = initial
+            .par_iter()
+            .map(|&s| {
+                let mut scratch = vec![0.0; self.coords.len()];
+                let f = s.map(|p| self.at(p, &mut scratch));
+                let (mut out, mut worst) = (Vec::new(), 0.0);
+                self.refine(s, f, 0, &mut scratch, &mut worst, &mut out)
+                    .then_some((out, worst))
+            })
+            .collect();
+        let mut triangles = Vec::new();
+        let mut max_deviation = 0.0f64;
+        for r in refined {
+            let (t, worst) = r?;
+            triangles.extend(t);
+            max_deviation = max_deviation.max(worst);
         }
+        Some((triangles, max_deviation))
     }
 }
 
@@ -275,7 +325,6 @@ impl CageWarp {
         outside: CageOutside,
         tolerance: f64,
     ) -> Result<Self, CageError> {
-        let basis_len = coords.len();
         let rest = coords.rest_vertices();
         check_deformed(rest.len(), deformed)?;
         if width == 0 || height == 0 {
@@ -302,11 +351,6 @@ impl CageWarp {
                     .into(),
             ));
         }
-        let map = Map {
-            coords,
-            basis: coords.basis(deformed),
-            tolerance,
-        };
         let initial = match outside {
             CageOutside::Extend => frame_grid(width, height),
             _ => ear_clipping(rest)
@@ -314,18 +358,35 @@ impl CageWarp {
                 .map(|t| t.map(|i| rest[i as usize]))
                 .collect(),
         };
-        let refined: Vec<(Vec<MappedTriangle>, f64)> = initial
-            .par_iter()
-            .map(|&s| {
-                let mut scratch = vec![0.0; basis_len];
-                let f = s.map(|p| map.at(p, &mut scratch));
-                let (mut out, mut worst) = (Vec::new(), 0.0);
-                map.refine(s, f, 0, &mut scratch, &mut worst, &mut out);
-                (out, worst)
-            })
-            .collect();
-        let max_deviation = refined.iter().map(|r| r.1).fold(0.0, f64::max);
-        let triangles: Vec<MappedTriangle> = refined.into_iter().flat_map(|r| r.0).collect();
+        let budget = MIN_BUDGET.max(width.saturating_mul(height) / PIXELS_PER_TRIANGLE);
+        let mut map = Map {
+            coords,
+            basis: coords.basis(deformed),
+            tolerance,
+            floor: MIN_EDGE / 16.0,
+            left: AtomicIsize::new(budget as isize),
+        };
+        let mut budget_reached = false;
+        let (triangles, max_deviation) = loop {
+            if let Some(mesh) = map.mesh(&initial) {
+                break mesh;
+            }
+            // Over budget: a floor at which a uniform mesh of the source area takes a
+            // sixteenth of the budget (triangles of side L have area ≥ L²/8 or so), doubled
+            // until the mesh fits.
+            let area: f64 = initial
+                .iter()
+                .map(|t| 0.5 * orient2d(t[0], t[1], t[2]).abs())
+                .sum();
+            let fitting = (16.0 * 8.0 * area / budget as f64).sqrt();
+            map.floor = if budget_reached {
+                2.0 * map.floor
+            } else {
+                fitting.max(2.0 * map.floor)
+            };
+            map.left = AtomicIsize::new(budget as isize);
+            budget_reached = true;
+        };
         let mut drawing = AffineTriangles::default();
         let mut fold_overs = 0;
         for t in &triangles {
@@ -337,6 +398,7 @@ impl CageWarp {
             triangles,
             fold_overs,
             max_deviation,
+            budget_reached,
             outside,
             antialias: false,
             drawing,
@@ -624,6 +686,31 @@ mod tests {
             "{bx} {by} vs {expected:?}"
         );
         assert!(warp.triangles.len() > 4);
+    }
+
+    #[test]
+    fn a_vertex_dragged_far_away_gives_a_bounded_mesh_that_says_how_close_it_is() {
+        let (rest, moved) = bend();
+        let mvc = MeanValue2::new(&Cage2 {
+            vertices: rest.clone(),
+        })
+        .unwrap();
+        let mut far = moved.clone();
+        far[2].x = 1e9;
+        let start = std::time::Instant::now();
+        let warp = CageWarp::new(&mvc, &far, 80, 64, CageOutside::Transparent, 0.05).unwrap();
+        assert!(warp.budget_reached);
+        assert!(
+            warp.triangles.len() <= MIN_BUDGET,
+            "{}",
+            warp.triangles.len()
+        );
+        // The deviation is measured, and far from the tolerance: the caller can tell.
+        assert!(warp.max_deviation > 0.05, "{}", warp.max_deviation);
+        assert!(start.elapsed().as_secs() < 60, "{:?}", start.elapsed());
+        // An ordinary deformation stays within the budget and the tolerance.
+        let warp = CageWarp::new(&mvc, &moved, 80, 64, CageOutside::Transparent, 0.05).unwrap();
+        assert!(!warp.budget_reached && warp.max_deviation <= 0.05);
     }
 
     #[test]

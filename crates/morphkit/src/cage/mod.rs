@@ -234,4 +234,8 @@ pub enum CageError {
     Invalid(String),
     #[error("{file}: {message}")]
     File { file: String, message: String },
+    #[error("the binding is for a mesh of {expected} vertices, not {got}; bind this mesh, or deform the mesh it was made for")]
+    OtherVertexCount { expected: usize, got: usize },
+    #[error("the binding is for another mesh of {points} vertices (the checksum of its positions differs); bind this mesh, or deform the mesh it was made for")]
+    OtherMesh { points: usize },
 }

@@ -135,6 +135,45 @@ pub fn parse_obj(bytes: &[u8], file: &str) -> Result<Mesh, MeshError> {
     parse(bytes).map_err(|f| f.in_file(file))
 }
 
+/// The statements of the OBJ and MTL specifications other than `v`, `vn` and `f`, which are
+/// kept verbatim.
+const OTHER_STATEMENTS: &[&[u8]] = &[
+    b"vt",
+    b"vp",
+    b"l",
+    b"p",
+    b"o",
+    b"g",
+    b"s",
+    b"mg",
+    b"usemtl",
+    b"mtllib",
+    b"cstype",
+    b"deg",
+    b"bmat",
+    b"step",
+    b"curv",
+    b"curv2",
+    b"surf",
+    b"parm",
+    b"trim",
+    b"hole",
+    b"scrv",
+    b"sp",
+    b"end",
+    b"con",
+    b"bevel",
+    b"c_interp",
+    b"d_interp",
+    b"lod",
+    b"shadow_obj",
+    b"trace_obj",
+    b"ctech",
+    b"stech",
+    b"call",
+    b"csh",
+];
+
 /// A positive index that refers to an element not defined yet when it was read.
 struct ForwardRef {
     line: usize,
@@ -165,6 +204,16 @@ fn parse(bytes: &[u8]) -> Parsed<Mesh> {
         _ => bytes,
     };
     let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+    if let Some(at) = bytes.iter().position(|&b| b == 0) {
+        return Err(Failure::byte(
+            at,
+            "a NUL byte: this is binary data; expected an OBJ file, which is text",
+        ));
+    }
+    // A statement that no OBJ file has, on the first line that is not a comment: with no
+    // vertex in the file it is not an OBJ file (rather than an empty mesh).
+    let mut first_unknown: Option<(usize, Vec<u8>)> = None;
+    let mut seen_statement = false;
     let mut mesh = Mesh::default();
     let mut ex = ObjExtras::default();
     let mut face_indices: Vec<u32> = Vec::new();
@@ -329,6 +378,12 @@ fn parse(bytes: &[u8]) -> Parsed<Mesh> {
                 if keyword == b"vt" {
                     ex.uv_count += 1;
                 }
+                if !keyword.is_empty() && !seen_statement {
+                    seen_statement = true;
+                    if !OTHER_STATEMENTS.contains(&keyword) {
+                        first_unknown = Some((line_no, keyword.to_vec()));
+                    }
+                }
                 let raws: &[&[u8]] = if pending_raw.is_empty() {
                     &[raw]
                 } else {
@@ -381,6 +436,15 @@ fn parse(bytes: &[u8]) -> Parsed<Mesh> {
     ex.vertex_count = mesh.positions.len();
     ex.normal_count = mesh.normals.len();
     ex.face_fingerprint = offsets_fingerprint(&mesh.face_offsets);
+    if let Some((line, keyword)) = first_unknown.filter(|_| mesh.positions.is_empty()) {
+        return Err(Failure::line(
+            line,
+            format!(
+                "'{}' is not an OBJ statement and the file has no vertex; expected an OBJ file (v, vn, vt, f, o, g … lines)",
+                show(&keyword)
+            ),
+        ));
+    }
     mesh.extras = Extras::Obj(Box::new(ex));
     Ok(mesh)
 }
@@ -600,6 +664,37 @@ fn write_plain(mesh: &Mesh, out: &mut Vec<u8>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn random_bytes_are_not_an_empty_obj() {
+        let mut state = 12345u32;
+        let noise: Vec<u8> = (0..4096)
+            .map(|_| {
+                state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                (state >> 24) as u8
+            })
+            .collect();
+        let e = parse_obj(&noise, "noise.obj").unwrap_err().to_string();
+        assert!(
+            e.starts_with("noise.obj: byte ") && e.contains("NUL"),
+            "{e}"
+        );
+        let e = parse_obj(b"hello world\nthis is text\n", "t.obj").unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("t.obj:1: 'hello' is not an OBJ statement"),
+            "{e}"
+        );
+        // Comments only, or known statements without geometry, are an empty mesh.
+        for ok in ["# nothing\n", "o empty\ng group\n", ""] {
+            assert_eq!(
+                parse_obj(ok.as_bytes(), "e.obj").unwrap().positions.len(),
+                0
+            );
+        }
+        // Unknown statements in a file with vertices are kept, as before.
+        assert!(parse_obj(b"v 0 0 0\nfoo 1\n", "k.obj").is_ok());
+    }
 
     const FULL: &str =
         "# cube corner\nmtllib a.mtl\no thing\nv 0 0 0\nv 1 0 0 0.5\nv 1 1 0\nv 0 1 0\n\

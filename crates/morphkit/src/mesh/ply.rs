@@ -44,7 +44,7 @@
 
 use super::error::{Failure, Parsed};
 use super::{Encoded, Extras, Location, Mesh, MeshError};
-use crate::number_text::{lines, show, tokens};
+use crate::number_text::{lines, shorten, show, tokens};
 
 /// A PLY file's encoding.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -221,7 +221,7 @@ impl PlyExtras {
             if e.name == "vertex" || e.name == "face" {
                 kept.push(format!("{} properties {}", e.name, extra.join(", ")));
             } else {
-                kept.push(format!("element '{}' ({} rows)", e.name, e.count));
+                kept.push(format!("element '{}' ({} rows)", shorten(&e.name), e.count));
             }
         }
         if !self.comments.is_empty() {
@@ -664,7 +664,7 @@ fn read_body<I: Input>(header: Header, input: &mut I, ascii: bool) -> Parsed<Mes
                 message: format!(
                     "the header declares {} '{}' elements, at least {} bytes, but only {} bytes are left",
                     element.count,
-                    element.name,
+                    shorten(&element.name),
                     element.count.saturating_mul(min_row),
                     input.remaining()
                 ),
@@ -735,7 +735,11 @@ fn read_rows<I: Input>(
 ) -> Parsed<()> {
     let fail = |input: &I, row: usize, p: &Property, m: String| Failure {
         at: input.location(),
-        message: format!("{} {row}: property '{}': {m}", element.name, p.name),
+        message: format!(
+            "{} {row}: property '{}': {m}",
+            shorten(&element.name),
+            shorten(&p.name)
+        ),
     };
     let is_vertex = element.name == "vertex";
     for row in 0..element.count {
@@ -746,7 +750,11 @@ fn read_rows<I: Input>(
             let at = input.location();
             let fail_here = |m: String| Failure {
                 at,
-                message: format!("{} {row}: property '{}': {m}", element.name, p.name),
+                message: format!(
+                    "{} {row}: property '{}': {m}",
+                    shorten(&element.name),
+                    shorten(&p.name)
+                ),
             };
             if let Some((count_ty, _)) = p.list {
                 let n = input.value(count_ty).map_err(fail_here)?;

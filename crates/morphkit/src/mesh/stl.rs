@@ -16,8 +16,8 @@
 //! Writing: binary by default, ASCII on request or when the source was ASCII; polygons are
 //! fan-triangulated; each facet's normal is the normalised cross product of its edges
 //! ((0, 0, 0) for a degenerate one). Binary STL stores f32: positions that f32 cannot hold
-//! exactly are rounded, with a warning; colours and vertex normals are dropped, with a
-//! warning.
+//! exactly are rounded, with a warning, and positions beyond f32's range (which would be
+//! written as ±∞) are refused; colours and vertex normals are dropped, with a warning.
 //!
 //! Failures: a binary file whose size does not match its count, an ASCII file with a wrong
 //! keyword, a non-number or a facet with fewer than 3 vertices (with the line), NaN or ∞.
@@ -35,7 +35,7 @@
 
 use super::error::{Failure, Parsed};
 use super::{Encoded, Extras, Mesh, MeshError};
-use crate::number_text::{lines, parse_f64, push_f64, show, tokens};
+use crate::number_text::{lines, parse_f64, push_f64, show, shown_number, tokens};
 use std::collections::HashMap;
 
 /// What an STL file held beyond the public fields.
@@ -354,6 +354,17 @@ pub fn write_stl(mesh: &Mesh, ascii: bool) -> Result<Encoded, MeshError> {
         if n > u32::MAX as usize {
             return Err(MeshError::Invalid(format!(
                 "{n} triangles; binary STL holds at most 2^32 - 1"
+            )));
+        }
+        // f32 cannot hold them: written, they would read back as ±∞, which no reader takes.
+        if let Some((i, x)) = p.iter().enumerate().find_map(|(i, q)| {
+            q.iter()
+                .find(|&&x| (x as f32).is_infinite())
+                .map(|&x| (i, x))
+        }) {
+            return Err(MeshError::Invalid(format!(
+                "vertex {i}: coordinate {} does not fit binary STL, which stores f32 (at most ±3.4e38); expected smaller coordinates, or write ASCII STL, PLY, OBJ or OFF",
+                shown_number(x)
             )));
         }
         let mut out = Vec::with_capacity(84 + 50 * n);

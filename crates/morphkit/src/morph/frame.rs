@@ -31,7 +31,7 @@ use rayon::prelude::*;
 /// Why a morph frame cannot be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MorphError {
-    #[error("the images differ in size or channels: {a:?} and {b:?} (width, height, channels); expected the same")]
+    #[error("the images differ in size or channels: {}x{} with {} channels and {}x{} with {}; expected the same", a.0, a.1, a.2, b.0, b.1, b.2)]
     DifferentImages {
         a: (usize, usize, usize),
         b: (usize, usize, usize),
@@ -40,7 +40,7 @@ pub enum MorphError {
     DifferentDepths,
     #[error("the two eye centres coincide; expected two distinct eyes to align the face")]
     CoincidentEyes,
-    #[error("t = {0} is outside [0, 1]")]
+    #[error("t = {} is outside [0, 1]", crate::number_text::shown_number(*.0))]
     TimeOutOfRange(f64),
     #[error("image {which}: {source}")]
     Warp { which: char, source: WarpError },

@@ -219,4 +219,12 @@ impl AnyImage {
             AnyImage::U16(i) => i.channels,
         }
     }
+
+    /// Bytes per pixel: channels × bytes per sample.
+    pub fn bytes_per_pixel(&self) -> usize {
+        match self {
+            AnyImage::U8(i) => i.channels,
+            AnyImage::U16(i) => 2 * i.channels,
+        }
+    }
 }

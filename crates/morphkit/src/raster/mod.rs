@@ -11,6 +11,7 @@
 //! | [`draw`] | anti-aliased lines for debugging overlays |
 //! | [`image_warp`] | [`Warp`](image_warp::Warp): the interface of every image warp, its settings and result |
 //! | [`image`] | [`Image`]: an interleaved 8- or 16-bit buffer with 1–4 channels |
+//! | [`image_limits`] | [`ImageLimits`](image_limits::ImageLimits): the largest image decoded, against decompression bombs |
 //! | [`io`] | decoding and encoding PNG, JPEG, TIFF, WebP, GIF through the `image` crate |
 //! | [`resize`] | resizing with a box filter when shrinking |
 //! | [`sample`] | nearest, bilinear and bicubic interpolation, alpha-weighted (premultiplied) |
@@ -28,6 +29,7 @@ pub(crate) mod bilinear_avx512;
 mod bilinear_fixed;
 pub mod draw;
 pub mod image;
+pub mod image_limits;
 pub mod image_warp;
 pub mod io;
 pub mod refined_grid;
