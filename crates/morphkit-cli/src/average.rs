@@ -2,11 +2,13 @@
 
 use crate::face_points::{aligned, points_of};
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::limits::{check_memory, image_bytes, read_image, threads};
+use crate::output::{check_output, write_atomic};
 use anyhow::{Context, Result};
-use morphkit::morph::{average_any, to_size};
+use morphkit::morph::average_any;
+use morphkit::morph::fit::to_size_fit;
 use morphkit::points::{format_points, read_points, PointFormat};
-use morphkit::raster::io::{encode_image, output_format, read_image};
+use morphkit::raster::io::{encode_image, output_format};
 use morphkit::warp::WarpSettings;
 use std::path::{Path, PathBuf};
 
@@ -35,6 +37,10 @@ pub struct Args {
     /// Resize every image (and its points) to WxH first, e.g. 512x512.
     #[arg(long, value_name = "WxH", value_parser = crate::morph::parse_size)]
     size: Option<(usize, usize)>,
+    /// How --size treats an image of another aspect ratio: crop the centre (cover), fit it
+    /// inside on a transparent or black canvas (contain), or distort it (stretch).
+    #[arg(long, value_enum, default_value_t = crate::method_arg::FitArg::Cover)]
+    fit: crate::method_arg::FitArg,
     /// Warp method [default: affine].
     #[arg(long, value_parser = crate::method_arg::parser())]
     method: Option<String>,
@@ -60,11 +66,11 @@ pub fn run(args: Args) -> Result<()> {
         .chain(&args.points)
         .map(PathBuf::as_path)
         .collect();
-    check_not_input(&args.output, &inputs)?;
+    check_output(&args.output, &inputs)?;
     output_format(&args.output).map_err(|e| bad_input(format!("output: {e}")))?;
     let shape_format = match &args.save_shape {
         Some(p) => {
-            check_not_input(p, &inputs)?;
+            check_output(p, &inputs)?;
             Some(PointFormat::from_path(p).ok_or_else(|| {
                 bad_input(format!(
                     "--save-shape '{}': unknown extension; expected .pts, .txt, .csv or .json",
@@ -74,11 +80,30 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => None,
     };
-    let mut images = args
-        .images
-        .iter()
-        .map(|p| read_image(p))
-        .collect::<Result<Vec<_>, _>>()?;
+    // Every image is held: their sum is checked as they are read, so that memory stays
+    // bounded by the budget even for many big images.
+    let mut images = Vec::with_capacity(args.images.len());
+    let mut held = 0u128;
+    for path in &args.images {
+        let image = read_image(path)?;
+        held += image_bytes(image.size(), image.bytes_per_pixel());
+        check_memory(&format!("holding the {} images", args.images.len()), held)?;
+        images.push(image);
+    }
+    if let Some((w, h)) = args.size.or(args.align.then(|| images[0].size())) {
+        // Every image at the new size, with the inputs still held, plus the output and the
+        // warped image of each thread.
+        let per_pixel = images
+            .iter()
+            .map(|i| i.bytes_per_pixel())
+            .max()
+            .unwrap_or(1);
+        let n = images.len() as u128;
+        check_memory(
+            &format!("the average of {n} images at {w}x{h}"),
+            held + image_bytes((w, h), per_pixel) * (n + 1 + threads()),
+        )?;
+    }
     let mut point_sets = Vec::with_capacity(images.len());
     let mut eyes = Vec::with_capacity(images.len());
     for (k, (img, path)) in images.iter().zip(&args.images).enumerate() {
@@ -97,7 +122,7 @@ pub fn run(args: Args) -> Result<()> {
             (images[k], point_sets[k]) = if args.align {
                 aligned(&images[k], &point_sets[k], eyes[k], path, size)?
             } else {
-                to_size(&images[k], &point_sets[k], size)
+                to_size_fit(&images[k], &point_sets[k], size, args.fit.fit())
             };
         }
     }

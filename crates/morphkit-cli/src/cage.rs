@@ -2,7 +2,7 @@
 //! mesh to a cage, deform the mesh by moving the cage.
 
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_output, write_atomic};
 use crate::progress::vertex_bar;
 use anyhow::{Context, Result};
 use clap::{Subcommand, ValueEnum};
@@ -150,7 +150,7 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 fn make(args: MakeArgs) -> Result<()> {
-    check_not_input(&args.output, &[&args.mesh])?;
+    check_output(&args.output, &[&args.mesh])?;
     let format = MeshFormat::from_path(&args.output).ok_or_else(|| {
         bad_input(format!(
             "output '{}': unknown mesh extension; expected .obj, .ply, .stl or .off",
@@ -160,7 +160,7 @@ fn make(args: MakeArgs) -> Result<()> {
     if !(args.margin.is_finite() && args.margin >= 0.0) {
         return Err(bad_input(format!(
             "--margin {}: expected a finite fraction ≥ 0 of the bounding-box diagonal",
-            args.margin
+            morphkit::number_text::shown_number(args.margin)
         )));
     }
     let mesh = read_mesh(&args.mesh)?;
@@ -276,11 +276,12 @@ fn bind(
 }
 
 fn bind_command(args: BindArgs) -> Result<()> {
-    check_not_input(&args.output, &[&args.mesh, &args.cage])?;
+    check_output(&args.output, &[&args.mesh, &args.cage])?;
     if let Some(tol) = args.sparsify {
         if !(tol.is_finite() && (0.0..1.0).contains(&tol)) {
             return Err(bad_input(format!(
-                "--sparsify {tol}: expected a tolerance in [0, 1), e.g. 1e-3"
+                "--sparsify {}: expected a tolerance in [0, 1), e.g. 1e-3",
+                morphkit::number_text::shown_number(tol)
             )));
         }
     }
@@ -322,7 +323,7 @@ fn deform(args: DeformArgs) -> Result<()> {
     let mut inputs = vec![args.mesh.as_path(), args.deformed.as_path()];
     inputs.extend(args.binding.as_deref());
     inputs.extend(args.cage.as_deref());
-    check_not_input(&args.output, &inputs)?;
+    check_output(&args.output, &inputs)?;
     let format = MeshFormat::from_path(&args.output).ok_or_else(|| {
         bad_input(format!(
             "output '{}': unknown mesh extension; expected .obj, .ply, .stl or .off",
@@ -341,15 +342,9 @@ fn deform(args: DeformArgs) -> Result<()> {
                 .map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))?;
             let binding = Binding::parse(&bytes, &path.display().to_string())
                 .map_err(|e| bad_input(e.to_string()))?;
-            if binding.points != mesh.positions.len() {
-                return Err(bad_input(format!(
-                    "{}: the binding is for {} vertices but {} has {}; bind this mesh, or deform the mesh it was made for",
-                    path.display(),
-                    binding.points,
-                    args.mesh.display(),
-                    mesh.positions.len()
-                )));
-            }
+            binding
+                .check_points(&mesh.positions)
+                .with_context(|| format!("{} with {}", args.mesh.display(), path.display()))?;
             binding
         }
         (None, Some(cage_path)) => {

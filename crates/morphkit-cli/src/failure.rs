@@ -24,12 +24,43 @@ fn is_input_error(e: &anyhow::Error) -> bool {
 
 /// Prints `error: …` (with its causes) and returns the exit code.
 pub fn report(e: &anyhow::Error) -> ExitCode {
-    let mut message = format!("error: {e}");
-    for cause in e.chain().skip(1) {
-        message.push_str(&format!(": {cause}"));
-    }
-    eprintln!("{message}");
+    eprintln!("error: {}", message(e));
     ExitCode::from(if is_input_error(e) { 2 } else { 1 })
+}
+
+/// The error and its causes in one line. A cause whose text the line holds already (an
+/// error that quotes its source, as "cannot read: No such file…" does) is not repeated.
+fn message(e: &anyhow::Error) -> String {
+    let mut message = e.to_string();
+    for cause in e.chain().skip(1) {
+        let cause = cause.to_string();
+        if !message.contains(&cause) {
+            message.push_str(": ");
+            message.push_str(&cause);
+        }
+    }
+    message
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use anyhow::Context;
+
+    #[test]
+    fn a_cause_is_not_repeated() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+        let quoting = morphkit::raster::io::ImageIoError::Read {
+            file: "a.png".into(),
+            source: io,
+        };
+        let e = anyhow::Error::from(quoting).context("warping");
+        assert_eq!(message(&e), "warping: a.png: cannot read: no such file");
+        let e = Err::<(), _>(bad_input("inner"))
+            .context("outer")
+            .unwrap_err();
+        assert_eq!(message(&e), "outer: inner");
+    }
 }
 
 /// Reports a panic as an internal error in one line.

@@ -1,7 +1,8 @@
 //! `morphkit landmarks`: find the faces in a photo and write their landmarks.
 
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::limits::read_image;
+use crate::output::{check_output, write_atomic};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use morphkit::geom::Point2;
@@ -12,7 +13,7 @@ use morphkit::number_text::json_number;
 use morphkit::points::{format_points, PointFormat};
 use morphkit::raster::draw::draw_line;
 use morphkit::raster::image::{AnyImage, Image};
-use morphkit::raster::io::{encode_image, output_format, read_image};
+use morphkit::raster::io::{encode_image, output_format};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -102,9 +103,9 @@ pub fn run(args: Args) -> Result<()> {
         ));
     }
     let inputs = [args.image.as_path()];
-    check_not_input(&args.output, &inputs)?;
+    check_output(&args.output, &inputs)?;
     if let Some(o) = &args.overlay {
-        check_not_input(o, &inputs)?;
+        check_output(o, &inputs)?;
         output_format(o).map_err(|e| bad_input(format!("--overlay: {e}")))?;
     }
     let scheme = match args.scheme {

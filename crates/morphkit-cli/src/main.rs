@@ -20,7 +20,9 @@ mod face;
 mod face_points;
 mod failure;
 mod ffd;
+mod interrupt;
 mod landmarks;
+mod limits;
 mod mesh;
 mod method_arg;
 mod morph;
@@ -62,6 +64,7 @@ enum Command {
 
 fn main() -> ExitCode {
     failure::install_panic_hook();
+    interrupt::install();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

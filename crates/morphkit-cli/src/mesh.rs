@@ -1,7 +1,7 @@
 //! `morphkit mesh`: inspect, convert and generate mesh files (OBJ, PLY, STL, OFF).
 
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_output, write_atomic};
 use anyhow::Result;
 use clap::{Subcommand, ValueEnum};
 use morphkit::mesh::volume::{closedness, signed_volume};
@@ -236,7 +236,7 @@ fn info(args: InfoArgs) -> Result<()> {
 }
 
 fn convert(args: ConvertArgs) -> Result<()> {
-    check_not_input(&args.output, &[&args.input])?;
+    check_output(&args.output, &[&args.input])?;
     let format = output_format(&args.output)?;
     let mut mesh = read(&args.input)?;
     if args.compute_normals {
@@ -247,6 +247,7 @@ fn convert(args: ConvertArgs) -> Result<()> {
 
 fn primitive(args: PrimitiveArgs) -> Result<()> {
     let format = output_format(&args.output)?;
+    check_output(&args.output, &[])?;
     let mesh = match args.shape {
         Shape::Icosphere => primitives::icosphere(args.subdivisions, args.radius),
         Shape::Torus => primitives::torus(args.major, args.minor, args.nu, args.nv),

@@ -1,6 +1,6 @@
 //! The image-warp arguments shared by subcommands: `--method` of `warp`, `morph` and
-//! `average` (the names of [`morphkit::warp::Method`], with their help texts) and `--interp`
-//! of `warp` and `ffd apply`.
+//! `average` (the names of [`morphkit::warp::Method`], with their help texts), `--interp`
+//! of `warp` and `ffd apply`, and `--fit` of `morph` and `average`.
 
 use clap::builder::{PossibleValue, PossibleValuesParser};
 use clap::ValueEnum;
@@ -43,6 +43,29 @@ impl Interp {
             Interp::Nearest => Interpolation::Nearest,
             Interp::Bilinear => Interpolation::Bilinear,
             Interp::Bicubic => Interpolation::Bicubic,
+        }
+    }
+}
+
+/// `--fit`: how `--size` treats an image of another aspect ratio.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FitArg {
+    /// Scale each axis on its own (distorts).
+    Stretch,
+    /// Scale by the larger factor and crop the centre.
+    Cover,
+    /// Scale by the smaller factor and centre on a transparent (black) canvas.
+    Contain,
+}
+
+impl FitArg {
+    /// The library's fit.
+    pub fn fit(self) -> morphkit::morph::fit::Fit {
+        use morphkit::morph::fit::Fit;
+        match self {
+            FitArg::Stretch => Fit::Stretch,
+            FitArg::Cover => Fit::Cover,
+            FitArg::Contain => Fit::Contain,
         }
     }
 }

@@ -2,12 +2,15 @@
 
 use crate::face_points::{aligned, points_of};
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::limits::{image_bytes, read_image, threads};
+use crate::output::{check_not_input, check_output, check_writable_folder, write_atomic};
 use crate::progress;
 use anyhow::{Context, Result};
-use morphkit::morph::{frame_times, sequence, to_size};
+use morphkit::morph::fit::to_size_fit;
+use morphkit::morph::{frame_times, sequence};
+use morphkit::number_text::shown_number;
 use morphkit::points::read_points;
-use morphkit::raster::io::{encode_gif, encode_image, output_format, read_image};
+use morphkit::raster::io::{encode_gif, encode_image, output_format};
 use morphkit::raster::AnyImage;
 use morphkit::warp::WarpSettings;
 use std::path::{Path, PathBuf};
@@ -56,6 +59,10 @@ pub struct Args {
     /// images differ in size.
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     size: Option<(usize, usize)>,
+    /// How --size treats an image of another aspect ratio: crop the centre (cover), fit it
+    /// inside on a transparent or black canvas (contain), or distort it (stretch).
+    #[arg(long, value_enum, default_value_t = crate::method_arg::FitArg::Cover)]
+    fit: crate::method_arg::FitArg,
     /// Milliseconds per GIF frame.
     #[arg(long, default_value_t = 80)]
     delay: u32,
@@ -67,33 +74,101 @@ pub struct Args {
 /// Frames of a GIF when neither --t nor --frames is given.
 const DEFAULT_FRAMES: usize = 30;
 
+/// What `-o` names.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Out {
+    /// One image (`--t`), the format by extension.
+    Image,
+    /// An animated GIF.
+    Gif,
+    /// A folder of PNG frames: the path ends in `/`, is a folder, or has no extension.
+    Folder,
+}
+
+/// Classifies `-o`: a directory only when the path ends in `/`, exists as a folder or has no
+/// extension; `.gif` an animation; an image extension one frame; anything else (`.mp4`,
+/// `.webp` …) is refused rather than made a folder of that name.
+fn out_kind(path: &Path) -> Result<Out> {
+    let text = path.as_os_str().to_string_lossy();
+    if text.ends_with('/') || path.is_dir() || path.extension().is_none() {
+        return Ok(Out::Folder);
+    }
+    if is_gif(path) {
+        return Ok(Out::Gif);
+    }
+    let animated = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .is_some_and(|e| matches!(e.as_str(), "mp4" | "webm" | "mov" | "mkv" | "avi" | "apng"));
+    if animated || output_format(path).is_err() {
+        return Err(bad_input(format!(
+            "output '{}': morphkit writes no {} here; expected OUT.gif (animated), a folder (OUT/, or a name without extension) for PNG frames, or an image (.png, .jpg, .tif, .webp, .bmp, .tga …) with --t",
+            path.display(),
+            path.extension()
+                .map(|e| format!(".{} files", e.to_string_lossy()))
+                .unwrap_or_default()
+        )));
+    }
+    Ok(Out::Image)
+}
+
 pub fn run(args: Args) -> Result<()> {
-    let times: Vec<f64> = match (args.t, args.frames) {
-        (Some(t), None) if (0.0..=1.0).contains(&t) => vec![t],
-        (Some(t), None) => return Err(bad_input(format!("--t {t}: expected a value in [0, 1]"))),
-        (None, Some(n)) if n >= 2 => frame_times(n),
-        (None, Some(n)) => {
+    let out = out_kind(&args.output)?;
+    let times: Vec<f64> = match (args.t, args.frames, out) {
+        (Some(t), None, Out::Image) if (0.0..=1.0).contains(&t) => vec![t],
+        (Some(t), None, Out::Image) => {
+            return Err(bad_input(format!(
+                "--t {}: expected a value in [0, 1]",
+                shown_number(t)
+            )))
+        }
+        (Some(_), None, _) => {
+            return Err(bad_input(format!(
+                "--t gives one frame, but '{}' is {}; expected an image file name (OUT.png), or --frames N",
+                args.output.display(),
+                if out == Out::Gif { "an animation" } else { "a folder" }
+            )))
+        }
+        (None, Some(_), Out::Image) => {
+            return Err(bad_input(format!(
+                "--frames: '{}' is one image; expected OUT.gif or a folder (OUT/) for a sequence, or --t T for one frame",
+                args.output.display()
+            )))
+        }
+        (None, Some(n), _) if n >= 2 => frame_times(n),
+        (None, Some(n), _) => {
             return Err(bad_input(format!(
                 "--frames {n}: expected at least 2 frames"
             )))
         }
         // Neither: a GIF gets DEFAULT_FRAMES frames; an image or a folder needs a choice.
-        (None, None) if is_gif(&args.output) => frame_times(DEFAULT_FRAMES),
+        (None, None, Out::Gif) => frame_times(DEFAULT_FRAMES),
         _ => {
             return Err(bad_input(
                 "give --t T for one frame or --frames N for a sequence",
             ))
         }
     };
-    let folder = args.frames.is_some() && !is_gif(&args.output);
+    let folder = out == Out::Folder;
     let mut inputs = vec![args.a.as_path(), args.b.as_path()];
     inputs.extend(args.points_a.as_deref());
     inputs.extend(args.points_b.as_deref());
-    check_not_input(&args.output, &inputs)?;
-    if !folder && !is_gif(&args.output) {
-        output_format(&args.output).map_err(|e| bad_input(format!("output: {e}")))?;
+    if folder {
+        check_not_input(&args.output, &inputs)?;
+        check_writable_folder(&args.output)?;
+    } else {
+        check_output(&args.output, &inputs)?;
     }
     let (mut a, mut b) = (read_image(&args.a)?, read_image(&args.b)?);
+    let held = if folder {
+        0
+    } else if is_gif(&args.output) {
+        times.len()
+    } else {
+        1
+    };
+    check_memory(&a, &b, args.size.unwrap_or(a.size()), held)?;
     let read = |p: &Option<PathBuf>| p.as_deref().map(read_points).transpose();
     let hand = "--points-a PA --points-b PB";
     let (mut pa, eyes_a) = points_of(&a, &args.a, read(&args.points_a)?, hand)?;
@@ -110,8 +185,8 @@ pub fn run(args: Args) -> Result<()> {
         (a, pa) = aligned(&a, &pa, eyes_a, &args.a, size)?;
         (b, pb) = aligned(&b, &pb, eyes_b, &args.b, size)?;
     } else if let Some(size) = args.size {
-        (a, pa) = to_size(&a, &pa, size);
-        (b, pb) = to_size(&b, &pb, size);
+        (a, pa) = to_size_fit(&a, &pa, size, args.fit.fit());
+        (b, pb) = to_size_fit(&b, &pb, size, args.fit.fit());
     } else if a.size() != b.size() {
         let ((wa, ha), (wb, hb)) = (a.size(), b.size());
         return Err(bad_input(format!(
@@ -139,7 +214,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let mut sink = |k: usize, frame: AnyImage| -> Result<()> {
         if folder {
-            let path = args.output.join(format!("frame_{k:03}.png"));
+            let path = args.output.join(frame_name(k));
             write_atomic(&path, &encode_image(&frame, &path)?)?;
         } else {
             frames.push(frame);
@@ -160,10 +235,15 @@ pub fn run(args: Args) -> Result<()> {
     .with_context(|| names.clone())?;
     bar.finish_and_clear();
     if folder {
+        let stale = remove_stale_frames(&args.output, times.len())?;
         say!(
-            "wrote {} frames into {}",
+            "wrote {} frames into {}{}",
             times.len(),
-            args.output.display()
+            args.output.display(),
+            match stale {
+                0 => String::new(),
+                n => format!(" (and removed {n} frames of an earlier, longer run)"),
+            }
         );
     } else if is_gif(&args.output) {
         write_atomic(
@@ -175,6 +255,51 @@ pub fn run(args: Args) -> Result<()> {
         write_atomic(&args.output, &encode_image(&frames[0], &args.output)?)?;
     }
     Ok(())
+}
+
+/// The file name of frame `k` in a folder output.
+fn frame_name(k: usize) -> String {
+    format!("frame_{k:03}.png")
+}
+
+/// Removes the frames `frame_NNN.png` with NNN ≥ `count` from `dir`: left by an earlier run
+/// with more frames, they would mix two sequences. Returns how many were removed.
+fn remove_stale_frames(dir: &Path, count: usize) -> Result<usize> {
+    let mut removed = 0;
+    let entries =
+        std::fs::read_dir(dir).with_context(|| format!("cannot list '{}'", dir.display()))?;
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let index = name
+            .to_str()
+            .and_then(|n| n.strip_prefix("frame_")?.strip_suffix(".png"))
+            .filter(|k| k.len() >= 3 && k.bytes().all(|b| b.is_ascii_digit()))
+            .and_then(|k| k.parse::<usize>().ok());
+        if index.is_some_and(|k| k >= count && name.to_str() == Some(&frame_name(k))) {
+            std::fs::remove_file(entry.path())
+                .with_context(|| format!("cannot remove '{}'", entry.path().display()))?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
+
+/// Fails before the work when the morph would need more memory than the budget
+/// ([`crate::limits`]): the inputs, both resized to `size`, three frame buffers (two warped
+/// images and their blend) per thread, and the `held` frames a GIF keeps until it is encoded.
+fn check_memory(a: &AnyImage, b: &AnyImage, size: (usize, usize), held: usize) -> Result<()> {
+    let frame = image_bytes(size, a.bytes_per_pixel().max(b.bytes_per_pixel()));
+    let inputs =
+        image_bytes(a.size(), a.bytes_per_pixel()) + image_bytes(b.size(), b.bytes_per_pixel());
+    let held_text = match held {
+        0 => String::new(),
+        1 => " (one frame)".to_string(),
+        n => format!(" ({n} frames held for the GIF)"),
+    };
+    crate::limits::check_memory(
+        &format!("the morph at {}x{}{held_text}", size.0, size.1),
+        inputs + frame * (2 + 3 * threads() + held as u128),
+    )
 }
 
 pub fn parse_size(text: &str) -> Result<(usize, usize), String> {

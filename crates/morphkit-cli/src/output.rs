@@ -1,9 +1,32 @@
-//! Writing outputs: atomically (temporary file + rename), never over an input file.
+//! Writing outputs: atomically (temporary file + rename), never over an input file, into a
+//! place checked before the work starts.
+//!
+//! The temporary files being written are kept in a registry, so that an interrupted run
+//! removes them ([`remove_temporaries`], called on SIGINT/SIGTERM by `interrupt`).
 
 use crate::failure::bad_input;
 use anyhow::{Context, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The temporary files being written now.
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// The registry, also after a panic elsewhere (it holds plain paths).
+fn temporaries() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Removes every temporary file being written: for an interrupted run. The registry stays
+/// locked afterwards, so no write can register (or rename) another one before the exit.
+pub fn remove_temporaries() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    let mut live = temporaries();
+    for tmp in live.drain(..) {
+        let _ = std::fs::remove_file(tmp);
+    }
+    live
+}
 
 /// The output kinds a command writes, chosen by extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -36,6 +59,87 @@ pub fn kind_of(path: &Path, accepted: &[Kind]) -> Result<Kind> {
     })
 }
 
+/// [`check_not_input`] and [`check_writable`]: what every command checks of each output
+/// file before it starts the work.
+pub fn check_output(output: &Path, inputs: &[&Path]) -> Result<()> {
+    check_not_input(output, inputs)?;
+    check_writable(output)
+}
+
+/// Fails (an input error, exit 2) when `output` cannot be written as a file: its folder is
+/// missing or is a file, the path is a folder, or the folder takes no new file (read-only,
+/// `/proc`). Checked by creating and removing the temporary file the write will use.
+pub fn check_writable(output: &Path) -> Result<()> {
+    let shown = output.display();
+    if output.is_dir() {
+        return Err(bad_input(format!(
+            "output '{shown}' is a folder; expected a file name"
+        )));
+    }
+    let dir = folder_of(output);
+    if !dir.is_dir() {
+        let why = if dir.exists() {
+            "is a file, not a folder"
+        } else {
+            "does not exist"
+        };
+        return Err(bad_input(format!(
+            "output '{shown}': the folder '{}' {why}; expected an existing folder",
+            dir.display()
+        )));
+    }
+    probe(&temporary_beside(output)?, output)
+}
+
+/// Fails (an input error) when files cannot be written into folder `dir`: it is a file, or
+/// the folder it would be created in (its nearest existing ancestor) or the folder itself
+/// takes no new file.
+pub fn check_writable_folder(dir: &Path) -> Result<()> {
+    let shown = dir.display();
+    let mut existing = dir;
+    while !existing.exists() {
+        match existing.parent() {
+            Some(p) if !p.as_os_str().is_empty() => existing = p,
+            _ => {
+                existing = Path::new(".");
+                break;
+            }
+        }
+    }
+    if !existing.is_dir() {
+        return Err(bad_input(format!(
+            "output folder '{shown}': '{}' is a file, not a folder",
+            existing.display()
+        )));
+    }
+    probe(
+        &existing.join(format!(".morphkit-probe.{}.tmp", std::process::id())),
+        dir,
+    )
+}
+
+/// Creates and removes `tmp`: an input error naming `output` when that fails.
+fn probe(tmp: &Path, output: &Path) -> Result<()> {
+    match std::fs::File::create(tmp) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(tmp);
+            Ok(())
+        }
+        Err(e) => Err(bad_input(format!(
+            "output '{}': cannot write in '{}': {e}",
+            output.display(),
+            tmp.parent().unwrap_or(Path::new(".")).display()
+        ))),
+    }
+}
+
+/// The folder `path` is in ("." for a bare file name).
+fn folder_of(path: &Path) -> &Path {
+    path.parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
 /// Fails when `output` names the same file as one of `inputs`.
 pub fn check_not_input(output: &Path, inputs: &[&Path]) -> Result<()> {
     let Ok(out) = output.canonicalize() else {
@@ -59,6 +163,7 @@ pub fn write_atomic_with(
     write: impl FnOnce(&mut dyn Write) -> Result<()>,
 ) -> Result<()> {
     let tmp = temporary_beside(path)?;
+    temporaries().push(tmp.clone());
     let result = (|| -> Result<()> {
         let file = std::fs::File::create(&tmp)
             .with_context(|| format!("cannot write '{}'", path.display()))?;
@@ -69,9 +174,14 @@ pub fn write_atomic_with(
             .map_err(|e| e.into_error())
             .with_context(|| format!("cannot write '{}'", path.display()))?;
         file.sync_all()
-            .and_then(|()| std::fs::rename(&tmp, path))
-            .with_context(|| format!("cannot write '{}'", path.display()))
+            .with_context(|| format!("cannot write '{}'", path.display()))?;
+        // Renamed with the registry locked: an interruption either removes the temporary
+        // before, or finds it renamed and gone from the registry after.
+        let mut live = temporaries();
+        live.retain(|t| *t != tmp);
+        std::fs::rename(&tmp, path).with_context(|| format!("cannot write '{}'", path.display()))
     })();
+    temporaries().retain(|t| *t != tmp);
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
@@ -89,10 +199,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 
 /// The temporary file name beside `path` that [`write_atomic_with`] writes first.
 fn temporary_beside(path: &Path) -> Result<PathBuf> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let dir = folder_of(path);
     let name = path
         .file_name()
         .with_context(|| format!("output '{}' has no file name", path.display()))?;

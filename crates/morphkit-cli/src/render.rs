@@ -1,7 +1,7 @@
 //! `morphkit render`: a mesh file to an image, through the library's software renderer.
 
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_output, write_atomic};
 use anyhow::{Context, Result};
 use morphkit::mesh::{read_mesh, Mesh};
 use morphkit::raster::io::{encode_image, output_format};
@@ -193,7 +193,7 @@ pub fn run(a: Args) -> Result<()> {
     // Everything about the arguments is checked before the mesh is read.
     let prepared = a.view.prepare()?;
     output_format(&a.output)?;
-    check_not_input(&a.output, &[&a.mesh])?;
+    check_output(&a.output, &[&a.mesh])?;
     let mesh = read_mesh(&a.mesh)?;
     render_to_file(
         &mesh,
@@ -219,7 +219,7 @@ impl View {
         if !(a.fov > 0.0 && a.fov < 180.0) {
             return Err(bad_input(format!(
                 "--fov {}: expected degrees between 0 and 180",
-                a.fov
+                morphkit::number_text::shown_number(a.fov)
             )));
         }
         for (flag, v) in [("--yaw", a.yaw), ("--pitch", a.pitch), ("--roll", a.roll)] {

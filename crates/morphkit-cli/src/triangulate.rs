@@ -1,7 +1,7 @@
 //! `morphkit triangulate`: triangulate a point file, write JSON and/or SVG.
 
 use crate::failure::bad_input;
-use crate::output::{check_not_input, kind_of, write_atomic, Kind};
+use crate::output::{check_output, kind_of, write_atomic, Kind};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use morphkit::geom::Point2;
@@ -68,7 +68,7 @@ pub fn run(args: Args) -> Result<()> {
         .outputs
         .iter()
         .map(|o| {
-            check_not_input(o, &[&args.points])?;
+            check_output(o, &[&args.points])?;
             kind_of(o, &[Kind::Json, Kind::Svg])
         })
         .collect::<Result<Vec<_>>>()?;

@@ -2,15 +2,17 @@
 //! deform the image by moving a polygon cage (`--cage`, `--to-cage`).
 
 use crate::failure::bad_input;
+use crate::limits::read_image;
 use crate::method_arg::Interp;
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_output, write_atomic};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use morphkit::cage::{Cage2, CageOutside, CageWarp, Coordinates2, Green2, MeanValue2};
 use morphkit::map_image;
+use morphkit::number_text::shown_number;
 use morphkit::points::read_points;
 use morphkit::raster::draw::{draw_polygon, overlay_color};
-use morphkit::raster::io::{encode_image, output_format, read_image};
+use morphkit::raster::io::{encode_image, output_format};
 use morphkit::raster::{Image, Sample};
 use morphkit::warp::{
     ControlPointWarp, ControlPoints, Method, Outside, PiecewiseAffine, Warp, WarpSettings,
@@ -168,7 +170,7 @@ pub fn run(args: Args) -> Result<()> {
     };
     let inputs = [args.image.as_path(), from.as_path(), to.as_path()];
     for out in std::iter::once(&args.output).chain(&args.overlay) {
-        check_not_input(out, &inputs)?;
+        check_output(out, &inputs)?;
         output_format(out).map_err(|e| bad_input(format!("output: {e}")))?;
     }
     let image = read_image(&args.image)?;
@@ -192,7 +194,7 @@ pub fn run(args: Args) -> Result<()> {
     if !(args.regularization >= 0.0 && args.regularization.is_finite()) {
         return Err(bad_input(format!(
             "--regularization {}: expected a number ≥ 0",
-            args.regularization
+            shown_number(args.regularization)
         )));
     }
     let settings = WarpSettings {
@@ -239,7 +241,8 @@ fn check_tolerance(tolerance: f64) -> Result<()> {
         Ok(())
     } else {
         Err(bad_input(format!(
-            "--tolerance {tolerance}: expected a positive number of pixels"
+            "--tolerance {}: expected a positive number of pixels",
+            shown_number(tolerance)
         )))
     }
 }
@@ -261,7 +264,7 @@ fn run_cage(args: &Args, rest_path: &PathBuf, moved_path: &PathBuf) -> Result<()
         moved_path.as_path(),
     ];
     for out in std::iter::once(&args.output).chain(&args.overlay) {
-        check_not_input(out, &inputs)?;
+        check_output(out, &inputs)?;
         output_format(out).map_err(|e| bad_input(format!("output: {e}")))?;
     }
     check_tolerance(args.tolerance)?;
@@ -312,6 +315,26 @@ fn run_cage(args: &Args, rest_path: &PathBuf, moved_path: &PathBuf) -> Result<()
             warp.fold_overs,
             warp.triangles.len(),
             name(moved_path)
+        );
+    }
+    if warp.max_deviation > args.tolerance {
+        let why = if warp.budget_reached {
+            format!(
+                ": the refinement stopped at its budget of mesh triangles ({} drawn; is a vertex of {} far away?)",
+                warp.triangles.len(),
+                name(moved_path)
+            )
+        } else {
+            String::new()
+        };
+        eprintln!(
+            "warning: the warped image is within {} px of the exact map, not within --tolerance {} px{why}",
+            if warp.max_deviation < 1e6 {
+                format!("{:.3}", warp.max_deviation)
+            } else {
+                format!("{:.3e}", warp.max_deviation)
+            },
+            shown_number(args.tolerance)
         );
     }
     let settings = WarpSettings {

@@ -37,6 +37,12 @@ pub fn synth(a: SynthArgs) -> Result<()> {
             a.subdivisions
         )));
     }
+    // The file name and labels of every face are held until labels.csv is written.
+    let per_face = std::mem::size_of::<String>() + std::mem::size_of::<[f64; 3]>() + 64;
+    crate::limits::check_memory(
+        &format!("--count {}", a.count),
+        a.count as u128 * per_face as u128,
+    )?;
     let t = Instant::now();
     std::fs::create_dir_all(&a.output)
         .with_context(|| format!("cannot create '{}'", a.output.display()))?;

@@ -2,8 +2,9 @@
 
 use super::{kind_of, InputKind};
 use crate::failure::bad_input;
+use crate::limits::read_image;
 use crate::method_arg::Interp;
-use crate::output::{check_not_input, write_atomic, write_atomic_with};
+use crate::output::{check_output, write_atomic, write_atomic_with};
 use crate::progress::vertex_bar;
 use anyhow::{Context, Result};
 use morphkit::ffd::apply_mesh::open_stream;
@@ -13,7 +14,7 @@ use morphkit::ffd::{apply_mesh_stream, ApplyMeshOptions, FfdError};
 use morphkit::ffd::{Ffd, Lattice, Sequence};
 use morphkit::mesh::{encode_mesh, read_mesh, MeshFormat, WriteOptions};
 use morphkit::points::{format_points, read_points, PointFormat};
-use morphkit::raster::io::{encode_image, read_image};
+use morphkit::raster::io::encode_image;
 use morphkit::Point2;
 use std::path::{Path, PathBuf};
 
@@ -84,7 +85,7 @@ pub fn apply(a: ApplyArgs) -> Result<()> {
     }
     let mut inputs: Vec<&Path> = vec![a.input.as_path()];
     inputs.extend(a.lattices.iter().map(PathBuf::as_path));
-    check_not_input(&a.output, &inputs)?;
+    check_output(&a.output, &inputs)?;
     if (a.jacobian || a.preserve_volume) && !matches!(kind, InputKind::Mesh(_)) {
         return Err(bad_input(
             "--jacobian and --preserve-volume apply to meshes (.obj, .ply, .stl, .off)",
@@ -202,7 +203,7 @@ fn apply_image(a: &ApplyArgs, seq: &Sequence) -> Result<()> {
     if !(a.tolerance > 0.0 && a.tolerance.is_finite()) {
         return Err(bad_input(format!(
             "--tolerance {}: expected a positive number of pixels",
-            a.tolerance
+            morphkit::number_text::shown_number(a.tolerance)
         )));
     }
     let image = read_image(&a.input)?;

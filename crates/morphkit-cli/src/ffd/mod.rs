@@ -1,7 +1,8 @@
 //! `morphkit ffd`: free-form deformation — make a lattice, edit it, apply it.
 
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::limits::read_image;
+use crate::output::{check_output, write_atomic};
 use anyhow::{Context, Result};
 use clap::{Subcommand, ValueEnum};
 use morphkit::ffd::direct_manipulation::drag;
@@ -9,7 +10,7 @@ use morphkit::ffd::lattice_file::{read_lattice, to_json};
 use morphkit::ffd::{Basis, Lattice};
 use morphkit::mesh::{read_mesh, MeshFormat};
 use morphkit::points::{read_points, PointFormat};
-use morphkit::raster::io::{output_format, read_image};
+use morphkit::raster::io::output_format;
 use std::path::{Path, PathBuf};
 
 mod apply;
@@ -145,7 +146,7 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 fn write_lattice(lattice: &Lattice, path: &Path, inputs: &[&Path]) -> Result<()> {
-    check_not_input(path, inputs)?;
+    check_output(path, inputs)?;
     write_atomic(path, to_json(lattice).as_bytes())
 }
 
