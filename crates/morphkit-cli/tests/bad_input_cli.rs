@@ -183,10 +183,15 @@ fn the_image_limits_can_be_lowered_and_raised_from_the_environment() {
         "a.png: 32 × 24 = 768 pixels, more than the limit of 100 pixels",
     );
     let o = bounded(&warp, &dir, &[("MORPHKIT_MAX_IMAGE_BYTES", "1000")]);
-    assert_input_error(&o, "a.png: the file is 2396 bytes, more than the limit of 1000 bytes");
+    assert_input_error(
+        &o,
+        "a.png: the file is 2396 bytes, more than the limit of 1000 bytes",
+    );
     // A flat image compresses well: its file is small, its pixels are not.
     save(&dir.join("flat.png"), &AnyImage::U8(Image::new(64, 64, 3)));
-    let flat = ["warp", "flat.png", "--from", "p.txt", "--to", "p.txt", "-o", "o.png"];
+    let flat = [
+        "warp", "flat.png", "--from", "p.txt", "--to", "p.txt", "-o", "o.png",
+    ];
     let o = bounded(&flat, &dir, &[("MORPHKIT_MAX_IMAGE_BYTES", "5000")]);
     assert_input_error(&o, "flat.png: the decoded image is 12288 bytes");
     let o = bounded(&warp, &dir, &[("MORPHKIT_MAX_IMAGE_PIXELS", "768")]);

@@ -153,3 +153,43 @@ fn images_are_read_for_what_they_are() {
         stderr(&o)
     );
 }
+
+#[test]
+fn fit_crops_pads_or_stretches_an_image_of_another_aspect_ratio() {
+    let dir = setup("fit");
+    // 64 × 32: a red band over the 16 left columns, white elsewhere.
+    let mut wide = Image::<u8>::new(64, 32, 3);
+    for (i, px) in wide.data.chunks_mut(3).enumerate() {
+        px.copy_from_slice(if i % 64 < 16 { &[255, 0, 0] } else { &[255; 3] });
+    }
+    save(&dir.join("wide.png"), &AnyImage::U8(wide));
+    std::fs::write(dir.join("w.txt"), "20 6\n44 6\n20 26\n44 26\n32 16\n").unwrap();
+    let fitted = |fit: &str| {
+        let out = format!("{fit}.png");
+        let o = morphkit(
+            &[
+                "average", "wide.png", "--points", "w.txt", "--size", "32x32", "--fit", fit, "-o",
+                &out,
+            ],
+            &dir,
+        );
+        assert!(o.status.success(), "{fit}: {}", stderr(&o));
+        let AnyImage::U8(img) = morphkit::raster::io::read_image(&dir.join(out)).unwrap() else {
+            panic!()
+        };
+        assert_eq!((img.width, img.height), (32, 32));
+        img
+    };
+    let at = |img: &Image<u8>, x: usize, y: usize| img.pixel(x, y)[..3].to_vec();
+    // cover (the default): the centre 32 columns, no red left.
+    let cover = fitted("cover");
+    assert_eq!(at(&cover, 2, 16), [255, 255, 255]);
+    // stretch: the band is squeezed into the 8 left columns.
+    let stretch = fitted("stretch");
+    assert_eq!(at(&stretch, 2, 16), [255, 0, 0]);
+    assert_eq!(at(&stretch, 20, 16), [255, 255, 255]);
+    // contain: the whole image in the 16 middle rows, zeros above and below.
+    let contain = fitted("contain");
+    assert_eq!(at(&contain, 2, 16), [255, 0, 0]);
+    assert_eq!(at(&contain, 16, 2)[..3], [0, 0, 0]);
+}
