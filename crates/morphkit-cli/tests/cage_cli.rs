@@ -318,7 +318,10 @@ fn deform_rejects_what_does_not_fit() {
         ],
         &dir,
     );
-    assert_input_error(&o, "the binding is for 642 vertices but small.ply has 162");
+    assert_input_error(
+        &o,
+        "small.ply with s.binding: the binding is for a mesh of 642 vertices, not 162",
+    );
     assert_input_error(
         &deform(&[
             "--binding",
