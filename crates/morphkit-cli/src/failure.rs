@@ -42,6 +42,24 @@ fn message(e: &anyhow::Error) -> String {
     message
 }
 
+/// Reports a panic as an internal error in one line.
+pub fn install_panic_hook() {
+    std::panic::set_hook(Box::new(|info| {
+        let location = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        let payload = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        eprintln!("error: internal failure{location}: {payload} (this is a bug in morphkit; please report it)");
+        std::process::exit(1);
+    }));
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -61,22 +79,4 @@ mod tests {
             .unwrap_err();
         assert_eq!(message(&e), "outer: inner");
     }
-}
-
-/// Reports a panic as an internal error in one line.
-pub fn install_panic_hook() {
-    std::panic::set_hook(Box::new(|info| {
-        let location = info
-            .location()
-            .map(|l| format!(" at {}:{}", l.file(), l.line()))
-            .unwrap_or_default();
-        let payload = info
-            .payload()
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| info.payload().downcast_ref::<String>().cloned())
-            .unwrap_or_default();
-        eprintln!("error: internal failure{location}: {payload} (this is a bug in morphkit; please report it)");
-        std::process::exit(1);
-    }));
 }

@@ -179,6 +179,22 @@ impl PlyVertexStream {
                 },
             };
             f(&mut c);
+            // A float property cannot hold a moved position beyond f32: written, it would
+            // read back as ±∞.
+            for (k, p) in c.positions.iter().enumerate() {
+                let too_big = self
+                    .position
+                    .iter()
+                    .zip(p)
+                    .find(|((_, ty), &v)| *ty == Scalar::F32 && (v as f32).is_infinite());
+                if let Some((_, &v)) = too_big {
+                    return Err(MeshError::Invalid(format!(
+                        "vertex {}: the moved coordinate {} does not fit the file's float (f32) property (at most ±3.4e38); expected a smaller deformation",
+                        done + k,
+                        crate::number_text::shown_number(v)
+                    )));
+                }
+            }
             for (k, r) in bytes.chunks_exact_mut(record).enumerate() {
                 for (axis, &(off, ty)) in self.position.iter().enumerate() {
                     encode(&mut r[off..], ty, be, c.positions[k][axis]);
@@ -285,5 +301,37 @@ mod tests {
             .run(&mut Vec::new(), 1000, |_| {})
             .unwrap_err();
         assert!(e.to_string().contains("byte"), "{e}");
+    }
+
+    #[test]
+    fn a_moved_position_beyond_f32_is_refused_not_written_as_infinity() {
+        let dir = std::env::temp_dir().join(format!("morphkit-ply-f32-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut mesh = torus(2.0, 0.5, 8, 6).unwrap();
+        // Values exact in f32, so that the file stores float properties.
+        for p in &mut mesh.positions {
+            *p = p.map(|c| c as f32 as f64);
+        }
+        let bytes = write_ply(&mesh, PlyEncoding::BinaryLittleEndian)
+            .unwrap()
+            .bytes;
+        assert!(String::from_utf8_lossy(&bytes[..200]).contains("property float x"));
+        let path = dir.join("f.ply");
+        std::fs::write(&path, bytes).unwrap();
+        let run = |scale: f64| {
+            PlyVertexStream::open(&path)
+                .unwrap()
+                .unwrap()
+                .run(&mut Vec::new(), 10, |c| {
+                    c.positions.iter_mut().for_each(|p| p[0] *= scale)
+                })
+        };
+        assert!(run(1e30).is_ok());
+        let e = run(1e39).unwrap_err().to_string();
+        assert!(
+            e.contains("does not fit the file's float (f32) property"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
