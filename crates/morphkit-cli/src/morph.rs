@@ -66,7 +66,9 @@ pub struct Args {
     /// Milliseconds per GIF frame.
     #[arg(long, default_value_t = 80)]
     delay: u32,
-    /// Output image (--t), GIF or folder (--frames).
+    /// Output image (--t), GIF or folder of PNG frames (--frames). A folder is a path that
+    /// ends in /, is a folder already or has no extension; other extensions (.mp4 …) are
+    /// refused.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
 }
