@@ -5,8 +5,7 @@
 
 mod common;
 
-use common::{assert_input_error, morphkit, scratch, stderr};
-use morphkit::raster::io::encode_image;
+use common::{assert_input_error, morphkit, picture, save, scratch, stderr};
 use morphkit::raster::{AnyImage, Image};
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
@@ -41,18 +40,6 @@ fn bounded(args: &[&str], cwd: &Path, env: &[(&str, &str)]) -> Output {
         std::thread::sleep(Duration::from_millis(20));
     }
     child.wait_with_output().unwrap()
-}
-
-fn picture(w: usize, h: usize) -> AnyImage {
-    let mut img = Image::<u8>::new(w, h, 3);
-    for (i, v) in img.data.iter_mut().enumerate() {
-        *v = (i * 7 % 251) as u8;
-    }
-    AnyImage::U8(img)
-}
-
-fn save(path: &Path, img: &AnyImage) {
-    std::fs::write(path, encode_image(img, path).unwrap()).unwrap();
 }
 
 /// CRC-32 (ISO-HDLC, as PNG chunks use).

@@ -5,22 +5,9 @@
 
 mod common;
 
-use common::{assert_input_error, morphkit, scratch, stderr, stdout};
-use morphkit::raster::io::encode_image;
+use common::{assert_input_error, morphkit, picture, save, scratch, stderr, stdout};
 use morphkit::raster::{AnyImage, Image};
 use std::path::Path;
-
-fn picture(w: usize, h: usize) -> AnyImage {
-    let mut img = Image::<u8>::new(w, h, 3);
-    for (i, v) in img.data.iter_mut().enumerate() {
-        *v = (i * 7 % 251) as u8;
-    }
-    AnyImage::U8(img)
-}
-
-fn save(path: &Path, img: &AnyImage) {
-    std::fs::write(path, encode_image(img, path).unwrap()).unwrap();
-}
 
 fn setup(name: &str) -> std::path::PathBuf {
     let dir = scratch(name);

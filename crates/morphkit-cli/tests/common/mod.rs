@@ -54,3 +54,17 @@ pub fn portrait(name: &str) -> String {
         .display()
         .to_string()
 }
+
+/// A `w` × `h` 8-bit RGB image of a fixed, non-uniform pattern.
+pub fn picture(w: usize, h: usize) -> morphkit::raster::AnyImage {
+    let mut img = morphkit::raster::Image::<u8>::new(w, h, 3);
+    for (i, v) in img.data.iter_mut().enumerate() {
+        *v = (i * 7 % 251) as u8;
+    }
+    morphkit::raster::AnyImage::U8(img)
+}
+
+/// Writes `img` to `path` in the format of its extension.
+pub fn save(path: &Path, img: &morphkit::raster::AnyImage) {
+    std::fs::write(path, morphkit::raster::io::encode_image(img, path).unwrap()).unwrap();
+}
