@@ -232,7 +232,8 @@ fn bad_fit_inputs_are_errors_and_write_nothing() {
             vec!["--landmarks", "ten.txt", "--landmark-map", "ibug68"],
             "10 landmarks, but the ibug68 map has 68 points",
         ),
-        (vec!["--stage", "full"], "not built yet"),
+        (vec!["--photo-noise", "0"], "--photo-noise 0"),
+        (vec!["--samples", "0"], "--samples 0"),
         (vec!["--prior", "-1"], "--prior -1"),
         (
             vec!["--landmark-map", "nosuch.json"],

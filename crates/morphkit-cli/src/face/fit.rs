@@ -9,8 +9,8 @@ use morphkit::face::fit::face_fit::FaceFit;
 use morphkit::face::fit::loss_chart::loss_chart;
 use morphkit::face::fit::rerender::{residual_image, with_opacity};
 use morphkit::face::fit::{
-    composite, fit_face, fit_to_json, rerender, CameraKind, Correspondence, FitInput, FitOptions,
-    FitProvenance, LandmarkMap, Photo, Rerender,
+    composite, fit_face_with_progress, fit_to_json, rerender, CameraKind, Correspondence, FitInput,
+    FitOptions, FitProvenance, ImageFitOptions, LandmarkMap, Photo, Rerender,
 };
 use morphkit::face::FaceModel;
 use morphkit::geom::Point2;
@@ -22,7 +22,8 @@ use morphkit::raster::io::{encode_image, output_format, read_image};
 use std::path::{Path, PathBuf};
 
 /// Fit the model to a photo (or several photos of one face): camera and shape from the
-/// landmarks, then light and colour from the photo, then the face's texture.
+/// landmarks, light and colour from the photo, then everything refined against the photo
+/// (analysis-by-synthesis), then the face's texture.
 #[derive(clap::Args)]
 #[command(after_help = "\
 Examples:
@@ -35,9 +36,11 @@ Without --landmarks the landmarks are found in the photo (morphkit landmarks). A
 final landmark error (RMS) exceeds --max-error says so and exits 1 without writing, unless
 --force (then FIT.json says \"converged\": false). FIT.json's fields are in the README.
 
-Stage `full` (analysis-by-synthesis: shape, colour, camera and light refined together against
-the image residual) is not built yet; `landmarks`, the default, fits the camera and shape to
-the landmarks, then light and colour coefficients to the photo by linear least squares.")]
+Stages: `landmarks` fits the camera and shape to the landmarks, then light and colour
+coefficients to the photo by linear least squares; `full` (the default) goes on with
+analysis-by-synthesis: shape, colour, camera and light refined together so that the model,
+drawn with them, matches the photo (Levenberg–Marquardt on random vertex samples, coarse to
+fine over an image pyramid; the landmarks and the prior stay in the loss).")]
 pub struct FitArgs {
     /// The model file (safetensors).
     model: PathBuf,
@@ -55,11 +58,19 @@ pub struct FitArgs {
     #[arg(long, value_name = "MAP")]
     landmark_map: Option<String>,
     /// Which stages to run.
-    #[arg(long, value_enum, default_value_t = StageArg::Landmarks)]
+    #[arg(long, value_enum, default_value_t = StageArg::Full)]
     stage: StageArg,
-    /// Rounds of the landmark fit.
-    #[arg(long, default_value_t = 10, value_name = "N")]
-    iterations: usize,
+    /// Iterations of the last stage: analysis-by-synthesis steps with --stage full (default
+    /// 24), landmark-fit rounds with --stage landmarks (default 10).
+    #[arg(long, value_name = "N")]
+    iterations: Option<usize>,
+    /// Vertex samples per photo and analysis-by-synthesis iteration.
+    #[arg(long, default_value_t = 3000, value_name = "N")]
+    samples: usize,
+    /// Photometric noise σ_I of analysis-by-synthesis, colour units (0–1): smaller trusts the
+    /// photo more against the landmarks and the prior.
+    #[arg(long, default_value_t = 0.05, value_name = "SIGMA")]
+    photo_noise: f64,
     /// Use at most K shape, expression and colour components.
     #[arg(long, value_name = "K")]
     components: Option<usize>,
@@ -112,7 +123,7 @@ pub struct FitArgs {
 enum StageArg {
     /// Camera and shape from the landmarks, light and colour from the photo.
     Landmarks,
-    /// Analysis-by-synthesis (not built yet).
+    /// The landmark stage, then analysis-by-synthesis against the photo.
     Full,
 }
 
@@ -133,11 +144,6 @@ struct Input {
 
 pub fn fit(a: FitArgs) -> Result<()> {
     // Arguments first, before any work.
-    if a.stage == StageArg::Full {
-        return Err(bad_input(
-            "--stage full (analysis-by-synthesis) is not built yet; use --stage landmarks, which fits camera, shape, light and colour",
-        ));
-    }
     let photos: Vec<PathBuf> = a.image.iter().chain(&a.images).cloned().collect();
     if photos.is_empty() {
         return Err(bad_input("no photo: give IMAGE or --image"));
@@ -161,8 +167,17 @@ pub fn fit(a: FitArgs) -> Result<()> {
             a.max_error
         )));
     }
-    if a.iterations == 0 {
+    if a.iterations == Some(0) {
         return Err(bad_input("--iterations 0: expected at least 1"));
+    }
+    if a.samples == 0 {
+        return Err(bad_input("--samples 0: expected at least 1"));
+    }
+    if !(a.photo_noise.is_finite() && a.photo_noise > 0.0) {
+        return Err(bad_input(format!(
+            "--photo-noise {}: expected a colour σ > 0 (e.g. 0.05)",
+            a.photo_noise
+        )));
     }
     if let Some(f) = a.focal {
         if !(f.is_finite() && f > 0.0) {
@@ -239,7 +254,10 @@ pub fn fit(a: FitArgs) -> Result<()> {
                 CameraArg::Orthographic => CameraKind::Orthographic,
                 CameraArg::Perspective => CameraKind::Perspective { focal_px: a.focal },
             },
-            rounds: a.iterations,
+            rounds: match a.stage {
+                StageArg::Landmarks => a.iterations.unwrap_or(10),
+                StageArg::Full => 10,
+            },
             components: a.components,
             prior: a.prior,
             landmark_sigma_px: a.landmark_noise,
@@ -249,6 +267,14 @@ pub fn fit(a: FitArgs) -> Result<()> {
             prior: a.prior,
             ..Default::default()
         },
+        image: (a.stage == StageArg::Full).then(|| ImageFitOptions {
+            iterations: a.iterations.unwrap_or(24),
+            samples: a.samples,
+            sigma: a.photo_noise,
+            prior: a.prior,
+            color_prior: a.prior,
+            ..Default::default()
+        }),
     };
     let fit_inputs: Vec<FitInput> = inputs
         .iter()
@@ -258,7 +284,10 @@ pub fn fit(a: FitArgs) -> Result<()> {
             correspondences: &i.correspondences,
         })
         .collect();
-    let fit = fit_face(&model, &fit_inputs, &options)?;
+    let steps = options.image.as_ref().map_or(0, |o| o.iterations);
+    let bar = crate::progress::bar(steps, 1, "analysis-by-synthesis iterations");
+    let fit = fit_face_with_progress(&model, &fit_inputs, &options, &|n| bar.inc(n as u64))?;
+    bar.finish_and_clear();
 
     // Converged? The landmark error against the face's size in each photo.
     let mut worst: Option<String> = None;

@@ -1,16 +1,15 @@
 //! The whole fit of the model to one or more photos of one face: stage 1 ([`fit_landmarks`]:
 //! cameras and shape), the light and the colour coefficients ([`fit_light_and_color`], per
-//! photo; with several photos the colour coefficients of the first), and the texture
-//! ([`extract_texture`]; with several photos, per vertex the weighted mean of what each photo
-//! shows).
-//!
-//! Analysis-by-synthesis proper — refining shape, colour, camera and light together against
-//! the image residual through the renderer — is not part of it yet (see the README).
+//! photo; with several photos the colour coefficients of the first start stage 2), stage 2
+//! ([`fit_image`], analysis-by-synthesis: everything refined together against the photos;
+//! skipped when [`FitOptions::image`] is `None`), and the texture ([`extract_texture`]; with
+//! several photos, per vertex the weighted mean of what each photo shows).
 
 use super::camera::FitCamera;
+use super::image_fit::{fit_image, FitState, ImageFitOptions, ImageView};
 use super::landmark_fit::{fit_landmarks, LandmarkFitOptions, LandmarkView, ReprojectionError};
 use super::landmark_map::Correspondence;
-use super::light_fit::{fit_light_and_color, LightFitOptions};
+use super::light_fit::{fit_light_and_color, illumination_of, photometric_rms, LightFitOptions};
 use super::photo::Photo;
 use super::texture::{extract_texture, Texture};
 use super::visibility::{vertex_views, VertexViews};
@@ -30,10 +29,22 @@ pub struct FitInput<'a> {
 }
 
 /// Options of [`fit_face`].
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct FitOptions {
     pub landmarks: LandmarkFitOptions,
     pub light: LightFitOptions,
+    /// Stage 2, analysis-by-synthesis; `None`: stop after the landmark and light fits.
+    pub image: Option<ImageFitOptions>,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            landmarks: LandmarkFitOptions::default(),
+            light: LightFitOptions::default(),
+            image: Some(ImageFitOptions::default()),
+        }
+    }
 }
 
 /// What was fitted for one photo.
@@ -75,6 +86,17 @@ pub fn fit_face(
     model: &FaceModel,
     inputs: &[FitInput],
     options: &FitOptions,
+) -> Result<FaceFit, FaceError> {
+    fit_face_with_progress(model, inputs, options, &crate::progress::silent)
+}
+
+/// [`fit_face`], telling `progress` of each analysis-by-synthesis iteration (as many as
+/// [`ImageFitOptions::iterations`]).
+pub fn fit_face_with_progress(
+    model: &FaceModel,
+    inputs: &[FitInput],
+    options: &FitOptions,
+    progress: &crate::progress::Progress,
 ) -> Result<FaceFit, FaceError> {
     let t = Instant::now();
     let views: Vec<LandmarkView> = inputs
@@ -118,7 +140,6 @@ pub fn fit_face(
             .map_err(|e| FaceError::Invalid(format!("image {}: {e}", k + 1)))?;
         lights.push(fitted);
     }
-    let color = lights[0].color.clone();
     stages.push(Stage {
         name: "light-and-color",
         iterations: options.light.rounds.max(1),
@@ -126,16 +147,73 @@ pub fn fit_face(
         losses: lights.iter().map(|l| l.rms).collect(),
     });
 
-    let coefficients = Coefficients {
+    let mut state = FitState {
         shape: lf.shape,
-        color,
         expression: lf.expression,
+        color: lights[0].color.clone(),
+        cameras: lf.cameras,
+        lights: lights.iter().map(|l| light_of(&l.illumination)).collect(),
+    };
+    let vertices = lf.vertices;
+    if let Some(image) = &options.image {
+        let t = Instant::now();
+        let points: Vec<Vec<Point2>> = inputs
+            .iter()
+            .map(|i| {
+                i.correspondences
+                    .iter()
+                    .map(|c| i.points[c.point])
+                    .collect()
+            })
+            .collect();
+        let image_views: Vec<ImageView> = inputs
+            .iter()
+            .enumerate()
+            .map(|(k, i)| ImageView {
+                photo: i.photo,
+                points: &points[k],
+                landmark_vertices: &vertices[k],
+                sigma_px: lf.sigma_px[k],
+            })
+            .collect();
+        let fitted = fit_image(model, &image_views, &state, image, progress)?;
+        stages.push(Stage {
+            name: "analysis-by-synthesis",
+            iterations: fitted.losses.len(),
+            seconds: t.elapsed().as_secs_f64(),
+            losses: fitted.losses,
+        });
+        state = fitted.state;
+    }
+    let coefficients = Coefficients {
+        shape: state.shape.clone(),
+        color: state.color.clone(),
+        expression: state.expression.clone(),
     };
     let face = model.instance(&coefficients)?;
+    let seen: Vec<VertexViews> = if options.image.is_some() {
+        let normals = vertex_normals(&face);
+        inputs
+            .iter()
+            .zip(&state.cameras)
+            .map(|(i, cam)| {
+                vertex_views(
+                    &face.positions,
+                    &normals,
+                    &model.triangles,
+                    cam,
+                    i.photo.width,
+                    i.photo.height,
+                )
+            })
+            .collect()
+    } else {
+        seen
+    };
     let mut sum = vec![[0.0f64; 3]; face.colors.len()];
     let mut weight = vec![0.0f64; face.colors.len()];
-    for ((i, v), l) in inputs.iter().zip(&seen).zip(&lights) {
-        let tex = extract_texture(v, &face.colors, i.photo, light_of(&l.illumination));
+    for ((i, v), &l) in inputs.iter().zip(&seen).zip(&state.lights) {
+        let tex = extract_texture(v, &face.colors, i.photo, l);
         for (k, (c, w)) in tex.colors.iter().zip(&tex.from_photo).enumerate() {
             let w = f64::from(*w).max(1e-6);
             for ch in 0..3 {
@@ -158,14 +236,33 @@ pub fn fit_face(
     let views = inputs
         .iter()
         .enumerate()
-        .map(|(k, i)| ViewFit {
-            width: i.photo.width,
-            height: i.photo.height,
-            camera: lf.cameras[k],
-            illumination: lights[k].illumination.clone(),
-            landmark_error: lf.errors[k],
-            photometric_rms: lights[k].rms,
-            landmark_vertices: lf.vertices[k].clone(),
+        .map(|(k, i)| {
+            let camera = state.cameras[k];
+            let distances: Vec<f64> = i
+                .correspondences
+                .iter()
+                .zip(&vertices[k])
+                .map(|(c, &v)| {
+                    let [u, w] = camera.project(face.positions[v as usize]);
+                    let p = i.points[c.point];
+                    ((u - p.x).powi(2) + (w - p.y).powi(2)).sqrt()
+                })
+                .collect();
+            ViewFit {
+                width: i.photo.width,
+                height: i.photo.height,
+                camera,
+                illumination: illumination_of(state.lights[k]),
+                landmark_error: ReprojectionError::of(&distances),
+                photometric_rms: photometric_rms(
+                    model,
+                    &seen[k],
+                    i.photo,
+                    &state.color,
+                    state.lights[k],
+                ),
+                landmark_vertices: vertices[k].clone(),
+            }
         })
         .collect();
     Ok(FaceFit {

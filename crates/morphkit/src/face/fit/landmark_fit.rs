@@ -145,7 +145,13 @@ pub fn fit_landmarks(
             .map(|v| v.correspondences.iter().map(|c| c.vertex).collect())
             .collect(),
         coefficients: vec![0.0; k + ke],
+        gathered: Vec::new(),
     };
+    fit.gathered = fit
+        .vertices
+        .iter()
+        .map(|ids| Gathered::new(&fit.basis, ids, k + ke))
+        .collect();
     fit.cameras = (0..views.len())
         .map(|i| fit.initial_camera(i, options.camera))
         .collect::<Result<_, _>>()?;
@@ -227,15 +233,15 @@ fn check_view(v: &LandmarkView, i: usize, options: &LandmarkFitOptions) -> Resul
 }
 
 /// The model's shape and expression columns used by a fit.
-struct Basis<'m> {
-    model: &'m FaceModel,
+pub(crate) struct Basis<'m> {
+    pub(crate) model: &'m FaceModel,
     /// Shape components used; the expression components follow them.
-    k: usize,
+    pub(crate) k: usize,
 }
 
 impl Basis<'_> {
     /// Vertex `v` of the face with coefficients `c` = (α, γ).
-    fn position(&self, v: u32, c: &[f64]) -> [f64; 3] {
+    pub(crate) fn position(&self, v: u32, c: &[f64]) -> [f64; 3] {
         let (m, v) = (self.model, v as usize);
         let mut p = [0, 1, 2].map(|d| m.shape.mean[3 * v + d] as f64);
         for (i, &a) in c.iter().enumerate() {
@@ -250,7 +256,7 @@ impl Basis<'_> {
     }
 
     /// σᵢbᵢ at vertex `v` for coefficient i of (α, γ).
-    fn column(&self, v: usize, i: usize) -> [f64; 3] {
+    pub(crate) fn column(&self, v: usize, i: usize) -> [f64; 3] {
         let (pca, i) = if i < self.k {
             (&self.model.shape, i)
         } else {
@@ -262,8 +268,63 @@ impl Basis<'_> {
     }
 }
 
+/// The mean and the columns σᵢbᵢ at the landmark vertices, gathered into one block: the
+/// basis is 3n × k with n ≫ the landmarks, and reading it at scattered vertices every step
+/// is mostly cache misses.
+struct Gathered {
+    /// Coefficients (α, γ).
+    cols: usize,
+    /// Per landmark: the mean (3), then σᵢbᵢ (3 each).
+    data: Vec<f64>,
+}
+
+impl Gathered {
+    fn new(basis: &Basis, ids: &[u32], cols: usize) -> Self {
+        let mut g = Gathered {
+            cols,
+            data: vec![0.0; ids.len() * 3 * (cols + 1)],
+        };
+        for (l, &id) in ids.iter().enumerate() {
+            g.set(basis, l, id);
+        }
+        g
+    }
+
+    fn set(&mut self, basis: &Basis, l: usize, id: u32) {
+        let at = l * 3 * (self.cols + 1);
+        let block = &mut self.data[at..at + 3 * (self.cols + 1)];
+        block[..3].copy_from_slice(&basis.position(id, &[]));
+        for i in 0..self.cols {
+            block[3 * (i + 1)..3 * (i + 2)].copy_from_slice(&basis.column(id as usize, i));
+        }
+    }
+
+    fn block(&self, l: usize) -> &[f64] {
+        let at = l * 3 * (self.cols + 1);
+        &self.data[at..at + 3 * (self.cols + 1)]
+    }
+
+    fn position(&self, l: usize, c: &[f64]) -> [f64; 3] {
+        let b = self.block(l);
+        let mut p = [b[0], b[1], b[2]];
+        for (i, &a) in c.iter().enumerate() {
+            for d in 0..3 {
+                p[d] += a * b[3 * (i + 1) + d];
+            }
+        }
+        p
+    }
+
+    fn column(&self, l: usize, i: usize) -> [f64; 3] {
+        let b = self.block(l);
+        [b[3 * (i + 1)], b[3 * (i + 1) + 1], b[3 * (i + 1) + 2]]
+    }
+}
+
 struct Fit<'a, 'm> {
     basis: Basis<'m>,
+    /// Per view, the basis at its landmark vertices.
+    gathered: Vec<Gathered>,
     views: &'a [LandmarkView<'a>],
     sigma: Vec<f64>,
     prior: f64,
@@ -356,8 +417,8 @@ impl Fit<'_, '_> {
         let mut e = self.prior * c.iter().map(|a| a * a).sum::<f64>();
         for (view, cam) in cameras.iter().enumerate() {
             let s2 = self.sigma[view] * self.sigma[view];
-            for (l, &id) in self.vertices[view].iter().enumerate() {
-                let [u, v] = cam.project(self.basis.position(id, c));
+            for l in 0..self.vertices[view].len() {
+                let [u, v] = cam.project(self.gathered[view].position(l, c));
                 let y = self.point(view, l);
                 let d = (u - y.x).powi(2) + (v - y.y).powi(2);
                 e += if d.is_finite() { d / s2 } else { f64::INFINITY };
@@ -382,8 +443,9 @@ impl Fit<'_, '_> {
         for view in 0..nv {
             let cam = &self.cameras[view];
             let inv = 1.0 / self.sigma[view];
-            for (l, &id) in self.vertices[view].iter().enumerate() {
-                let x = self.basis.position(id, &self.coefficients);
+            let gathered = &self.gathered[view];
+            for l in 0..self.vertices[view].len() {
+                let x = gathered.position(l, &self.coefficients);
                 let (uv, jp, dx) = cam.project_with_jacobian(x);
                 let y = self.point(view, l);
                 let res = [uv[0] - y.x, uv[1] - y.y];
@@ -397,7 +459,7 @@ impl Fit<'_, '_> {
                 }
                 if free_shape {
                     for i in 0..kc {
-                        let col = self.basis.column(id as usize, i);
+                        let col = gathered.column(l, i);
                         for d in 0..2 {
                             j[(row + d, pose_cols + i)] =
                                 (dx[d][0] * col[0] + dx[d][1] * col[1] + dx[d][2] * col[2]) * inv;
@@ -475,7 +537,10 @@ impl Fit<'_, '_> {
             for (l, c) in self.views[view].correspondences.iter().enumerate() {
                 if c.contour {
                     if let Some(v) = nearest(&candidates, &projected, self.point(view, l)) {
-                        self.vertices[view][l] = v;
+                        if self.vertices[view][l] != v {
+                            self.vertices[view][l] = v;
+                            self.gathered[view].set(&self.basis, l, v);
+                        }
                     }
                 }
             }
@@ -484,15 +549,20 @@ impl Fit<'_, '_> {
 
     fn reprojection(&self, view: usize) -> ReprojectionError {
         let cam = &self.cameras[view];
-        let d: Vec<f64> = self.vertices[view]
-            .iter()
-            .enumerate()
-            .map(|(l, &id)| {
-                let [u, v] = cam.project(self.basis.position(id, &self.coefficients));
+        let d: Vec<f64> = (0..self.vertices[view].len())
+            .map(|l| {
+                let [u, v] = cam.project(self.gathered[view].position(l, &self.coefficients));
                 let y = self.point(view, l);
                 ((u - y.x).powi(2) + (v - y.y).powi(2)).sqrt()
             })
             .collect();
+        ReprojectionError::of(&d)
+    }
+}
+
+impl ReprojectionError {
+    /// The statistics of per-landmark distances `d` (pixels).
+    pub fn of(d: &[f64]) -> Self {
         let n = d.len().max(1) as f64;
         ReprojectionError {
             rms_px: (d.iter().map(|x| x * x).sum::<f64>() / n).sqrt(),

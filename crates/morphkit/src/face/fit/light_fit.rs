@@ -146,20 +146,48 @@ pub fn fit_light_and_color(
         .sum::<f64>()
         / (3 * samples.len()) as f64)
         .sqrt();
-    let (ambient, intensity, direction) = light;
     Ok(LightFit {
-        illumination: Illumination {
-            ambient: ambient.map(|v| v as f32),
-            lights: vec![DirectedLight {
-                direction,
-                intensity: intensity.map(|v| v as f32),
-            }],
-            ..Illumination::default()
-        },
+        illumination: illumination_of(light),
         color: beta,
         rms,
         samples: samples.len(),
     })
+}
+
+/// The renderer's illumination of `light`.
+pub fn illumination_of((ambient, intensity, direction): Light) -> Illumination {
+    Illumination {
+        ambient: ambient.map(|v| v as f32),
+        lights: vec![DirectedLight {
+            direction,
+            intensity: intensity.map(|v| v as f32),
+        }],
+        ..Illumination::default()
+    }
+}
+
+/// The RMS colour difference model − photo (colour units) over all vertices the photo shows
+/// at less than a grazing angle, with colour coefficients `beta` under `light`.
+pub fn photometric_rms(
+    model: &FaceModel,
+    views: &VertexViews,
+    photo: &Photo,
+    beta: &[f64],
+    light: Light,
+) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for i in 0..views.visible.len() {
+        if !(views.visible[i] && views.cos_view[i] > MIN_COS_VIEW) {
+            continue;
+        }
+        let [x, y] = views.pixel[i];
+        if let Some(o) = photo.sample(x, y) {
+            let m = shaded(albedo(model, i, beta), views.normal[i], light);
+            sum += (0..3).map(|c| (m[c] - o[c] as f64).powi(2)).sum::<f64>();
+            n += 3;
+        }
+    }
+    (sum / n.max(1) as f64).sqrt()
 }
 
 /// A = T̄ + Σ βᵢρᵢtᵢ at vertex `v`.

@@ -11,6 +11,7 @@
 //! | [`photo`] | the photo as linear RGB, sampled bilinearly |
 //! | [`visibility`] | which vertices the photo shows (z-buffer, facing) |
 //! | [`light_fit`] | light and colour coefficients from the photo by linear least squares |
+//! | [`image_fit`] | stage 2, analysis-by-synthesis: everything refined against the photo (Levenberg–Marquardt, analytic gradients, coarse to fine) |
 //! | [`texture`] | per-vertex texture from the photo, illumination divided out |
 //! | [`face_fit`] | the whole fit of one face to one or more photos |
 //! | [`loss_chart`] | the chart (SVG) of the losses per iteration |
@@ -24,6 +25,7 @@ pub mod camera;
 pub mod contour;
 pub mod face_fit;
 pub mod fit_file;
+pub mod image_fit;
 pub mod landmark_fit;
 pub mod landmark_map;
 pub mod light_fit;
@@ -34,8 +36,9 @@ pub mod texture;
 pub mod visibility;
 
 pub use camera::{CameraModel, FitCamera};
-pub use face_fit::{fit_face, FaceFit, FitInput, FitOptions, ViewFit};
+pub use face_fit::{fit_face, fit_face_with_progress, FaceFit, FitInput, FitOptions, ViewFit};
 pub use fit_file::{fit_from_json, fit_to_json, FitFile, FitProvenance};
+pub use image_fit::{fit_image, FitState, ImageFitOptions, ImageView};
 pub use landmark_fit::{fit_landmarks, CameraKind, LandmarkFit, LandmarkFitOptions, LandmarkView};
 pub use landmark_map::{Correspondence, LandmarkMap};
 pub use photo::Photo;

@@ -389,3 +389,126 @@ fn fit_file_round_trips_and_names_what_is_wrong() {
         assert!(e.contains("fit.json") && e.contains(says), "{e}");
     }
 }
+
+/// A face drawn under `light` by `camera` (the photo), with its landmarks (noise `noise` px).
+fn photo_of(
+    m: &FaceModel,
+    c: &crate::face::Coefficients,
+    camera: FitCamera,
+    light: light_fit::Light,
+    noise: f64,
+) -> (Photo, Vec<Point2>) {
+    let face = m.instance(c).unwrap();
+    let view = ViewFit {
+        width: 512,
+        height: 512,
+        camera,
+        illumination: light_fit::illumination_of(light),
+        landmark_error: Default::default(),
+        photometric_rms: 0.0,
+        landmark_vertices: Vec::new(),
+    };
+    let drawn = rerender(&face, &view, &Rerender::default()).unwrap();
+    let photo = Photo::from_image(&crate::raster::AnyImage::U8(drawn.image));
+    let mut rng = crate::random::Rng::new(7);
+    let points = landmarks_of(m, &c.shape, &camera, &LandmarkMap::MediaPipe468)
+        .into_iter()
+        .map(|p| Point2::new(p.x + noise * rng.normal(), p.y + noise * rng.normal()))
+        .collect();
+    (photo, points)
+}
+
+#[test]
+fn image_fit_gradients_match_finite_differences() {
+    let m = model();
+    let truth = m.sample(31, 1.0);
+    let light = (
+        [0.3, 0.32, 0.35],
+        [0.6, 0.55, 0.5],
+        crate::geom::vec3::normalize([0.5, 0.4, 1.0]),
+    );
+    for model in [
+        CameraModel::Orthographic { scale: 25.0 },
+        CameraModel::Perspective {
+            focal_px: 900.0,
+            principal: [255.5, 255.5],
+        },
+    ] {
+        let camera = true_camera(model);
+        let (photo, points) = photo_of(m, &truth, camera, light, 0.0);
+        let ids: Vec<u32> = (0..points.len() as u32).collect();
+        let view = ImageView {
+            photo: &photo,
+            points: &points,
+            landmark_vertices: &ids,
+            sigma_px: 2.0,
+        };
+        // Away from the truth, so that residuals and all derivatives are non-zero.
+        let state = FitState {
+            shape: truth.shape.iter().map(|a| 0.7 * a + 0.1).collect(),
+            expression: Vec::new(),
+            color: truth.color.iter().map(|b| 0.5 * b - 0.2).collect(),
+            cameras: vec![camera.stepped(&[0.02, -0.01, 0.03, 0.01, 0.4, -0.3])],
+            lights: vec![(
+                [0.25, 0.3, 0.3],
+                [0.7, 0.6, 0.55],
+                crate::geom::vec3::normalize([0.3, 0.5, 1.0]),
+            )],
+        };
+        let worst = image_fit::check::worst_gradient_error(m, &[view], &state, 200);
+        assert!(
+            worst < 1e-4,
+            "{model:?}: worst relative gradient error {worst:.2e}"
+        );
+    }
+}
+
+#[test]
+fn analysis_by_synthesis_improves_on_the_landmark_fit() {
+    let m = model();
+    let truth = m.sample(41, 1.0);
+    let camera = true_camera(CameraModel::Orthographic { scale: 25.0 });
+    let light = (
+        [0.35, 0.3, 0.3],
+        [0.6, 0.65, 0.7],
+        crate::geom::vec3::normalize([-0.4, 0.3, 1.0]),
+    );
+    let (photo, points) = photo_of(m, &truth, camera, light, 1.5);
+    let corr = LandmarkMap::MediaPipe468.resolve(m, 468).unwrap();
+    let input = FitInput {
+        photo: &photo,
+        points: &points,
+        correspondences: &corr,
+    };
+    let landmarks_only = FitOptions {
+        image: None,
+        ..FitOptions::default()
+    };
+    let stage1 = fit_face(m, &[input], &landmarks_only).unwrap();
+    let full = fit_face(m, &[input], &FitOptions::default()).unwrap();
+    assert_eq!(full.stages.len(), 3);
+    assert_eq!(full.stages[2].name, "analysis-by-synthesis");
+    let truth_mesh = m.instance(&truth).unwrap();
+    let error = |fit: &FaceFit| {
+        let mesh = m.instance(&fit.coefficients).unwrap();
+        let s = crate::face::procrustes::similarity_fit(&mesh.positions, &truth_mesh.positions);
+        mesh.positions
+            .iter()
+            .zip(&truth_mesh.positions)
+            .map(|(p, q)| crate::geom::vec3::norm(crate::geom::vec3::sub(s.apply(*p), *q)))
+            .sum::<f64>()
+            / mesh.positions.len() as f64
+    };
+    let (e1, e2) = (error(&stage1), error(&full));
+    let (p1, p2) = (
+        stage1.views[0].photometric_rms,
+        full.views[0].photometric_rms,
+    );
+    eprintln!(
+        "vertex error {e1:.4} → {e2:.4}; photometric RMS {p1:.4} → {p2:.4}; landmarks {:.2} → {:.2} px; losses {:?}",
+        stage1.views[0].landmark_error.rms_px, full.views[0].landmark_error.rms_px, full.stages[2].losses
+    );
+    assert!(e2 < 0.8 * e1, "vertex error {e1} → {e2}");
+    assert!(p2 < 0.7 * p1, "photometric RMS {p1} → {p2}");
+    assert!(full.views[0].landmark_error.rms_px < 3.0);
+}

@@ -14,6 +14,8 @@ pub struct VertexViews {
     pub normal: Vec<[f64; 3]>,
     pub cos_view: Vec<f64>,
     pub visible: Vec<bool>,
+    /// Pixels the face covers.
+    pub covered: usize,
 }
 
 /// The views of the vertices `positions` (with `normals` in the model frame) of a mesh
@@ -52,6 +54,7 @@ pub fn vertex_views(
         normal: Vec::with_capacity(positions.len()),
         cos_view: Vec::with_capacity(positions.len()),
         visible: Vec::with_capacity(positions.len()),
+        covered: vis.triangle.iter().filter(|&&t| t != NO_TRIANGLE).count(),
     };
     for (i, s) in screen.iter().enumerate() {
         let n = crate::geom::vec3::normalize(super::camera::mat_vec(&camera.rotation, normals[i]));
