@@ -9,7 +9,16 @@ use std::path::{Path, PathBuf};
 
 /// Print a model's summary; optionally plot its variance-explained curve.
 #[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit face info examples/data/face_model.safetensors
+  morphkit face info examples/data/face_model.safetensors --plot variance.svg
+
+Per part (shape, colour, expression): the number of components; σ₁, the first component's
+standard deviation as the length of its effect on the whole shape vector (x₁, y₁, z₁, …; model
+units, e.g. cm) or colour vector, with that effect's RMS per vertex (σ₁ / √n); the total
+variance; and the fraction of it the first 1, 5, 10 and all components explain.")]
 pub struct InfoArgs {
+    /// The model file (.safetensors, from `face build` or `face import-bfm`).
     model: PathBuf,
     /// Write the cumulative variance explained as an SVG.
     #[arg(long, value_name = "OUT.svg")]
@@ -28,11 +37,35 @@ pub fn summary(path: &Path, m: &FaceModel) {
     if !m.source.is_empty() {
         say!("  source        {}", m.source);
     }
-    let mut parts = vec![("shape", &m.shape), ("colour", &m.color)];
+    // σᵢ is the length of component i's effect on the whole 3n-vector (x₁, y₁, z₁, …), not a
+    // per-vertex size: σᵢ/√n is that effect's RMS per vertex.
+    let n = m.num_vertices();
+    let units = |u: &str| {
+        if u.is_empty() {
+            String::new()
+        } else {
+            format!(" {u}")
+        }
+    };
+    let length = units(&m.units);
+    let squared = if m.units.is_empty() {
+        String::new()
+    } else {
+        format!(" {}²", m.units)
+    };
+    let mut parts = vec![
+        ("shape", &m.shape, length.as_str(), squared.as_str()),
+        ("colour", &m.color, "", ""),
+    ];
     if m.has_expression() {
-        parts.push(("expression", &m.expression));
+        parts.push((
+            "expression",
+            &m.expression,
+            length.as_str(),
+            squared.as_str(),
+        ));
     }
-    for (name, p) in parts {
+    for (name, p, unit, unit2) in parts {
         let ve = p.variance_explained();
         let at = |k: usize| {
             ve.get(k.min(ve.len()).saturating_sub(1))
@@ -40,10 +73,12 @@ pub fn summary(path: &Path, m: &FaceModel) {
                 .unwrap_or(0.0)
                 * 100.0
         };
+        let sigma = p.sigma.first().copied().unwrap_or(0.0);
         say!(
-            "  {name:<10} {} components, σ₁ = {:.4}, total variance {:.4}; explained by 1/5/10/all: {:.1} % / {:.1} % / {:.1} % / {:.1} %",
+            "  {name:<10} {} components, σ₁ = {:.4}{unit} over all {n} vertices (RMS {:.4}{unit} per vertex), total variance {:.4}{unit2}; explained by 1/5/10/all: {:.1} % / {:.1} % / {:.1} % / {:.1} %",
             p.num_components(),
-            p.sigma.first().unwrap_or(&0.0),
+            sigma,
+            sigma / (n.max(1) as f64).sqrt(),
             p.total_variance,
             at(1),
             at(5),
@@ -51,6 +86,7 @@ pub fn summary(path: &Path, m: &FaceModel) {
             at(ve.len())
         );
     }
+    say!("  σ₁: the first component's standard deviation, as the length of its effect on all the vertices' coordinates (colours: RGB, 0–1) together");
 }
 
 pub fn info(a: InfoArgs) -> Result<()> {
