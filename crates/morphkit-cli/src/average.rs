@@ -15,8 +15,9 @@ use std::path::{Path, PathBuf};
 /// Average images with corresponding points (the "average face").
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
-  morphkit average a.png b.png c.png --points a.pts b.pts c.pts -o average.png --save-shape mean.pts
-  morphkit average alice.jpg bob.jpg carol.jpg --align --size 512x512 -o mean.png   (landmarks found automatically)
+  morphkit average examples/data/grace_hopper.jpg examples/data/astronaut.jpg --size 512x512 \\
+      --points examples/data/grace_hopper.pts examples/data/astronaut.pts -o average.png --save-shape mean.pts
+  morphkit average examples/data/grace_hopper.jpg examples/data/astronaut.jpg --align -o mean.png   # landmarks found
 
 The mean shape is the point-wise mean of the point files; every image is warped to it and the
 warped images are averaged. Images must have the same size (or give --size WxH, or --align);
@@ -34,7 +35,7 @@ pub struct Args {
     /// --size output (default: the first image's size). Needs the automatic landmarks.
     #[arg(long)]
     align: bool,
-    /// Resize every image (and its points) to WxH first, e.g. 512x512.
+    /// Resize every image (and its points) to W × H pixels first, e.g. 512x512.
     #[arg(long, value_name = "WxH", value_parser = crate::morph::parse_size)]
     size: Option<(usize, usize)>,
     /// How --size treats an image of another aspect ratio: crop the centre (cover), fit it

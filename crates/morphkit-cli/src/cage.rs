@@ -20,12 +20,12 @@ use std::time::Instant;
 /// Cages: coarse closed triangle meshes whose vertices drive the deformation of a model.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
-  morphkit cage make dragon.ply --faces 500 -o cage.obj
-  morphkit cage make part.stl --box 3 --margin 0.05 -o box.obj
-  morphkit cage bind dragon.ply --cage cage.obj -o dragon.binding
-  morphkit cage bind dragon.ply --cage cage.obj --coords green --compress -o dragon.binding
-  morphkit cage deform dragon.ply --binding dragon.binding --deformed cage_edited.obj -o out.ply
-  morphkit cage deform dragon.ply --cage cage.obj --deformed cage_edited.obj --coords green -o out.ply
+  morphkit cage make examples/data/peanut.obj --faces 60 -o cage.obj
+  morphkit cage make examples/data/peanut.obj --box 2 --margin 0.05 -o box.obj
+  morphkit cage bind examples/data/peanut.obj --cage examples/data/peanut_cage.obj -o peanut.binding
+  morphkit cage bind examples/data/peanut.obj --cage examples/data/peanut_cage.obj --coords green --compress -o peanut_green.binding
+  morphkit cage deform examples/data/peanut.obj --binding peanut.binding --deformed examples/data/peanut_cage_bent.obj -o bent.ply
+  morphkit cage deform examples/data/peanut.obj --cage examples/data/peanut_cage.obj --deformed examples/data/peanut_cage_bent.obj --coords green -o bent_green.ply
 
 A cage is any closed mesh file (.obj, .ply, .stl, .off) of triangles, counter-clockwise
 seen from outside.")]
@@ -38,13 +38,33 @@ pub struct Args {
 enum CageCommand {
     /// Make a cage around a mesh: a coarse envelope following its shape (--faces N) or its
     /// subdivided bounding box (--box K). Every vertex of the mesh is inside (checked).
+    #[command(after_help = "Examples:
+  morphkit cage make examples/data/peanut.obj --faces 60 -o cage.obj
+  morphkit cage make examples/data/peanut.obj --faces 100 --resolution 16 --margin 0.03 -o cage100.obj
+  morphkit cage make examples/data/peanut.obj --box 2 -o box.obj
+
+--faces voxelises the mesh, fills and dilates the voxels and simplifies the boundary by quadric
+edge collapse (a few seconds for a few hundred faces); --box K is the enlarged bounding box
+with 6K² + 2 vertices.")]
     Make(MakeArgs),
     /// Bind a mesh to a cage once: the weights of every vertex (mean value or Green
     /// coordinates), written to a binding file for `cage deform --binding`.
+    #[command(after_help = "Examples:
+  morphkit cage bind examples/data/peanut.obj --cage examples/data/peanut_cage.obj -o peanut.binding
+  morphkit cage bind examples/data/peanut.obj --cage examples/data/peanut_cage.obj --coords green --compress -o peanut_green.binding
+  morphkit cage bind examples/data/peanut.obj --cage examples/data/peanut_cage.obj --sparsify 1e-3 -o peanut_sparse.binding
+
+The binding file is safetensors (see the README); it records the mesh it was made for.")]
     Bind(BindArgs),
     /// Move a mesh by a deformed copy of its cage (the same vertices and triangles, moved):
     /// through a saved binding, or binding now. Every other attribute of the mesh is kept;
     /// normals are recomputed.
+    #[command(after_help = "Examples:
+  morphkit cage bind examples/data/peanut.obj --cage examples/data/peanut_cage.obj -o peanut.binding
+  morphkit cage deform examples/data/peanut.obj --binding peanut.binding --deformed examples/data/peanut_cage_bent.obj -o bent.ply
+  morphkit cage deform examples/data/peanut.obj --cage examples/data/peanut_cage.obj --deformed examples/data/peanut_cage_bent.obj --coords green -o bent_green.obj
+
+The deformed cage is usually the rest cage edited in a modeller (moved vertices only).")]
     Deform(DeformArgs),
 }
 
@@ -79,8 +99,8 @@ struct BindArgs {
     #[arg(long, value_enum, default_value = "mvc")]
     coords: CoordsArg,
     /// Store the weights sparsely: per vertex, drop the smallest whose absolute sum stays
-    /// ≤ TOL (the deformed vertex then moves at most TOL × the deformed cage's size from
-    /// the dense result; `cage deform` prints the bound).
+    /// ≤ TOL (a sum of weights, dimensionless; the deformed vertex then moves at most TOL ×
+    /// the deformed cage's size from the dense result; `cage deform` prints the bound).
     #[arg(long, value_name = "TOL")]
     sparsify: Option<f64>,
     /// Store the weights compressed: per block of 128 nearby vertices an affine fit of each
@@ -121,8 +141,9 @@ struct DeformArgs {
 struct MakeArgs {
     /// The mesh (.obj, .ply, .stl or .off).
     mesh: PathBuf,
-    /// At most this many triangles, following the shape: a voxel envelope simplified by
-    /// quadric edge collapse that keeps every mesh vertex inside with the margin.
+    /// At most this many triangles (a count), following the shape: a voxel envelope
+    /// simplified by quadric edge collapse that keeps every mesh vertex inside with the
+    /// margin.
     #[arg(long, value_name = "N")]
     faces: Option<usize>,
     /// The bounding box instead, each side divided into K × K squares (12·K² triangles).
@@ -130,7 +151,7 @@ struct MakeArgs {
     box_divisions: Option<usize>,
     /// The smallest distance between the mesh's vertices and the cage, as a fraction of
     /// the mesh's bounding-box diagonal (for --box: how far the box is enlarged).
-    #[arg(long, value_name = "M", default_value_t = 0.02)]
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.02)]
     margin: f64,
     /// For --faces: voxels along the mesh's longest side for the initial envelope (4–512;
     /// default 3·√N, clamped to 16–128). Finer follows thin parts better, but is slower.

@@ -18,9 +18,9 @@ use std::path::PathBuf;
 triangulation has the lexicographically larger one (its smallest angle is larger, or equal and
 its second smallest larger, …). The Delaunay triangulation is the best of all.
 
-Example:
-  morphkit triangulate p.csv --method naive -o naive.json
-  morphkit triangulate p.csv -o delaunay.json
+Examples:
+  morphkit triangulate examples/data/points.csv --method naive -o naive.json
+  morphkit triangulate examples/data/points.csv -o delaunay.json
   morphkit compare delaunay.json naive.json"
 )]
 pub struct Args {

@@ -22,9 +22,9 @@ use std::time::Instant;
 #[derive(clap::Args)]
 #[command(after_help = "\
 Examples:
-  morphkit landmarks photo.jpg -o photo.json
-  morphkit landmarks photo.jpg --scheme ibug68 -o photo.pts --overlay check.png
-  morphkit landmarks group.jpg --all-faces --detector full-range -o faces.json
+  morphkit landmarks examples/data/grace_hopper.jpg -o grace_hopper.json
+  morphkit landmarks examples/data/grace_hopper.jpg --scheme ibug68 -o grace_hopper.pts --overlay check.png
+  morphkit landmarks examples/data/two_faces.jpg --all-faces --detector full-range --stats -o faces.json
 
 OUT.json is {\"image\", \"width\", \"height\", \"scheme\", \"faces\": [{\"score\", \"box\": [left,
 top, right, bottom], \"points\": [[x, y], ...]}, ...]}, faces largest first (only the largest

@@ -14,9 +14,9 @@ use std::path::{Path, PathBuf};
 /// Inspect, convert and generate meshes (.obj, .ply, .stl, .off).
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
-  morphkit mesh info bunny.ply
-  morphkit mesh convert bunny.ply -o bunny.obj
-  morphkit mesh convert part.obj -o part.stl --ascii
+  morphkit mesh info examples/data/face.ply
+  morphkit mesh convert examples/data/face.ply -o face.obj
+  morphkit mesh convert examples/data/peanut.obj -o peanut.stl --ascii
   morphkit mesh primitive icosphere --subdivisions 4 -o sphere.ply
   morphkit mesh primitive torus --major 2 --minor 0.5 -o torus.obj
 
@@ -33,10 +33,30 @@ pub struct Args {
 enum MeshCommand {
     /// Print vertex and face counts, polygon sizes, bounding box, attributes, closedness
     /// and the enclosed volume.
+    #[command(after_help = "Examples:
+  morphkit mesh info examples/data/face.ply
+  morphkit mesh info examples/data/peanut.obj
+
+The bounding box and the volume are in the file's units (mesh files store none).")]
     Info(InfoArgs),
     /// Convert a mesh file to another format (by the output's extension).
+    #[command(after_help = "Examples:
+  morphkit mesh convert examples/data/face.ply -o face.obj
+  morphkit mesh convert examples/data/peanut.obj -o peanut.ply --compute-normals
+  morphkit mesh convert examples/data/peanut.obj -o peanut.stl --ascii
+
+Data the target format cannot hold (colours in STL, texture coordinates in OFF, …) is
+reported as a warning (e.g. colours in STL); converting within one format keeps everything the
+file had.")]
     Convert(ConvertArgs),
     /// Write a generated mesh: an icosphere, a torus or a box.
+    #[command(after_help = "Examples:
+  morphkit mesh primitive icosphere --subdivisions 4 --radius 2 -o sphere.ply
+  morphkit mesh primitive torus --major 2 --minor 0.5 --nu 64 --nv 32 -o torus.obj
+  morphkit mesh primitive box --size 3 --normals --ascii -o box.ply
+
+Centred on the origin; lengths are in whatever unit the mesh is used in (mesh files store
+none).")]
     Primitive(PrimitiveArgs),
 }
 
@@ -98,25 +118,25 @@ struct PrimitiveArgs {
     #[arg(value_enum)]
     shape: Shape,
     /// Icosphere: subdivisions of the icosahedron (0–10; 20·4ⁿ triangles).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_name = "N")]
     subdivisions: u32,
-    /// Icosphere: radius.
-    #[arg(long, default_value_t = 1.0)]
+    /// Icosphere: radius (mesh units).
+    #[arg(long, default_value_t = 1.0, value_name = "R")]
     radius: f64,
-    /// Torus: radius of the ring.
-    #[arg(long, default_value_t = 1.0)]
+    /// Torus: radius of the ring, from the centre to the tube's centre line (mesh units).
+    #[arg(long, default_value_t = 1.0, value_name = "R")]
     major: f64,
-    /// Torus: radius of the tube (less than --major).
-    #[arg(long, default_value_t = 0.25)]
+    /// Torus: radius of the tube (mesh units, less than --major).
+    #[arg(long, default_value_t = 0.25, value_name = "R")]
     minor: f64,
-    /// Torus: segments around the ring.
-    #[arg(long, default_value_t = 48)]
+    /// Torus: segments around the ring (quads per turn).
+    #[arg(long, default_value_t = 48, value_name = "N")]
     nu: u32,
-    /// Torus: segments around the tube.
-    #[arg(long, default_value_t = 24)]
+    /// Torus: segments around the tube (quads per turn).
+    #[arg(long, default_value_t = 24, value_name = "N")]
     nv: u32,
-    /// Box: edge length.
-    #[arg(long, default_value_t = 1.0)]
+    /// Box: edge length (mesh units).
+    #[arg(long, default_value_t = 1.0, value_name = "L")]
     size: f64,
     /// Also write area-weighted vertex normals.
     #[arg(long)]

@@ -18,11 +18,12 @@ use std::path::{Path, PathBuf};
 /// Morph image A into image B: interpolate the points, warp both, cross-dissolve.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
-  morphkit morph alice.jpg bob.jpg -o morph.gif                 (face landmarks found automatically)
-  morphkit morph alice.jpg bob.jpg --align --size 512x512 --frames 30 -o morph.gif
-  morphkit morph a.png b.png --points-a a.pts --points-b b.pts --t 0.5 -o middle.png
-  morphkit morph a.png b.png --points-a a.pts --points-b b.pts --frames 30 -o morph.gif
-  morphkit morph a.png b.png --points-a a.pts --points-b b.pts --frames 30 -o frames/
+  morphkit morph examples/data/grace_hopper.jpg examples/data/astronaut.jpg --frames 10 -o morph.gif   # landmarks found
+  morphkit morph examples/data/grace_hopper.jpg examples/data/astronaut.jpg --align --size 256x256 -o small.gif
+  morphkit morph examples/data/grace_hopper.jpg examples/data/astronaut.jpg --size 512x512 \\
+      --points-a examples/data/grace_hopper.pts --points-b examples/data/astronaut.pts --t 0.5 -o middle.png
+  morphkit morph examples/data/grace_hopper.jpg examples/data/astronaut.jpg --size 256x256 \\
+      --points-a examples/data/grace_hopper.pts --points-b examples/data/astronaut.pts --method tps --frames 4 -o frames/
 
 The frame at t warps A so that its points move to (1 − t)·PA + t·PB, warps B to the same
 points, and blends (1 − t)·A′ + t·B′. Images of different sizes need --size WxH (or
@@ -45,7 +46,7 @@ pub struct Args {
     /// --size output (default: A's size). Needs the automatic landmarks.
     #[arg(long)]
     align: bool,
-    /// One frame at this t in [0, 1].
+    /// One frame at this t in [0, 1] (0: A, 1: B).
     #[arg(long, conflicts_with = "frames")]
     t: Option<f64>,
     /// N ≥ 2 frames from t = 0 to 1, as an animated GIF (OUT.gif) or PNGs in a folder (OUT/)
@@ -55,8 +56,8 @@ pub struct Args {
     /// Warp method for both images [default: affine; with it a frame is one fused pass].
     #[arg(long, value_parser = crate::method_arg::parser())]
     method: Option<String>,
-    /// Resize both images (and their points) to WxH first, e.g. 512x512; needed when the
-    /// images differ in size.
+    /// Resize both images (and their points) to W × H pixels first, e.g. 512x512; needed
+    /// when the images differ in size.
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     size: Option<(usize, usize)>,
     /// How --size treats an image of another aspect ratio: crop the centre (cover), fit it
@@ -64,7 +65,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = crate::method_arg::FitArg::Cover)]
     fit: crate::method_arg::FitArg,
     /// Milliseconds per GIF frame.
-    #[arg(long, default_value_t = 80)]
+    #[arg(long, default_value_t = 80, value_name = "MS")]
     delay: u32,
     /// Output image (--t), GIF or folder of PNG frames (--frames). A folder is a path that
     /// ends in /, is a folder already or has no extension; other extensions (.mp4 …) are

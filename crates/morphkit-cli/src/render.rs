@@ -16,10 +16,10 @@ use std::time::Instant;
 /// lighting and optional cast shadows.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
-  morphkit render bunny.ply -o bunny.png
-  morphkit render face.ply --size 800x600 --yaw 30 --pitch -10 --light 1,1,1 --shadows -o face.png
-  morphkit render part.stl --ortho --light -1,0,1:1,0.8,0.6 --light 1,0,1:0.3,0.3,0.5 \\
-      --ambient 0.1,0.1,0.1 --supersample 3 --background transparent -o part.png
+  morphkit render examples/data/face.ply -o face.png
+  morphkit render examples/data/face.ply --size 800x600 --yaw 30 --pitch -10 --light 1,1,1 --shadows -o face_turned.png
+  morphkit render examples/data/peanut.obj --ortho --light -1,0,1:1,0.8,0.6 --light 1,0,1:0.3,0.3,0.5 \\
+      --ambient 0.1,0.1,0.1 --specular 0.4 --shininess 30 --supersample 3 --background transparent -o peanut.png
 
 The mesh is turned by yaw (about its vertical axis), then pitch, then roll, and framed to fill
 90% of the smaller image side. Light directions point from the model towards the light in
@@ -78,18 +78,21 @@ pub struct View {
     /// Scaled orthographic camera instead of perspective.
     #[arg(long)]
     ortho: bool,
-    /// A directed light: direction towards the light, optionally its RGB intensity (default
-    /// 0.7,0.7,0.7). Repeat for more lights. Default: one light 0.7 from the camera.
+    /// A directed light: the direction towards the light in camera coordinates (any length),
+    /// optionally its linear RGB intensity (0 to 1 each; default 0.7,0.7,0.7). Repeat for more
+    /// lights. Default: one light 0.7 from the camera.
     #[arg(
         long = "light",
         value_name = "DX,DY,DZ[:R,G,B]",
         allow_hyphen_values = true
     )]
     lights: Vec<String>,
-    /// Ambient RGB intensity [default: 0.3,0.3,0.3; `face render --fit`: the fitted one].
+    /// Ambient linear RGB intensity, 0 to 1 each [default: 0.3,0.3,0.3; `face render --fit`:
+    /// the fitted one].
     #[arg(long, value_name = "R,G,B", allow_hyphen_values = true)]
     ambient: Option<String>,
-    /// Phong specular strength k_s (≥ 0).
+    /// Phong specular strength k_s (≥ 0, a factor: 0 is matte, 1 adds the light's full
+    /// intensity at the highlight).
     #[arg(
         long,
         default_value_t = 0.0,
@@ -97,7 +100,8 @@ pub struct View {
         allow_hyphen_values = true
     )]
     specular: f32,
-    /// Phong shininess ν (≥ 0).
+    /// Phong shininess ν (≥ 0, the exponent of the cosine: larger is a smaller, sharper
+    /// highlight).
     #[arg(
         long,
         default_value_t = 20.0,

@@ -17,9 +17,9 @@ use std::time::Instant;
 /// Triangulate a point set: Delaunay, the naive O(n³) algorithm, or Lawson flips.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
-  morphkit triangulate face.pts --stats -o face.svg --color-by-angle
-  morphkit triangulate points.csv --method naive --order shortest -o naive.json -o naive.svg
-  morphkit triangulate naive.json --method flip --stats -o delaunay.svg
+  morphkit triangulate examples/data/grace_hopper_468.pts --stats --color-by-angle -o face.svg -o face.json
+  morphkit triangulate examples/data/points.csv --method naive --order shortest -o naive.json -o naive.svg
+  morphkit triangulate naive.json --method flip --stats -o delaunay.svg   # flips naive.json's own triangles
 
 Point files: .pts (ibug), .txt/.csv (\"x y\" or \"x,y\" a line), .json ([[x, y], …]).
 Coordinates are pixels, x right, y down. In OUT.json each triangle [a, b, c] has a positive
@@ -34,7 +34,9 @@ pub struct Args {
     /// Pair order of the naive algorithm (also the start of --method flip).
     #[arg(long, value_enum, default_value_t = Order::Input)]
     order: Order,
-    /// Print triangle count, angles, flips and time.
+    /// Print the triangle, vertex and hull counts, the smallest, mean smallest and largest
+    /// angle (degrees), the flips (--method flip), the edges that are not locally Delaunay, a
+    /// histogram of the triangles' smallest angles and the time.
     #[arg(long)]
     stats: bool,
     /// In SVG output, fill each triangle by its minimum angle.

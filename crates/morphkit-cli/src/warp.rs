@@ -25,9 +25,13 @@ use std::time::Instant;
 /// or deform it by moving a polygon cage.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
-  morphkit warp face.png --from face.pts --to smile.pts -o smile.png
-  morphkit warp face.png --from a.csv --to b.csv --interp bicubic --outside transparent -o out.png --overlay debug.png
-  morphkit warp photo.png --cage rest.pts --to-cage bent.pts [--coords mvc|green] [--outside keep] -o bent.png
+  morphkit warp examples/data/grace_hopper.jpg --from examples/data/grace_hopper.pts --to examples/data/grace_hopper_smile.pts -o smile.png
+  morphkit warp examples/data/grace_hopper.jpg --from examples/data/grace_hopper.pts --to examples/data/grace_hopper_smile.pts \\
+      --method tps --interp bicubic --outside transparent -o smile_tps.png --overlay triangles.png
+  morphkit warp examples/data/grace_hopper.jpg --cage examples/data/grace_hopper_cage.txt \\
+      --to-cage examples/data/grace_hopper_cage_bent.txt -o bent.png
+  morphkit warp examples/data/grace_hopper.jpg --cage examples/data/grace_hopper_cage.txt \\
+      --to-cage examples/data/grace_hopper_cage_bent.txt --coords green --outside keep -o bent_green.png
 
 --method affine triangulates the destination points (Delaunay) and maps each triangle
 affinely onto its source triangle; it kinks straight lines at triangle edges. --method tps is
@@ -76,8 +80,10 @@ pub struct Args {
     /// the fast evaluation from the exact map.
     #[arg(long, default_value_t = 0.05, value_name = "PX")]
     tolerance: f64,
-    /// For --method tps: smoothing λ ≥ 0 (0 interpolates the control points exactly).
-    #[arg(long, default_value_t = 0.0)]
+    /// For --method tps: smoothing λ ≥ 0, dimensionless (the spline misses each point by λ
+    /// times its weight, on the points scaled to a unit box, so a λ smooths alike at any image
+    /// size); 0 interpolates the control points exactly.
+    #[arg(long, default_value_t = 0.0, value_name = "λ")]
     regularization: f64,
     /// Anti-alias where the warp shrinks the image: supersample each pixel over its
     /// footprint, by the local scale of the map (each triangle's, for piecewise affine).
@@ -87,7 +93,8 @@ pub struct Args {
     /// drawn on it.
     #[arg(long, value_name = "OUT2")]
     overlay: Option<PathBuf>,
-    /// Print the time taken.
+    /// Print the image size, the number of control points and the time taken; for the
+    /// smooth warps and cages also the largest deviation from the exact map measured.
     #[arg(long)]
     stats: bool,
     /// Output image; the format follows the extension.

@@ -33,7 +33,7 @@ mod scene;
 /// Write a gallery of results on built-in data (pictures and an index.html).
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  morphkit demo            # writes ./morphkit-demo/index.html and the pictures\n  morphkit demo -o gallery"
+    after_help = "Examples:\n  morphkit demo            # writes ./morphkit-demo/index.html and the pictures\n  morphkit demo -o gallery"
 )]
 pub struct Args {
     /// Folder to write the gallery into (created if missing).

@@ -11,7 +11,15 @@ use std::path::{Path, PathBuf};
 
 /// Learn an attribute direction ΔS, ΔT from labelled faces.
 #[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit face synth --count 40 --subdivisions 0 -o faces/
+  morphkit face attribute examples/data/face_model.safetensors --faces faces/ --labels faces/labels.csv --column smile -o smile.json
+  morphkit face attribute examples/data/face_model.safetensors --faces faces/ --labels faces/labels.csv --column weight -o weight.json
+
+ΔS is the least-squares slope of the faces on the centred labels: adding amount·ΔS raises a
+face's label by amount. The faces must be registered with the model.")]
 pub struct AttributeArgs {
+    /// The model file (.safetensors).
     model: PathBuf,
     /// Folder of the labelled faces (file names as in the labels file).
     #[arg(long, value_name = "DIR")]
@@ -29,7 +37,13 @@ pub struct AttributeArgs {
 
 /// Move a face along an attribute direction.
 #[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit face edit examples/data/face_model.safetensors --attribute examples/data/smile.json --amount 2 -o smiling.ply
+  morphkit face sample examples/data/face_model.safetensors --seed 3 --save-coeffs c3.json -o face3.ply
+  morphkit face edit examples/data/face_model.safetensors --coeffs c3.json --attribute examples/data/smile.json --amount -1 \\
+      --save-coeffs c3_glum.json -o glum.ply")]
 pub struct EditArgs {
+    /// The model file (.safetensors).
     model: PathBuf,
     /// The face's coefficients (default: the mean face).
     #[arg(long, value_name = "C.json")]
@@ -38,11 +52,12 @@ pub struct EditArgs {
     #[arg(long, value_name = "DIR.json")]
     attribute: PathBuf,
     /// How far, in label units (negative: towards lower labels).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_name = "A")]
     amount: f64,
     /// Also write the edited coefficients.
     #[arg(long, value_name = "C.json")]
     save_coeffs: Option<PathBuf>,
+    /// Output mesh (.ply keeps the colours; .obj and .off too).
     #[arg(short, long, value_name = "FACE.ply")]
     output: PathBuf,
 }

@@ -13,6 +13,14 @@ use std::time::Instant;
 
 /// Build a model from registered meshes (same vertices and triangles).
 #[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit face synth --count 40 --subdivisions 1 -o faces/
+  morphkit face build faces/ -o model.safetensors
+  morphkit face build faces/ --variance 0.98 -o model98.safetensors
+  morphkit face build faces/face_0000.ply faces/face_0001.ply faces/face_0002.ply --no-align --components 2 -o tiny.safetensors
+
+Shape and colour PCAs of the (Procrustes-aligned) meshes; coefficients of the model are in
+standard deviations. The model file is safetensors (see the README).")]
 pub struct BuildArgs {
     /// Mesh files, or folders whose .ply/.obj/.off/.stl files are all used (sorted by name).
     #[arg(required = true)]
@@ -34,8 +42,9 @@ pub struct BuildArgs {
     /// meshes have that many vertices; 0 for none).
     #[arg(long, value_name = "N")]
     landmarks: Option<u32>,
-    /// The length unit recorded in the model.
-    #[arg(long, default_value = "cm")]
+    /// The length unit of the meshes, recorded in the model (cm for `face synth`'s faces);
+    /// nothing is scaled.
+    #[arg(long, default_value = "cm", value_name = "UNIT")]
     units: String,
     /// Output model file (.safetensors).
     #[arg(short, long, value_name = "MODEL")]

@@ -10,8 +10,12 @@ use std::time::Instant;
 /// model file.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
-  morphkit face import-bfm model2019_bfm.h5 -o bfm.safetensors
-  morphkit face import-bfm model2017-1_face12_nomouth.h5 --units cm -o bfm_cm.safetensors
+  morphkit face import-bfm examples/data/bfm_fixture.h5 -o bfm.safetensors
+  morphkit face import-bfm examples/data/bfm_fixture.h5 --units cm -o bfm_cm.safetensors
+
+With the real model (register at the University of Basel to download it) the same command
+reads model2019_bfm.h5 or model2017-1_face12_nomouth.h5; examples/data/bfm_fixture.h5 is a
+tiny file of 5 vertices in the same layout.
 
 BFM coefficients are standard deviations like ours (statismo stores unit eigenvectors and
 eigenvalues); the expression mean is folded into the shape mean.")]

@@ -23,16 +23,17 @@ mod synth;
 /// The 3D morphable face model (Blanz & Vetter 1999): S = S̄ + Σ αᵢσᵢsᵢ, T = T̄ + Σ βᵢρᵢtᵢ.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
-  morphkit face synth --count 200 --seed 1 -o faces/
+  morphkit face synth --count 40 --seed 1 --subdivisions 1 -o faces/
   morphkit face build faces/ --variance 0.98 -o model.safetensors
   morphkit face info model.safetensors --plot variance.svg
   morphkit face sample model.safetensors --seed 3 --save-coeffs c.json -o face.ply
   morphkit face project model.safetensors faces/face_0007.ply --save-coeffs c7.json -o recon.ply
   morphkit face attribute model.safetensors --faces faces/ --labels faces/labels.csv --column smile -o smile.json
   morphkit face edit model.safetensors --coeffs c7.json --attribute smile.json --amount 2 -o smiling.ply
-  morphkit face import-bfm model2019_bfm.h5 -o bfm.safetensors
-  morphkit face fit model.safetensors photo.jpg -o fit.json --overlay check.png
-  morphkit face render model.safetensors --fit fit.json --yaw 30 --composite photo.jpg -o turned.png
+  morphkit face render model.safetensors --coeffs c7.json --yaw 20 --light 1,1,1 -o face7.png
+  morphkit face import-bfm examples/data/bfm_fixture.h5 -o bfm.safetensors
+  morphkit face fit examples/data/face_model.safetensors examples/data/grace_hopper.jpg -o fit.json --overlay check.png
+  morphkit face render examples/data/face_model.safetensors --fit fit.json --yaw 30 --composite examples/data/grace_hopper.jpg -o turned.png
 
 Coefficients are in standard deviations (prior exp(-|α|²/2)); coefficient files are JSON
 {\"shape\": [...], \"color\": [...]} (plus \"expression\": [...] for a model with an

@@ -7,8 +7,16 @@ use std::path::{Path, PathBuf};
 
 /// Project a registered mesh onto the model (least squares with the prior).
 #[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit face project examples/data/face_model.safetensors examples/data/face.ply --save-coeffs c.json -o recon.ply
+  morphkit face project examples/data/face_model.safetensors examples/data/face.ply --prior 0.5 --save-coeffs c_prior.json
+
+Prints the RMS vertex distance (model units) and colour difference of the reconstruction.")]
 pub struct ProjectArgs {
+    /// The model file (.safetensors).
     model: PathBuf,
+    /// The face: a mesh registered with the model (its vertex count and order, e.g. a `face
+    /// synth` face for a model built from them).
     face: PathBuf,
     /// Prior weight λ (units of σ², e.g. cm²): minimises ‖S(α) − S‖² + λ‖α‖². 0: plain
     /// least squares.

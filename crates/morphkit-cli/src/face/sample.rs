@@ -9,12 +9,22 @@ use std::time::Instant;
 
 /// Write a face: random from the prior, or from a coefficient file.
 #[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit face sample examples/data/face_model.safetensors -o face.ply
+  morphkit face sample examples/data/face_model.safetensors --seed 3 --sigma 2 --save-coeffs c3.json -o face3.ply
+  morphkit face sample examples/data/face_model.safetensors --sigma 0 -o mean.obj
+  morphkit face sample examples/data/face_model.safetensors --coeffs c3.json -o again.ply
+
+A random face draws every coefficient from N(0, σ²), in standard deviations of the model
+(--sigma 1: the model's prior). Coefficient files are JSON {\"shape\": [...], \"color\": [...]}.")]
 pub struct SampleArgs {
+    /// The model file (.safetensors).
     model: PathBuf,
     /// Random seed for the coefficients.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_name = "N")]
     seed: u64,
-    /// Standard deviation of the random coefficients (0: the mean face).
+    /// Standard deviation of the random coefficients, in the model's standard deviations
+    /// (1: the prior; 0: the mean face).
     #[arg(long, default_value_t = 1.0)]
     sigma: f64,
     /// Use these coefficients instead of random ones.
@@ -32,21 +42,25 @@ pub struct SampleArgs {
 /// the camera and light options of `morphkit render`.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
-  morphkit face render model.safetensors -o mean.png
-  morphkit face render model.safetensors --sigma 1 --seed 7 --yaw 25 --light 1,1,1 --shadows -o face.png
-  morphkit face render model.safetensors --coeffs c.json --supersample 3 -o fit.png
-  morphkit face render model.safetensors --fit fit.json --yaw 30 --composite photo.jpg -o turned.png
-  morphkit face render model.safetensors --fit fit.json --attribute smile.json --amount 2 --texture model -o smile.png
+  morphkit face render examples/data/face_model.safetensors -o mean.png
+  morphkit face render examples/data/face_model.safetensors --sigma 1 --seed 7 --yaw 25 --light 1,1,1 --shadows -o face.png
+  morphkit face sample examples/data/face_model.safetensors --seed 3 --save-coeffs c3.json -o face3.ply
+  morphkit face render examples/data/face_model.safetensors --coeffs c3.json --supersample 3 -o face3.png
+  morphkit face fit examples/data/face_model.safetensors examples/data/grace_hopper.jpg -o fit.json
+  morphkit face render examples/data/face_model.safetensors --fit fit.json --yaw 30 --composite examples/data/grace_hopper.jpg -o turned.png
+  morphkit face render examples/data/face_model.safetensors --fit fit.json --attribute examples/data/smile.json --amount 2 --texture model -o smile.png
 
 With --fit (a `face fit` result) the face is drawn as the fit saw it, in an image of the photo's
 size (unless --size): --yaw/--pitch/--roll turn it further about its centre, --light/--ambient
 replace the fitted light, and --composite draws it into the photo with a soft edge.")]
 pub struct RenderArgs {
+    /// The model file (.safetensors).
     model: PathBuf,
     /// Random seed for the coefficients.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_name = "N")]
     seed: u64,
-    /// Standard deviation of the random coefficients (0, the default: the mean face).
+    /// Standard deviation of the random coefficients, in the model's standard deviations
+    /// (1: the prior; 0, the default: the mean face).
     #[arg(long, default_value_t = 0.0)]
     sigma: f64,
     /// Render the face with these coefficients.

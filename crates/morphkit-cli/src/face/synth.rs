@@ -12,15 +12,23 @@ use std::time::Instant;
 /// labels.csv. The faces are synthetic: MediaPipe's canonical face, subdivided, deformed by
 /// smooth random bumps and painted.
 #[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit face synth --count 40 --subdivisions 1 -o faces/
+  morphkit face synth --count 10 --seed 7 --subdivisions 0 -o coarse/
+
+Writes face_0000.ply, face_0001.ply, … (binary PLY, vertex colours, cm; vertices 0–467 are
+MediaPipe's canonical landmarks) and labels.csv (file,weight,masculinity,smile). The default,
+200 faces of 28 881 vertices, writes 1.8 MB per face (360 MB).")]
 pub struct SynthArgs {
     /// Number of faces.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = 200, value_name = "N")]
     count: usize,
     /// Random seed (the population is deterministic given it).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_name = "N")]
     seed: u64,
-    /// Subdivision levels of the 468-vertex canonical face (3: 28 881 vertices; 4: 115k).
-    #[arg(long, default_value_t = 3)]
+    /// Subdivision levels of the 468-vertex canonical face (0: 468 vertices; 1: 1 833; 2:
+    /// 7 257; 3: 28 881; 4: 115k; at most 5).
+    #[arg(long, default_value_t = 3, value_name = "LEVELS")]
     subdivisions: u32,
     /// Output folder (created if needed).
     #[arg(short, long, value_name = "DIR")]

@@ -20,8 +20,20 @@ use std::path::{Path, PathBuf};
 
 /// Deform an image, a point file or a mesh by one or more lattices.
 #[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit ffd drag examples/data/grace_hopper_lattice.json --from 271,333 --to 271,370 -o longer_chin.json
+  morphkit ffd apply examples/data/grace_hopper.jpg --lattice longer_chin.json -o longer_chin.png
+  morphkit ffd apply examples/data/grace_hopper.pts --lattice longer_chin.json -o longer_chin.pts
+  morphkit ffd init examples/data/peanut.obj --degree 2,1,1 -o peanut_lattice.json
+  morphkit ffd move peanut_lattice.json --point 2,0,0 --by 0,0,1 --point 2,1,0 --by 0,0,1 -o lifted.json
+  morphkit ffd apply examples/data/peanut.obj --lattice lifted.json --jacobian --preserve-volume -o lifted.ply
+
+Points outside a lattice are unchanged. Images are resampled through the inverse map (found by
+Newton's method within --tolerance); mesh normals are transformed by the Jacobian. A binary
+PLY deformed into a PLY without --jacobian/--preserve-volume is streamed, a million vertices
+at a time.")]
 pub struct ApplyArgs {
-    /// Image, point file or mesh.
+    /// An image (2D lattices), a point file (2D) or a mesh (3D).
     input: PathBuf,
     /// A lattice file; several are applied in the order given.
     #[arg(long = "lattice", value_name = "LATTICE", required = true)]
@@ -45,11 +57,12 @@ pub struct ApplyArgs {
     /// volume is kept (to 0.01 %).
     #[arg(long)]
     preserve_volume: bool,
-    /// Output (same kind as the input; the format follows the extension).
     /// Vertices per chunk when a binary PLY is streamed (default 1,048,576; smaller values are
     /// for tests).
     #[arg(long, hide = true, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     chunk: Option<u64>,
+    /// Output: an image, a point file or a mesh like the input (the format follows the
+    /// extension).
     #[arg(short, long, value_name = "OUTPUT")]
     output: PathBuf,
 }

@@ -18,10 +18,14 @@ mod apply;
 /// Free-form deformation (Sederberg & Parry 1986) of meshes, images and point sets.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
-  morphkit ffd init face.png --degree 3,3 -o lattice.json
+  morphkit ffd init examples/data/grace_hopper.jpg --degree 3,3 -o lattice.json
   morphkit ffd move lattice.json --point 1,2 --by 10,-5 -o moved.json
-  morphkit ffd drag lattice.json --from 120,80 --to 130,70 -o dragged.json
-  morphkit ffd apply face.png --lattice moved.json -o bent.png
+  morphkit ffd drag lattice.json --from 271,333 --to 271,370 --keep-boundary -o dragged.json
+  morphkit ffd apply examples/data/grace_hopper.jpg --lattice moved.json -o bent.png
+  morphkit ffd init examples/data/peanut.obj --degree 2,1,1 -o peanut_lattice.json
+  morphkit ffd move peanut_lattice.json --point 2,0,0 --by 0,0,1 --point 2,1,0 --by 0,0,1 \\
+      --point 2,0,1 --by 0,0,1 --point 2,1,1 --by 0,0,1 -o lifted.json
+  morphkit ffd apply examples/data/peanut.obj --lattice lifted.json --jacobian -o lifted.ply
 
 A lattice file is JSON (see the README): its basis, origin, axes, degree (or divisions) and
 control points. Images and point files take 2D lattices, meshes 3D ones.")]
@@ -40,6 +44,14 @@ enum Command {
 
 /// Write a lattice at rest around an image, a point file or a mesh.
 #[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit ffd init examples/data/grace_hopper.jpg -o lattice.json
+  morphkit ffd init examples/data/grace_hopper.pts --degree 2,4 --margin 0.2 -o face_lattice.json
+  morphkit ffd init examples/data/peanut.obj --basis bspline --degree 6,2,2 -o peanut_lattice.json
+
+The lattice is the input's bounding box (an image's pixel extent, a point file's points, a
+mesh's vertices) grown by --margin of each side, in the input's coordinates: pixels for
+images and point files, the mesh's units for meshes.")]
 struct InitArgs {
     /// An image (2D lattice over its pixels), a point file (2D) or a mesh (3D).
     input: PathBuf,
@@ -50,8 +62,8 @@ struct InitArgs {
     /// The basis functions.
     #[arg(long, value_enum, default_value_t = BasisArg::Bernstein)]
     basis: BasisArg,
-    /// Grow the bounding box by this fraction of each side.
-    #[arg(long, default_value_t = 0.05)]
+    /// Grow the bounding box by this fraction of each side's length (0.05: 5 % on each side).
+    #[arg(long, default_value_t = 0.05, value_name = "FRACTION")]
     margin: f64,
     /// Output lattice file (.json).
     #[arg(short, long, value_name = "LATTICE")]
@@ -68,12 +80,22 @@ enum BasisArg {
 
 /// Move control points by given offsets.
 #[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit ffd move examples/data/grace_hopper_lattice.json --point 1,2 --by 10,-5 -o moved.json
+  morphkit ffd move examples/data/grace_hopper_lattice.json --point 1,1 --by -20,0 --point 2,1 --by 20,0 -o wider.json
+
+Control point (i, j[, k]) rests at X₀ + (i/l)·S + (j/m)·T [+ (k/n)·U] (see `morphkit ffd
+init`); offsets are in the lattice's coordinates (pixels for a lattice over an image or a
+point file).")]
 struct MoveArgs {
+    /// The lattice file (.json, from `morphkit ffd init` or an earlier edit).
     lattice: PathBuf,
-    /// A control point i,j[,k] (repeatable; one --by each).
+    /// A control point by its indices i,j[,k], each from 0 to the lattice's degree (or
+    /// divisions) on that axis (repeatable; one --by each).
     #[arg(long = "point", value_name = "I,J[,K]", required = true)]
     points: Vec<String>,
-    /// Its displacement dx,dy[,dz].
+    /// Its displacement dx,dy[,dz], in the lattice's coordinates (pixels for a lattice over
+    /// an image or a point file, the mesh's units for a 3D lattice).
     #[arg(
         long = "by",
         value_name = "DX,DY[,DZ]",
@@ -81,15 +103,25 @@ struct MoveArgs {
         allow_hyphen_values = true
     )]
     by: Vec<String>,
+    /// Output lattice file (.json); may not be the input.
     #[arg(short, long, value_name = "LATTICE2")]
     output: PathBuf,
 }
 
 /// Direct manipulation: the smallest lattice change that moves points to targets.
 #[derive(clap::Args)]
+#[command(after_help = "Examples:
+  morphkit ffd drag examples/data/grace_hopper_lattice.json --from 271,333 --to 271,370 -o longer_chin.json
+  morphkit ffd drag examples/data/grace_hopper_lattice.json --from 200,230 --to 190,225 \\
+      --from 330,230 --to 340,225 --keep-boundary -o wider_eyes.json
+
+The change of the control points is the least-squares smallest one (pseudo-inverse) that
+puts every --from point exactly at its --to point (Hsu, Hughes & Kaufman 1992).")]
 struct DragArgs {
+    /// The lattice file (.json, from `morphkit ffd init` or an earlier edit).
     lattice: PathBuf,
-    /// A point of the object x,y[,z] (repeatable; one --to each).
+    /// A point of the object x,y[,z], in the lattice's coordinates (pixels for images and
+    /// point files, the mesh's units for meshes) (repeatable; one --to each).
     #[arg(
         long = "from",
         value_name = "X,Y[,Z]",
@@ -97,7 +129,7 @@ struct DragArgs {
         allow_hyphen_values = true
     )]
     from: Vec<String>,
-    /// Where it must go.
+    /// Where it must go, in the same coordinates.
     #[arg(
         long = "to",
         value_name = "X,Y[,Z]",
@@ -109,6 +141,7 @@ struct DragArgs {
     /// with the identity outside the lattice).
     #[arg(long)]
     keep_boundary: bool,
+    /// Output lattice file (.json); may not be the input.
     #[arg(short, long, value_name = "LATTICE2")]
     output: PathBuf,
 }
