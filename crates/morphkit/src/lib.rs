@@ -1,6 +1,10 @@
 //! # morphkit
 //!
-//! Warping, morphing and deforming images, meshes and faces.
+//! Warping, morphing and deforming images, meshes and faces: control-point image warps
+//! (piecewise affine, thin-plate spline, and moving least squares — MLS, affine, similarity
+//! and rigid — after Schaefer, McPhail & Warren 2006), morphs and averages, triangulations,
+//! free-form and cage deformation, a software renderer, face landmarks, and a 3D morphable
+//! face model with its fitting to photos.
 //!
 //! The library is a house of floors; each module only uses the floors below it (the test
 //! `tests/floors.rs` checks it on the source):
@@ -14,13 +18,16 @@
 //!   mesh and its files (OBJ, PLY, STL, OFF); [`raster`] — images, sampling, triangle scan
 //!   conversion, drawing by affine triangles or by any backward map, the [`Warp`](raster::image_warp::Warp)
 //!   trait every image warp implements.
-//! - floor 3: [`landmarks`] — face detection and the 468-point face mesh (MediaPipe's networks, run by tract); [`warp`] — control-point image warps (piecewise affine, thin-plate spline,
-//!   moving least squares; [`warp::Method`]); [`ffd`] — free-form deformation by Bernstein or
+//! - floor 3: [`landmarks`] — face detection and the 468-point face mesh (MediaPipe's
+//!   networks, run by tract); [`warp`] — control-point image warps (piecewise affine,
+//!   thin-plate spline, moving least squares (MLS): affine, similarity, rigid;
+//!   [`warp::Method`]); [`ffd`] — free-form deformation by Bernstein or
 //!   B-spline lattices, its Jacobian; [`cage`] — deformation handles: mean value and Green
 //!   coordinates, binding, cage image warps; [`render`] — a software renderer of meshes
 //!   (Blanz & Vetter's image formation) with per-pixel depth, triangle and barycentrics.
 //! - floor 4: [`morph`] — morph frames and sequences, averages; [`face`] — the 3D morphable
-//!   face model.
+//!   face model (synthetic faces, PCA, attributes, the Basel Face Model import) and its
+//!   fitting to photos ([`face::fit`]).
 //!
 //! Every job of the `morphkit` command line is one call here (the README's "Architecture"
 //! lists them), errors are typed and gathered in [`Error`], and long calls report through a
