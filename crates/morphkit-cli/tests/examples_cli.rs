@@ -37,34 +37,6 @@ const NOT_RUN: &[(&str, &str)] = &[
         "morphkit demo -o gallery",
         "run and checked by cli.rs's demo_writes_the_gallery",
     ),
-    // The face-fitting examples are being rewritten with that work (`face fit`'s help and the
-    // README's "Fitting the face model to photos"); they are to use examples/data/ like the
-    // rest (e.g. `morphkit face fit examples/data/face_model.safetensors
-    // examples/data/grace_hopper.jpg -o fit.json`), and these entries then go.
-    (
-        "morphkit face fit model.safetensors photo.jpg -o fit.json --overlay check.png",
-        "face fit's examples are pending the face-fitting work",
-    ),
-    (
-        "morphkit face fit model.safetensors photo.jpg --landmarks photo.pts --landmark-map ibug68 -o fit.json",
-        "face fit's examples are pending the face-fitting work",
-    ),
-    (
-        "morphkit face fit model.safetensors --image a.jpg --landmarks a.pts --image b.jpg --landmarks b.pts -o fit.json",
-        "face fit's examples are pending the face-fitting work",
-    ),
-    (
-        "morphkit face render model.safetensors --fit fit.json --yaw 30 --composite photo.jpg -o turned.png",
-        "face fit's examples are pending the face-fitting work",
-    ),
-    (
-        "morphkit face fit model.safetensors photo.jpg -o fit.json [--landmarks photo.pts] [--landmark-map mediapipe468|ibug68|MAP.json]",
-        "a synopsis in the README's face-fitting section, pending that work",
-    ),
-    (
-        "morphkit face render model.safetensors --fit fit.json [--yaw D --pitch D --roll D] [--light … --ambient …]",
-        "a synopsis in the README's face-fitting section, pending that work",
-    ),
 ];
 
 /// Longest any one example may take (debug build).

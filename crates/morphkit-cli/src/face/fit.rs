@@ -27,10 +27,10 @@ use std::path::{Path, PathBuf};
 #[derive(clap::Args)]
 #[command(after_help = "\
 Examples:
-  morphkit face fit model.safetensors photo.jpg -o fit.json --overlay check.png
-  morphkit face fit model.safetensors photo.jpg --landmarks photo.pts --landmark-map ibug68 -o fit.json
-  morphkit face fit model.safetensors --image a.jpg --landmarks a.pts --image b.jpg --landmarks b.pts -o fit.json
-  morphkit face render model.safetensors --fit fit.json --yaw 30 --composite photo.jpg -o turned.png
+  morphkit face fit examples/data/face_model.safetensors examples/data/grace_hopper.jpg -o fit.json --overlay check.png
+  morphkit face fit examples/data/face_model.safetensors examples/data/grace_hopper.jpg --landmarks examples/data/grace_hopper.pts --landmark-map ibug68 --stage landmarks -o fit68.json
+  morphkit face fit examples/data/face_model.safetensors --image examples/data/grace_hopper.jpg --landmarks examples/data/grace_hopper_468.pts --image examples/data/grace_hopper.jpg --landmarks examples/data/grace_hopper.pts -o two.json
+  morphkit face render examples/data/face_model.safetensors --fit fit.json --yaw 30 --composite examples/data/grace_hopper.jpg -o turned.png
 
 Without --landmarks the landmarks are found in the photo (morphkit landmarks). A fit whose
 final landmark error (RMS) exceeds --max-error says so and exits 1 without writing, unless
@@ -68,9 +68,10 @@ pub struct FitArgs {
     #[arg(long, default_value_t = 3000, value_name = "N")]
     samples: usize,
     /// Photometric noise σ_I of analysis-by-synthesis, colour units (0–1): smaller trusts the
-    /// photo more against the landmarks and the prior.
-    #[arg(long, default_value_t = 0.05, value_name = "SIGMA")]
-    photo_noise: f64,
+    /// photo more against the landmarks and the prior. Default: the RMS colour residual after
+    /// the landmark and light fits (what the model cannot explain in this photo).
+    #[arg(long, value_name = "SIGMA")]
+    photo_noise: Option<f64>,
     /// Use at most K shape, expression and colour components.
     #[arg(long, value_name = "K")]
     components: Option<usize>,
@@ -173,11 +174,12 @@ pub fn fit(a: FitArgs) -> Result<()> {
     if a.samples == 0 {
         return Err(bad_input("--samples 0: expected at least 1"));
     }
-    if !(a.photo_noise.is_finite() && a.photo_noise > 0.0) {
-        return Err(bad_input(format!(
-            "--photo-noise {}: expected a colour σ > 0 (e.g. 0.05)",
-            a.photo_noise
-        )));
+    if let Some(s) = a.photo_noise {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(bad_input(format!(
+                "--photo-noise {s}: expected a colour σ > 0 (e.g. 0.05)"
+            )));
+        }
     }
     if let Some(f) = a.focal {
         if !(f.is_finite() && f > 0.0) {

@@ -14,7 +14,8 @@
 //! I_photo is the photo sampled bilinearly. The samples are drawn at random each iteration,
 //! n of them per photo, and stand for the N_pix pixels the face covers, as the random
 //! triangles of Blanz & Vetter's stochastic descent do; hair, glasses or background over the
-//! face are down-weighted by Huber weights w_s (scale 1.5 × the median residual). The
+//! face get no weight: Tukey's biweight w_s at 4.685 robust standard deviations (1.4826 × the
+//! median residual). The
 //! landmarks of stage 1 stay in E (contour landmarks at their last vertices) and hold the
 //! fit where the image says little.
 //!
@@ -62,8 +63,11 @@ pub struct ImageFitOptions {
     pub iterations: usize,
     /// Vertex samples per photo and iteration. Default 3000.
     pub samples: usize,
-    /// σ_I, the photometric noise (colour units, 0–1). Default 0.05.
-    pub sigma: f64,
+    /// σ_I, the photometric noise (colour units, 0–1). Default (`None`): per photo, the RMS
+    /// residual at the start (at least 0.01) — what the model cannot explain in this photo
+    /// (about 0.02 for a face drawn from the model, 0.1–0.15 for a real photo and a small
+    /// model), so that a real photo does not outweigh its landmarks.
+    pub sigma: Option<f64>,
     /// λ, the weight of the landmark term. Default 1.
     pub landmark_weight: f64,
     /// W, the prior weight on α and γ. Default 1.
@@ -81,7 +85,7 @@ impl Default for ImageFitOptions {
         ImageFitOptions {
             iterations: 24,
             samples: 3000,
-            sigma: 0.05,
+            sigma: None,
             landmark_weight: 1.0,
             prior: 1.0,
             color_prior: 1.0,
@@ -139,19 +143,29 @@ pub fn fit_image(
             start.lights.len()
         )));
     }
+    if let Some(s) = options.sigma {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(FaceError::Invalid(format!(
+                "photometric noise {s} must be finite and > 0"
+            )));
+        }
+    }
     for (name, v) in [
-        ("photometric noise", options.sigma),
         ("landmark weight", options.landmark_weight),
         ("prior weight", options.prior),
         ("colour prior weight", options.color_prior),
     ] {
-        if !(v.is_finite() && v >= 0.0) || (name == "photometric noise" && v == 0.0) {
+        if !(v.is_finite() && v >= 0.0) {
             return Err(FaceError::Invalid(format!(
-                "{name} {v} must be finite and > 0"
+                "{name} {v} must be finite and ≥ 0"
             )));
         }
     }
-    let problem = Problem::new(model, views, start, options);
+    let mut problem = Problem::new(model, views, start, options);
+    problem.sigma = match options.sigma {
+        Some(s) => vec![s; views.len()],
+        None => problem.start_sigma(start),
+    };
     let mut state = start.clone();
     let mut rng = Rng::new(options.seed);
     let mut losses = Vec::with_capacity(options.iterations);
@@ -208,7 +222,7 @@ impl Active {
     }
 }
 
-/// One sample: a vertex of one photo, with its weight (Huber weight × N_pix / n / σ_I²).
+/// One sample: a vertex of one photo, with its weight (Tukey weight × N_pix / n / σ_I²).
 #[derive(Clone, Copy, Debug)]
 struct Sample {
     view: usize,
@@ -233,6 +247,8 @@ struct Problem<'a, 'm> {
     /// The triangles around each vertex (CSR).
     ring_start: Vec<usize>,
     ring: Vec<u32>,
+    /// σ_I per photo.
+    sigma: Vec<f64>,
 }
 
 impl<'a, 'm> Problem<'a, 'm> {
@@ -284,7 +300,46 @@ impl<'a, 'm> Problem<'a, 'm> {
             pyramids,
             ring_start: count,
             ring,
+            sigma: vec![1.0; views.len()],
         }
+    }
+
+    /// Per photo, the RMS residual (per channel) of the visible vertices at `state`, ≥ 0.01.
+    fn start_sigma(&self, state: &FitState) -> Vec<f64> {
+        let geo = self.geometry(state);
+        (0..self.views.len())
+            .map(|view| {
+                let (sum, n) = self
+                    .candidates(state, &geo, view)
+                    .0
+                    .iter()
+                    .map(|&v| {
+                        let r = self.residual(state, &geo, view, v, 0);
+                        dot(r, r)
+                    })
+                    .fold((0.0, 0usize), |(s, n), r| (s + r, n + 3));
+                (sum / n.max(1) as f64).sqrt().max(0.01)
+            })
+            .collect()
+    }
+
+    /// The vertices of photo `view` that its z-buffer shows, facing the camera, and the
+    /// pixels the face covers.
+    fn candidates(&self, state: &FitState, geo: &Geometry, view: usize) -> (Vec<u32>, usize) {
+        let photo = self.views[view].photo;
+        let seen = vertex_views(
+            &geo.positions,
+            &geo.normals,
+            &self.model.triangles,
+            &state.cameras[view],
+            photo.width,
+            photo.height,
+        );
+        let ids = (0..seen.visible.len())
+            .filter(|&i| seen.visible[i] && seen.cos_view[i] > MIN_COS_VIEW)
+            .map(|i| i as u32)
+            .collect();
+        (ids, seen.covered)
     }
 
     /// The number of pyramid levels every photo has.
@@ -325,23 +380,12 @@ impl<'a, 'm> Problem<'a, 'm> {
         }
     }
 
-    /// n random visible, facing vertices per photo, with Huber weights of their residuals.
+    /// n random visible, facing vertices per photo, with Tukey weights of their residuals.
     fn draw_samples(&self, state: &FitState, level: usize, rng: &mut Rng) -> Vec<Sample> {
         let geo = self.geometry(state);
         let mut out = Vec::new();
-        for (view, v) in self.views.iter().enumerate() {
-            let seen = vertex_views(
-                &geo.positions,
-                &geo.normals,
-                &self.model.triangles,
-                &state.cameras[view],
-                v.photo.width,
-                v.photo.height,
-            );
-            let mut candidates: Vec<u32> = (0..seen.visible.len())
-                .filter(|&i| seen.visible[i] && seen.cos_view[i] > MIN_COS_VIEW)
-                .map(|i| i as u32)
-                .collect();
+        for view in 0..self.views.len() {
+            let (mut candidates, covered) = self.candidates(state, &geo, view);
             let n = self.options.samples.max(1).min(candidates.len());
             let total = candidates.len();
             for i in 0..n {
@@ -352,8 +396,8 @@ impl<'a, 'm> Problem<'a, 'm> {
             if n == 0 {
                 continue;
             }
-            let pixels = seen.covered as f64 / (1u64 << (2 * level)) as f64;
-            let scale = pixels / n as f64 / self.options.sigma.powi(2);
+            let pixels = covered as f64 / (1u64 << (2 * level)) as f64;
+            let scale = pixels / n as f64 / self.sigma[view].powi(2);
             let residuals: Vec<f64> = candidates
                 .iter()
                 .map(|&vertex| {
@@ -363,7 +407,8 @@ impl<'a, 'm> Problem<'a, 'm> {
                 .collect();
             let mut sorted = residuals.clone();
             sorted.sort_by(f64::total_cmp);
-            let huber = (1.5 * sorted[sorted.len() / 2]).max(1e-3);
+            // Tukey's biweight at 4.685 robust standard deviations (1.4826 × the median).
+            let c = (4.685 * 1.4826 * sorted[sorted.len() / 2]).max(1e-3);
             out.extend(
                 candidates
                     .iter()
@@ -371,7 +416,7 @@ impl<'a, 'm> Problem<'a, 'm> {
                     .map(|(&vertex, &r)| Sample {
                         view,
                         vertex,
-                        weight: scale * if r <= huber { 1.0 } else { huber / r },
+                        weight: scale * (1.0 - (r / c).powi(2)).max(0.0).powi(2),
                     }),
             );
         }
@@ -698,7 +743,8 @@ pub(crate) mod check {
             samples,
             ..Default::default()
         };
-        let p = Problem::new(model, views, state, &options);
+        let mut p = Problem::new(model, views, state, &options);
+        p.sigma = vec![0.05; views.len()];
         let mut rng = Rng::new(3);
         let drawn = p.draw_samples(state, 0, &mut rng);
         let active = Active {
