@@ -2,8 +2,9 @@
 //! synthetic faces, each rendered with a random pose (yaw ±40°, pitch ±15°, roll ±5°) and a
 //! random light over a real photo (matplotlib's Grace Hopper portrait, public domain), its 468
 //! landmarks projected with 1.5 px Gaussian noise; then `face::fit::fit_face` from those
-//! landmarks. Run: `benchmarks/face_fit.sh` (or `cargo bench -p morphkit-benchmarks --bench
-//! face_fit`).
+//! landmarks — once with the landmark stage only (`--stage landmarks`: landmarks, then light
+//! and colour) and once in full (analysis-by-synthesis after it). Run: `benchmarks/face_fit.sh`
+//! (or `cargo bench -p morphkit-benchmarks --bench face_fit`).
 //!
 //! Reported (means over the faces): vertex error after similarity alignment to the truth
 //! (model units, cm, and % of the outer-eye-corner distance) for the mean face and for the fit;
@@ -72,29 +73,46 @@ fn main() {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
-    let (mean_err, fit_err) = (avg(&|r| r.mean_vertex_err), avg(&|r| r.fit_vertex_err));
+    let mean_err = avg(&|r| r.mean_vertex_err);
     let iod = avg(&|r| r.iod);
-    println!("| {FACES} faces, 512², 1.5 px landmark noise | value |");
-    println!("|---|---|");
-    println!("| vertex error, mean face (aligned) | {mean_err:.3} cm ({:.1} % of the eye-corner distance) |", 100.0 * mean_err / iod);
-    println!("| vertex error, landmark fit (aligned) | {fit_err:.3} cm ({:.1} %) — {:.0} % lower than the mean face |", 100.0 * fit_err / iod, 100.0 * (1.0 - fit_err / mean_err));
+    println!("| {FACES} faces, 512², 1.5 px landmark noise | landmark stage | full fit |");
+    println!("|---|---|---|");
     println!(
-        "| landmark reprojection error (RMS) | {:.2} px |",
-        avg(&|r| r.landmark_rms)
+        "| vertex error, mean face (aligned) | {mean_err:.3} cm ({:.1} % of the eye-corner distance) | |",
+        100.0 * mean_err / iod
     );
+    let (e1, e2) = (avg(&|r| r.stage1.vertex_err), avg(&|r| r.full.vertex_err));
     println!(
-        "| rotation error | {:.2}° mean, {:.2}° median, {:.2}° worst |",
-        avg(&|r| r.rotation_deg),
-        median(&|r| r.rotation_deg),
-        rows.iter().map(|r| r.rotation_deg).fold(0.0, f64::max)
+        "| vertex error (aligned) | {e1:.3} cm ({:.1} %), {:.0} % lower than the mean face | {e2:.3} cm ({:.1} %), {:.0} % lower than the landmark stage |",
+        100.0 * e1 / iod,
+        100.0 * (1.0 - e1 / mean_err),
+        100.0 * e2 / iod,
+        100.0 * (1.0 - e2 / e1)
     );
+    let both = |name: &str, unit: &str, f: &dyn Fn(&Outcome) -> f64| {
+        println!(
+            "| {name} | {:.2}{unit} | {:.2}{unit} |",
+            avg(&|r| f(&r.stage1)),
+            avg(&|r| f(&r.full))
+        );
+    };
+    both("landmark reprojection error (RMS)", " px", &|o| o.landmark_rms);
     println!(
-        "| PSNR over the face, model colours | {:.1} dB |",
-        avg(&|r| r.psnr_model)
+        "| rotation error | {:.2}° mean, {:.2}° median, {:.2}° worst | {:.2}° mean, {:.2}° median, {:.2}° worst |",
+        avg(&|r| r.stage1.rotation_deg),
+        median(&|r| r.stage1.rotation_deg),
+        rows.iter().map(|r| r.stage1.rotation_deg).fold(0.0, f64::max),
+        avg(&|r| r.full.rotation_deg),
+        median(&|r| r.full.rotation_deg),
+        rows.iter().map(|r| r.full.rotation_deg).fold(0.0, f64::max)
     );
+    both("PSNR over the face, model colours", " dB", &|o| o.psnr_model);
+    both("PSNR over the face, extracted texture", " dB", &|o| o.psnr_texture);
     println!(
-        "| PSNR over the face, extracted texture | {:.1} dB |",
-        avg(&|r| r.psnr_texture)
+        "| fit time | {:.0} ms median | {:.2} s median, {:.2} s worst |",
+        1e3 * median(&|r| r.stage1.seconds),
+        median(&|r| r.full.seconds),
+        rows.iter().map(|r| r.full.seconds).fold(0.0, f64::max)
     );
     println!(
         "| landmark stage (468 landmarks, {} vertices) | {:.1} ms median |",
@@ -113,14 +131,21 @@ fn main() {
 
 struct Row {
     mean_vertex_err: f64,
-    fit_vertex_err: f64,
     iod: f64,
+    stage1: Outcome,
+    full: Outcome,
+    landmark_s: f64,
+    light_s: f64,
+}
+
+/// How one fit of one face came out.
+struct Outcome {
+    vertex_err: f64,
     landmark_rms: f64,
     rotation_deg: f64,
     psnr_model: f64,
     psnr_texture: f64,
-    landmark_s: f64,
-    light_s: f64,
+    seconds: f64,
 }
 
 fn background() -> Image<u8> {
@@ -195,57 +220,79 @@ fn one_face(
             Point2::new(x + 1.5 * rng.normal(), y + 1.5 * rng.normal())
         })
         .collect();
-    let fit = fit_face(
-        model,
-        &[FitInput {
-            photo: &photo,
-            points: &points,
-            correspondences: corr,
-        }],
-        &FitOptions::default(),
-    )
-    .unwrap();
-    let fitted = model.instance(&fit.coefficients).unwrap();
-    let r = &fit.views[0].camera.rotation;
-    let rt = &camera.rotation;
-    // The angle of R_fit · R_trueᵀ.
-    let trace: f64 = (0..3)
-        .map(|i| (0..3).map(|k| r[i][k] * rt[i][k]).sum::<f64>())
-        .sum();
-    let rotation_deg = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees();
-    let psnr = |mesh: &morphkit::mesh::Mesh| {
-        let img = rerender(mesh, &fit.views[0], &Rerender::default())
-            .unwrap()
-            .image;
-        let (mut se, mut n) = (0.0, 0usize);
-        for i in 0..SIZE * SIZE {
-            if covered[i] {
-                for ch in 0..3 {
-                    let d = if img.data[4 * i + 3] > 0 {
-                        img.data[4 * i + ch] as f64 - photo8.data[3 * i + ch] as f64
-                    } else {
-                        255.0
-                    };
-                    se += d * d;
-                    n += 1;
+    let input = FitInput {
+        photo: &photo,
+        points: &points,
+        correspondences: corr,
+    };
+    let outcome = |options: &FitOptions| {
+        let t = Instant::now();
+        let fit = fit_face(model, &[input], options).unwrap();
+        let seconds = t.elapsed().as_secs_f64();
+        let fitted = model.instance(&fit.coefficients).unwrap();
+        let r = &fit.views[0].camera.rotation;
+        let rt = &camera.rotation;
+        // The angle of R_fit · R_trueᵀ.
+        let trace: f64 = (0..3)
+            .map(|i| (0..3).map(|k| r[i][k] * rt[i][k]).sum::<f64>())
+            .sum();
+        let rotation_deg = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees();
+        let psnr = |mesh: &morphkit::mesh::Mesh| {
+            let img = rerender(mesh, &fit.views[0], &Rerender::default())
+                .unwrap()
+                .image;
+            let (mut se, mut n) = (0.0, 0usize);
+            for i in 0..SIZE * SIZE {
+                if covered[i] {
+                    for ch in 0..3 {
+                        let d = if img.data[4 * i + 3] > 0 {
+                            img.data[4 * i + ch] as f64 - photo8.data[3 * i + ch] as f64
+                        } else {
+                            255.0
+                        };
+                        se += d * d;
+                        n += 1;
+                    }
                 }
             }
-        }
-        10.0 * (255.0f64.powi(2) / (se / n as f64)).log10()
+            10.0 * (255.0f64.powi(2) / (se / n as f64)).log10()
+        };
+        let mut textured = fitted.clone();
+        textured.colors = fit.texture.colors.clone();
+        let out = Outcome {
+            vertex_err: aligned_error(&fitted.positions, &truth.positions),
+            landmark_rms: fit.views[0].landmark_error.rms_px,
+            rotation_deg,
+            psnr_model: psnr(&fitted),
+            psnr_texture: psnr(&textured),
+            seconds,
+        };
+        (out, fit)
     };
-    let mut textured = fitted.clone();
-    textured.colors = fit.texture.colors.clone();
+    let landmarks_only = FitOptions {
+        image: None,
+        ..FitOptions::default()
+    };
+    let (stage1, fit1) = outcome(&landmarks_only);
+    let (full, _) = outcome(&FitOptions::default());
+    eprintln!(
+        "face {seed}: vertex error {:.4} → {:.4} cm, PSNR {:.1} → {:.1} dB, rotation {:.2}° → {:.2}°, {:.2} s",
+        stage1.vertex_err,
+        full.vertex_err,
+        stage1.psnr_model,
+        full.psnr_model,
+        stage1.rotation_deg,
+        full.rotation_deg,
+        full.seconds
+    );
     let [a, b] = [truth.positions[33], truth.positions[263]];
     Row {
         mean_vertex_err: aligned_error(&mean.positions, &truth.positions),
-        fit_vertex_err: aligned_error(&fitted.positions, &truth.positions),
         iod: ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt(),
-        landmark_rms: fit.views[0].landmark_error.rms_px,
-        rotation_deg,
-        psnr_model: psnr(&fitted),
-        psnr_texture: psnr(&textured),
-        landmark_s: fit.stages[0].seconds,
-        light_s: fit.stages[1].seconds,
+        stage1,
+        full,
+        landmark_s: fit1.stages[0].seconds,
+        light_s: fit1.stages[1].seconds,
     }
 }
 

@@ -499,6 +499,7 @@ impl<'a, 'm> Problem<'a, 'm> {
         let cd = color.dim();
         let f = (1u64 << level) as f64;
         let mut ring_weights: Vec<(u32, [f64; 3])> = Vec::new();
+        let mut columns: Vec<([f64; 3], f64)> = Vec::with_capacity(coef_cols.len());
         for (si, s) in samples.iter().enumerate() {
             let (v, view) = (s.vertex as usize, s.view);
             let cam = &state.cameras[view];
@@ -529,6 +530,26 @@ impl<'a, 'm> Problem<'a, 'm> {
                     ring_weights.push((i2, u2.map(|c| c * inv)));
                 }
             }
+            // Merge the ring's entries per vertex (each vertex is in about three triangles).
+            ring_weights.sort_unstable_by_key(|e| e.0);
+            ring_weights.dedup_by(|later, first| {
+                let same = later.0 == first.0;
+                if same {
+                    for c in 0..3 {
+                        first.1[c] += later.1[c];
+                    }
+                }
+                same
+            });
+            // Per coefficient: its column at the vertex and ∂(l · R n)/∂coefficient.
+            columns.clear();
+            columns.extend(coef_cols.iter().map(|&i| {
+                let dn: f64 = ring_weights
+                    .iter()
+                    .map(|(u, gu)| dot(*gu, basis.column(*u as usize, i)))
+                    .sum();
+                (basis.column(v, i), dn)
+            }));
             let n_cross_l = cross(nc, l);
             for c in 0..3 {
                 let row = 3 * si + c;
@@ -557,17 +578,8 @@ impl<'a, 'm> Problem<'a, 'm> {
                         w * shade * color.sigma[i] * color.basis[i * cd + 3 * v + c] as f64;
                 }
                 let gx = [0, 1, 2].map(|m| g[0] * dx[0][m] + g[1] * dx[1][m]);
-                for (col, &i) in coef_cols.iter().enumerate() {
-                    let b = basis.column(v, i);
-                    let mut d = -dot(gx, b);
-                    if k_light != 0.0 {
-                        let dn: f64 = ring_weights
-                            .iter()
-                            .map(|(u, gu)| dot(*gu, basis.column(*u as usize, i)))
-                            .sum();
-                        d += k_light * dn;
-                    }
-                    j[(row, col)] = w * d;
+                for (col, (b, dn)) in columns.iter().enumerate() {
+                    j[(row, col)] = w * (k_light * dn - dot(gx, *b));
                 }
             }
         }
