@@ -96,7 +96,9 @@ fn main() {
             avg(&|r| f(&r.full))
         );
     };
-    both("landmark reprojection error (RMS)", " px", &|o| o.landmark_rms);
+    both("landmark reprojection error (RMS)", " px", &|o| {
+        o.landmark_rms
+    });
     println!(
         "| rotation error | {:.2}° mean, {:.2}° median, {:.2}° worst | {:.2}° mean, {:.2}° median, {:.2}° worst |",
         avg(&|r| r.stage1.rotation_deg),
@@ -106,8 +108,12 @@ fn main() {
         median(&|r| r.full.rotation_deg),
         rows.iter().map(|r| r.full.rotation_deg).fold(0.0, f64::max)
     );
-    both("PSNR over the face, model colours", " dB", &|o| o.psnr_model);
-    both("PSNR over the face, extracted texture", " dB", &|o| o.psnr_texture);
+    both("PSNR over the face, model colours", " dB", &|o| {
+        o.psnr_model
+    });
+    both("PSNR over the face, extracted texture", " dB", &|o| {
+        o.psnr_texture
+    });
     println!(
         "| fit time | {:.0} ms median | {:.2} s median, {:.2} s worst |",
         1e3 * median(&|r| r.stage1.seconds),
@@ -127,6 +133,84 @@ fn main() {
         "| texture extraction at 1280×1024 | {:.1} ms |",
         1e3 * texture_at_1280(&model, &mean)
     );
+    real_photos(&model, &corr);
+}
+
+/// The public-domain portraits of the landmark tests, with MediaPipe's own 468 landmarks
+/// (`tests/data/landmarks/reference.json`): landmark error and PSNR over the pixels the fitted
+/// face covers, for the landmark stage and the full fit.
+fn real_photos(model: &FaceModel, corr: &[morphkit::face::fit::Correspondence]) {
+    const REFERENCE: &str =
+        include_str!("../../crates/morphkit/tests/data/landmarks/reference.json");
+    const ASTRONAUT: &[u8] =
+        include_bytes!("../../crates/morphkit/tests/data/landmarks/astronaut.png");
+    let reference: serde_json::Value = serde_json::from_str(REFERENCE).unwrap();
+    println!();
+    println!("| real photo (MediaPipe's landmarks) | stage | landmark error (RMS) | PSNR, model colours | PSNR, extracted texture | time |");
+    println!("|---|---|---|---|---|---|");
+    for (name, bytes) in [("astronaut.png", ASTRONAUT), ("grace_hopper.jpg", HOPPER)] {
+        let AnyImage::U8(img) = decode_image(bytes, name).unwrap() else {
+            panic!("8-bit photo")
+        };
+        let img = morphkit::landmarks::Rgb8::from_image(&AnyImage::U8(img));
+        let photo8 = Image {
+            width: img.width,
+            height: img.height,
+            channels: 3,
+            data: img.data,
+        };
+        let photo = Photo::from_image(&AnyImage::U8(photo8.clone()));
+        let points: Vec<Point2> = reference[name]["mesh"][0]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| Point2::new(p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
+            .collect();
+        let input = FitInput {
+            photo: &photo,
+            points: &points,
+            correspondences: corr,
+        };
+        for (stage, image) in [("landmarks", None), ("full", FitOptions::default().image)] {
+            let t = Instant::now();
+            let fit = fit_face(
+                model,
+                &[input],
+                &FitOptions {
+                    image,
+                    ..FitOptions::default()
+                },
+            )
+            .unwrap();
+            let seconds = t.elapsed().as_secs_f64();
+            let fitted = model.instance(&fit.coefficients).unwrap();
+            let mut textured = fitted.clone();
+            textured.colors = fit.texture.colors.clone();
+            let psnr = |mesh: &morphkit::mesh::Mesh| {
+                let img = rerender(mesh, &fit.views[0], &Rerender::default())
+                    .unwrap()
+                    .image;
+                let (mut se, mut n) = (0.0, 0usize);
+                for i in 0..photo8.width * photo8.height {
+                    if img.data[4 * i + 3] == 255 {
+                        for ch in 0..3 {
+                            let d = img.data[4 * i + ch] as f64 - photo8.data[3 * i + ch] as f64;
+                            se += d * d;
+                            n += 1;
+                        }
+                    }
+                }
+                10.0 * (255.0f64.powi(2) / (se / n.max(1) as f64)).log10()
+            };
+            println!(
+                "| {name} | {stage} | {:.2} px | {:.1} dB | {:.1} dB | {:.2} s |",
+                fit.views[0].landmark_error.rms_px,
+                psnr(&fitted),
+                psnr(&textured),
+                seconds
+            );
+        }
+    }
 }
 
 struct Row {

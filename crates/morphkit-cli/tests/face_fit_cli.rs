@@ -73,6 +73,10 @@ fn a_portrait_is_fitted_and_drawn_again_turned_and_composited() {
             "res.png",
             "--plot",
             "loss.svg",
+            "--texture-map",
+            "map.png",
+            "--texture-map-size",
+            "256",
         ],
         &dir,
     );
@@ -121,6 +125,13 @@ fn a_portrait_is_fitted_and_drawn_again_turned_and_composited() {
     for f in ["overlay.png", "res.png"] {
         assert_eq!(read_image(&dir.join(f)).unwrap().size(), (512, 512));
     }
+    // The texture map: square, mostly the face's skin colours, not black.
+    let AnyImage::U8(map) = read_image(&dir.join("map.png")).unwrap() else {
+        panic!("8-bit map")
+    };
+    assert_eq!((map.width, map.height, map.channels), (256, 256, 3));
+    let lit = map.data.chunks_exact(3).filter(|p| p[0] > 60).count();
+    assert!(lit > 256 * 256 / 4, "{lit} texels with colour");
     assert!(std::fs::read_to_string(dir.join("loss.svg"))
         .unwrap()
         .contains("<polyline"));
@@ -152,6 +163,33 @@ fn a_portrait_is_fitted_and_drawn_again_turned_and_composited() {
     };
     assert_eq!(comp.channels, 3);
     assert_eq!(&comp.data[..3 * 512 * 20], &orig.data[..3 * 512 * 20]); // rows far above the face
+                                                                        // Drawn with the map: the same coverage as with the per-vertex texture, other colours.
+    let mapped = render(&["--texture-map", "map.png"], "mapped.png");
+    let covered = |img: &morphkit::raster::Image<u8>| {
+        img.data.chunks_exact(4).filter(|p| p[3] == 255).count()
+    };
+    assert_eq!(covered(&mapped), covered(&same));
+    assert_ne!(mapped.data, same.data);
+    let o = morphkit(
+        &[
+            "face",
+            "render",
+            &model,
+            "--fit",
+            "fit.json",
+            "--texture-map",
+            &portrait("grace_hopper.jpg"),
+            "-o",
+            "x.png",
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("a texture map is square"),
+        "{}",
+        stderr(&o)
+    );
     let small = render(&["--size", "256x256", "--texture", "model"], "small.png");
     assert_eq!((small.width, small.height), (256, 256));
     assert_eq!(alpha(&small, (nx / 2.0) as usize, (ny / 2.0) as usize), 255);
@@ -234,6 +272,10 @@ fn bad_fit_inputs_are_errors_and_write_nothing() {
         ),
         (vec!["--photo-noise", "0"], "--photo-noise 0"),
         (vec!["--samples", "0"], "--samples 0"),
+        (
+            vec!["--texture-map", "m.png", "--texture-map-size", "0"],
+            "--texture-map-size 0",
+        ),
         (vec!["--prior", "-1"], "--prior -1"),
         (
             vec!["--landmark-map", "nosuch.json"],

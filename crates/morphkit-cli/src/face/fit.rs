@@ -27,10 +27,11 @@ use std::path::{Path, PathBuf};
 #[derive(clap::Args)]
 #[command(after_help = "\
 Examples:
-  morphkit face fit examples/data/face_model.safetensors examples/data/grace_hopper.jpg -o fit.json --overlay check.png
+  morphkit face fit examples/data/face_model.safetensors examples/data/grace_hopper.jpg -o fit.json --overlay check.png --texture-map map.png
   morphkit face fit examples/data/face_model.safetensors examples/data/grace_hopper.jpg --landmarks examples/data/grace_hopper.pts --landmark-map ibug68 --stage landmarks -o fit68.json
   morphkit face fit examples/data/face_model.safetensors --image examples/data/grace_hopper.jpg --landmarks examples/data/grace_hopper_468.pts --image examples/data/grace_hopper.jpg --landmarks examples/data/grace_hopper.pts -o two.json
   morphkit face render examples/data/face_model.safetensors --fit fit.json --yaw 30 --composite examples/data/grace_hopper.jpg -o turned.png
+  morphkit face render examples/data/face_model.safetensors --fit fit.json --texture-map map.png -o mapped.png
 
 Without --landmarks the landmarks are found in the photo (morphkit landmarks). A fit whose
 final landmark error (RMS) exceeds --max-error says so and exits 1 without writing, unless
@@ -108,6 +109,14 @@ pub struct FitArgs {
     /// The fitted face with the texture read from the photo(s).
     #[arg(long, value_name = "OUT.ply")]
     texture: Option<PathBuf>,
+    /// A texture map read from the photo(s) in the model's texture coordinates (models built
+    /// on the canonical face have them), illumination divided out, the model's colours where
+    /// the photo does not show the face.
+    #[arg(long, value_name = "OUT.png")]
+    texture_map: Option<PathBuf>,
+    /// The side of the texture map, texels.
+    #[arg(long, default_value_t = 1024, value_name = "TEXELS")]
+    texture_map_size: usize,
     /// The first photo with the fitted face drawn over it and the landmarks (green: given,
     /// red: fitted).
     #[arg(long, value_name = "OUT.png")]
@@ -190,13 +199,29 @@ pub fn fit(a: FitArgs) -> Result<()> {
     inputs_paths.extend(photos.iter().map(PathBuf::as_path));
     inputs_paths.extend(a.landmarks.iter().map(PathBuf::as_path));
     check_not_input(&a.output, &inputs_paths)?;
-    for p in [&a.mesh, &a.texture, &a.overlay, &a.residual, &a.plot]
-        .into_iter()
-        .flatten()
+    for p in [
+        &a.mesh,
+        &a.texture,
+        &a.texture_map,
+        &a.overlay,
+        &a.residual,
+        &a.plot,
+    ]
+    .into_iter()
+    .flatten()
     {
         check_not_input(p, &inputs_paths)?;
     }
-    for p in [&a.overlay, &a.residual].into_iter().flatten() {
+    if !(1..=8192).contains(&a.texture_map_size) {
+        return Err(bad_input(format!(
+            "--texture-map-size {}: expected 1 to 8192 texels",
+            a.texture_map_size
+        )));
+    }
+    for p in [&a.overlay, &a.residual, &a.texture_map]
+        .into_iter()
+        .flatten()
+    {
         output_format(p)?;
     }
     let model = load_model(&a.model)?;
@@ -277,6 +302,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
             color_prior: a.prior,
             ..Default::default()
         }),
+        texture_map: a.texture_map.as_ref().map(|_| a.texture_map_size),
     };
     let fit_inputs: Vec<FitInput> = inputs
         .iter()
@@ -334,6 +360,9 @@ pub fn fit(a: FitArgs) -> Result<()> {
         let mut textured = face.clone();
         textured.colors = fit.texture.colors.clone();
         write_mesh_file(&textured, p)?;
+    }
+    if let (Some(p), Some(map)) = (&a.texture_map, &fit.texture_map) {
+        write_atomic(p, &encode_image(&AnyImage::U8(map.to_rgb8()), p)?)?;
     }
     if a.overlay.is_some() || a.residual.is_some() {
         let first = &inputs[0];

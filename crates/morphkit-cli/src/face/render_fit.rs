@@ -7,7 +7,9 @@ use crate::output::{check_not_input, write_atomic};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use morphkit::face::fit::rerender::transfer_colors;
-use morphkit::face::fit::{composite, fit_from_json, rerender, Rerender};
+use morphkit::face::fit::{
+    composite, fit_from_json, rerender, rerender_mapped, Rerender, TextureMap,
+};
 use morphkit::face::AttributeDirection;
 use morphkit::landmarks::models::sha256_hex;
 use morphkit::raster::image::{AnyImage, Image};
@@ -30,6 +32,7 @@ pub struct FitRender<'a> {
     pub attribute: Option<&'a Path>,
     pub amount: f64,
     pub texture: TextureArg,
+    pub texture_map: Option<&'a Path>,
     pub composite: Option<&'a Path>,
     pub feather: Option<f64>,
     pub output: &'a Path,
@@ -41,7 +44,13 @@ pub fn render_fit(a: &FitRender, view: &crate::render::View) -> Result<()> {
     let mut inputs: Vec<&Path> = vec![a.model, a.fit];
     inputs.extend(a.attribute);
     inputs.extend(a.composite);
+    inputs.extend(a.texture_map);
     check_not_input(a.output, &inputs)?;
+    if a.texture_map.is_some() && a.texture == TextureArg::Model {
+        return Err(bad_input(
+            "--texture-map with --texture model: the map is the photo's texture; drop one",
+        ));
+    }
     if !a.amount.is_finite() {
         return Err(bad_input(format!(
             "--amount {}: not a finite number",
@@ -84,6 +93,38 @@ pub fn render_fit(a: &FitRender, view: &crate::render::View) -> Result<()> {
             fit.coefficients.clone(),
         ),
     };
+    let map = match a.texture_map {
+        None => None,
+        Some(p) => {
+            if model.uvs.is_empty() {
+                return Err(bad_input(format!(
+                    "--texture-map {}: {} has no texture coordinates",
+                    p.display(),
+                    a.model.display()
+                )));
+            }
+            let img = read_image(p)?;
+            Some(TextureMap::from_image(&img).ok_or_else(|| {
+                let (w, h) = img.size();
+                bad_input(format!(
+                    "--texture-map {}: {w}×{h}; a texture map is square",
+                    p.display()
+                ))
+            })?)
+        }
+    };
+    // With a map, the attribute's colour change is added per pixel on top of it.
+    let offsets: Vec<[f32; 3]> = match (&map, a.attribute) {
+        (Some(_), Some(_)) => {
+            let base = model.instance(&fit.coefficients)?.colors;
+            face.colors
+                .iter()
+                .zip(&base)
+                .map(|(c, b)| [0, 1, 2].map(|k| c[k] - b[k]))
+                .collect()
+        }
+        _ => Vec::new(),
+    };
     if a.texture == TextureArg::Extracted {
         match &fit.texture {
             Some(t) if t.colors.len() == face.positions.len() => {
@@ -113,7 +154,11 @@ pub fn render_fit(a: &FitRender, view: &crate::render::View) -> Result<()> {
         supersample: view.supersample().max(2),
     };
     let start = Instant::now();
-    let drawn = rerender(&face, &v, &how).with_context(|| name.clone())?;
+    let drawn = match &map {
+        Some(m) => rerender_mapped(&face, &v, &how, &model.uvs, m, &offsets),
+        None => rerender(&face, &v, &how),
+    }
+    .with_context(|| name.clone())?;
     let image = match a.composite {
         None => drawn.image,
         Some(photo_path) => {

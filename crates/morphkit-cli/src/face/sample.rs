@@ -83,6 +83,10 @@ pub struct RenderArgs {
     /// With --fit: the colours read from the photo (extracted) or the model's fitted colours.
     #[arg(long, value_enum, default_value_t = super::render_fit::TextureArg::Extracted)]
     texture: super::render_fit::TextureArg,
+    /// With --fit: the texture map `face fit --texture-map` wrote; the face's colours are read
+    /// from it per pixel (the model needs texture coordinates). Not with --texture model.
+    #[arg(long, value_name = "MAP.png", requires = "fit")]
+    texture_map: Option<PathBuf>,
     /// With --fit: draw the face into this photo (the fitted one, usually).
     #[arg(long, value_name = "PHOTO", requires = "fit")]
     composite: Option<PathBuf>,
@@ -129,6 +133,7 @@ pub fn render_face(a: RenderArgs) -> Result<()> {
                 attribute: a.attribute.as_deref(),
                 amount: a.amount,
                 texture: a.texture,
+                texture_map: a.texture_map.as_deref(),
                 composite: a.composite.as_deref(),
                 feather: a.feather,
                 output: &a.output,

@@ -222,12 +222,14 @@ impl ModelBuilder {
         } else {
             self.options.names
         };
+        let uvs = super::synth::canonical_uvs_for(n, &triangles).unwrap_or_default();
         let model = FaceModel {
             shape,
             expression: Pca::empty(),
             color,
             triangles,
             landmarks: self.options.landmarks,
+            uvs,
             alignment_reference,
             units: self.options.units,
             training_files: names,

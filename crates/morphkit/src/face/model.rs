@@ -62,6 +62,10 @@ pub struct FaceModel {
     pub triangles: Vec<[u32; 3]>,
     /// Landmark vertex ids (for the synthetic faces: MediaPipe's 468, ids 0–467).
     pub landmarks: Vec<u32>,
+    /// Texture coordinates, one (u, v) per vertex (u right, v up, in [0, 1]; in the file as
+    /// `uv`), or empty. Built models on the canonical face's topology get the canonical
+    /// face's ([`super::synth::canonical_uvs_for`]).
+    pub uvs: Vec<[f32; 2]>,
     /// If the training shapes were aligned (generalised Procrustes) before the PCA: the shape
     /// they were all fitted to, 3n values (close to the mean; in the file as
     /// `alignment_reference`). Empty if they were not aligned.
@@ -191,6 +195,12 @@ impl FaceModel {
                     p.dim()
                 ));
             }
+        }
+        if !self.uvs.is_empty() && self.uvs.len() != n {
+            return bad(format!(
+                "{} texture coordinates for {n} vertices",
+                self.uvs.len()
+            ));
         }
         if let Some(t) = self
             .triangles

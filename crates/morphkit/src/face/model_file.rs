@@ -16,6 +16,7 @@
 //! | `alignment_reference` | F32 | [3n] or [0] | the shape the training faces were aligned to (similarity Procrustes); empty if not aligned. Align a new face to it before projecting |
 //! | `expression_basis` | F32 | [k″, 3n] | version 2 only: orthonormal rows eⱼ of the expression offsets |
 //! | `expression_sigma` | F64 | [k″] | version 2 only: τⱼ, decreasing, in `units` |
+//! | `uv` | F32 | [n, 2] | optional: texture coordinates (u right, v up, in [0, 1]) per vertex |
 //!
 //! Metadata: `format` = `morphkit-face-model`, `format_version` = `1` (no expression basis)
 //! or `2` (with one: the two tensors above and `expression_total_variance`), `units`,
@@ -79,6 +80,10 @@ pub fn encode_model(model: &FaceModel) -> Vec<u8> {
             Data::F32(&model.alignment_reference),
         ),
     ];
+    let uv: Vec<f32> = model.uvs.iter().flatten().copied().collect();
+    if !uv.is_empty() {
+        tensors.push(("uv", vec![model.uvs.len(), 2], Data::F32(&uv)));
+    }
     let expression = model.has_expression();
     if expression {
         let e = &model.expression;
@@ -207,6 +212,15 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
     let tri = ints("triangles", &[None, Some(3)], d / 3)?;
     let landmarks = ints("landmarks", &[None], d / 3)?;
     let alignment_reference = floats32("alignment_reference", &[None])?;
+    let uvs: Vec<[f32; 2]> = if f.get("uv").is_ok() {
+        let uv = floats32("uv", &[Some(d / 3), Some(2)])?;
+        if let Some(i) = uv.iter().position(|v| !v.is_finite()) {
+            return Err(err(format!("tensor uv: value {i} is not finite")));
+        }
+        uv.chunks_exact(2).map(|p| [p[0], p[1]]).collect()
+    } else {
+        Vec::new()
+    };
     let aligned = match meta("aligned") {
         Some("true") => true,
         Some("false") => false,
@@ -232,6 +246,7 @@ pub fn parse_model(bytes: &[u8], file: &str) -> Result<FaceModel, FaceError> {
         color,
         triangles: tri.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
         landmarks,
+        uvs,
         alignment_reference,
         units: meta("units").unwrap_or("").to_string(),
         training_files,

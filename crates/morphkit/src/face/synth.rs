@@ -77,6 +77,39 @@ pub fn refined_face(levels: u32) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     (p, t)
 }
 
+/// The canonical face's texture coordinates, one per vertex: u right, v up (OBJ's
+/// convention) in [0, 1] — the file's `vt` lines, whose v runs down, flipped.
+pub fn canonical_uvs() -> Vec<[f64; 2]> {
+    CANONICAL_FACE_OBJ
+        .lines()
+        .filter_map(|l| l.strip_prefix("vt "))
+        .map(|l| {
+            let mut w = l
+                .split_whitespace()
+                .map(|x| x.parse::<f64>().unwrap_or(0.0));
+            [w.next().unwrap_or(0.0), 1.0 - w.next().unwrap_or(0.0)]
+        })
+        .collect()
+}
+
+/// Texture coordinates for a mesh of `num_vertices` vertices and `triangles`: if they are
+/// the canonical face refined k ≤ 4 times ([`refined_face`]), the canonical coordinates
+/// refined by the same subdivision; otherwise `None`.
+pub fn canonical_uvs_for(num_vertices: usize, triangles: &[[u32; 3]]) -> Option<Vec<[f32; 2]>> {
+    let (_, mut t) = canonical_face();
+    let mut uv: Vec<[f64; 3]> = canonical_uvs().iter().map(|u| [u[0], u[1], 0.0]).collect();
+    for _ in 0..=4 {
+        if uv.len() == num_vertices && t == triangles {
+            return Some(uv.iter().map(|p| [p[0] as f32, p[1] as f32]).collect());
+        }
+        if uv.len() >= num_vertices {
+            return None;
+        }
+        (uv, t) = subdivide(&uv, &t);
+    }
+    None
+}
+
 /// Landmark contours (MediaPipe ids) that the colours are painted from.
 pub mod contours {
     /// The outer lip contour.
@@ -561,6 +594,29 @@ pub fn face_file_name(i: usize) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn refined_faces_get_the_canonical_texture_coordinates() {
+        let canonical = canonical_uvs();
+        assert_eq!(canonical.len(), 468);
+        assert!(canonical
+            .iter()
+            .all(|uv| (0.0..=1.0).contains(&uv[0]) && (0.0..=1.0).contains(&uv[1])));
+        // The map is upright: the forehead (vertex 10) above the chin (vertex 152).
+        assert!(canonical[10][1] > canonical[152][1]);
+        for levels in 0..3 {
+            let (p, t) = refined_face(levels);
+            let uv = canonical_uvs_for(p.len(), &t).expect("the canonical topology");
+            assert_eq!(uv.len(), p.len());
+            for (a, b) in uv.iter().zip(&canonical) {
+                assert_eq!([a[0] as f64, a[1] as f64], b.map(|x| x as f32 as f64));
+            }
+        }
+        let (p, mut t) = refined_face(1);
+        t.swap(0, 1);
+        assert!(canonical_uvs_for(p.len(), &t).is_none());
+        assert!(canonical_uvs_for(5, &[[0, 1, 2]]).is_none());
+    }
 
     #[test]
     fn refined_face_keeps_the_landmarks_and_has_10k_vertices() {

@@ -113,6 +113,7 @@ pub fn import_bfm(path: &Path, units: &str) -> Result<FaceModel, FaceError> {
         color: color.pca,
         triangles: shape.triangles,
         landmarks: Vec::new(),
+        uvs: Vec::new(),
         alignment_reference: Vec::new(),
         units: units.to_string(),
         training_files: Vec::new(),

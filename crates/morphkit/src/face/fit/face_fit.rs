@@ -12,6 +12,7 @@ use super::landmark_map::Correspondence;
 use super::light_fit::{fit_light_and_color, illumination_of, photometric_rms, LightFitOptions};
 use super::photo::Photo;
 use super::texture::{extract_texture, Texture};
+use super::texture_map::{extract_texture_map, MappedFace, TextureMap};
 use super::visibility::{vertex_views, VertexViews};
 use crate::face::{Coefficients, FaceError, FaceModel};
 use crate::geom::Point2;
@@ -35,6 +36,9 @@ pub struct FitOptions {
     pub light: LightFitOptions,
     /// Stage 2, analysis-by-synthesis; `None`: stop after the landmark and light fits.
     pub image: Option<ImageFitOptions>,
+    /// The side of a texture map to extract (texels), for a model with texture coordinates;
+    /// `None`: no map.
+    pub texture_map: Option<usize>,
 }
 
 impl Default for FitOptions {
@@ -43,6 +47,7 @@ impl Default for FitOptions {
             landmarks: LandmarkFitOptions::default(),
             light: LightFitOptions::default(),
             image: Some(ImageFitOptions::default()),
+            texture_map: None,
         }
     }
 }
@@ -78,6 +83,9 @@ pub struct FaceFit {
     pub views: Vec<ViewFit>,
     /// Per-vertex colours read from the photos, illumination divided out.
     pub texture: Texture,
+    /// The texture map ([`FitOptions::texture_map`]; with several photos, per texel the
+    /// weighted mean).
+    pub texture_map: Option<TextureMap>,
     pub stages: Vec<Stage>,
 }
 
@@ -98,6 +106,20 @@ pub fn fit_face_with_progress(
     options: &FitOptions,
     progress: &crate::progress::Progress,
 ) -> Result<FaceFit, FaceError> {
+    if options.texture_map.is_some() && model.uvs.is_empty() {
+        return Err(FaceError::Invalid(
+            "the model has no texture coordinates, so no texture map can be made (models built from faces on the canonical topology have them)".into(),
+        ));
+    }
+    if options
+        .texture_map
+        .is_some_and(|s| !(1..=8192).contains(&s))
+    {
+        return Err(FaceError::Invalid(format!(
+            "texture map size {:?}: expected 1 to 8192 texels",
+            options.texture_map
+        )));
+    }
     let t = Instant::now();
     let views: Vec<LandmarkView> = inputs
         .iter()
@@ -233,6 +255,23 @@ pub fn fit_face_with_progress(
             .map(|&w| (w / inputs.len() as f64).min(1.0) as f32)
             .collect(),
     };
+    let texture_map = options.texture_map.map(|size| {
+        let normals = vertex_normals(&face);
+        let mapped = MappedFace {
+            positions: &face.positions,
+            normals: &normals,
+            colors: &face.colors,
+            triangles: &model.triangles,
+            uvs: &model.uvs,
+        };
+        let maps: Vec<TextureMap> = inputs
+            .iter()
+            .zip(&state.cameras)
+            .zip(&state.lights)
+            .map(|((i, cam), &light)| extract_texture_map(mapped, cam, light, i.photo, size))
+            .collect();
+        mean_map(&maps)
+    });
     let views = inputs
         .iter()
         .enumerate()
@@ -269,8 +308,31 @@ pub fn fit_face_with_progress(
         coefficients,
         views,
         texture,
+        texture_map,
         stages,
     })
+}
+
+/// Per texel the mean of `maps` weighted by how much each took from its photo.
+fn mean_map(maps: &[TextureMap]) -> TextureMap {
+    let mut out = maps[0].clone();
+    if maps.len() == 1 {
+        return out;
+    }
+    for t in 0..out.rgb.len() {
+        let (mut sum, mut weight, mut most) = ([0.0f32; 3], 0.0f32, -1.0f32);
+        for m in maps {
+            let w = m.from_photo[t].max(1e-6);
+            for c in 0..3 {
+                sum[c] += w * m.rgb[t][c];
+            }
+            weight += w;
+            most = most.max(m.from_photo[t]);
+        }
+        out.rgb[t] = sum.map(|s| s / weight);
+        out.from_photo[t] = most;
+    }
+    out
 }
 
 /// The (ambient, intensity, direction) of the first directed light of `i` (no light: zero

@@ -13,6 +13,7 @@
 //! | [`light_fit`] | light and colour coefficients from the photo by linear least squares |
 //! | [`image_fit`] | stage 2, analysis-by-synthesis: everything refined against the photo (Levenberg–Marquardt, analytic gradients, coarse to fine) |
 //! | [`texture`] | per-vertex texture from the photo, illumination divided out |
+//! | [`texture_map`] | the same per texel of the model's texture coordinates: a texture map |
 //! | [`face_fit`] | the whole fit of one face to one or more photos |
 //! | [`loss_chart`] | the chart (SVG) of the losses per iteration |
 //! | [`fit_file`] | the fit file (FIT.json) |
@@ -33,6 +34,7 @@ pub mod loss_chart;
 pub mod photo;
 pub mod rerender;
 pub mod texture;
+pub mod texture_map;
 pub mod visibility;
 
 pub use camera::{CameraModel, FitCamera};
@@ -42,7 +44,8 @@ pub use image_fit::{fit_image, FitState, ImageFitOptions, ImageView};
 pub use landmark_fit::{fit_landmarks, CameraKind, LandmarkFit, LandmarkFitOptions, LandmarkView};
 pub use landmark_map::{Correspondence, LandmarkMap};
 pub use photo::Photo;
-pub use rerender::{composite, rerender, Rerender};
+pub use rerender::{composite, rerender, rerender_mapped, Rerender};
+pub use texture_map::{extract_texture_map, TextureMap};
 
 #[cfg(test)]
 mod tests;

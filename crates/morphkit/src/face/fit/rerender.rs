@@ -9,6 +9,7 @@
 
 use super::camera::{mat_vec, CameraModel, FitCamera};
 use super::face_fit::ViewFit;
+use super::texture_map::TextureMap;
 use crate::face::FaceError;
 use crate::mesh::Mesh;
 use crate::raster::Image;
@@ -103,6 +104,59 @@ pub fn rerender(face: &Mesh, view: &ViewFit, how: &Rerender) -> Result<Rendered,
         &options,
     )
     .map_err(|e| FaceError::Invalid(format!("cannot render the fitted face: {e}")))
+}
+
+/// [`rerender`] with the colours read per pixel from a texture map at the model's texture
+/// coordinates `uvs`: the face is drawn in white (its shading), and every pixel whose centre
+/// a triangle covers becomes that shading times the map's colour there (bilinear, at the
+/// barycentric mix of the triangle's coordinates) plus `offsets` mixed the same way (per
+/// vertex, e.g. an attribute's colour change; empty for none). Edge pixels no triangle
+/// centre covers keep `face`'s vertex colours. O(pixels) on top of two renders.
+pub fn rerender_mapped(
+    face: &Mesh,
+    view: &ViewFit,
+    how: &Rerender,
+    uvs: &[[f32; 2]],
+    map: &TextureMap,
+    offsets: &[[f32; 3]],
+) -> Result<Rendered, FaceError> {
+    if uvs.len() != face.positions.len() || !(offsets.is_empty() || offsets.len() == uvs.len()) {
+        return Err(FaceError::Invalid(format!(
+            "{} texture coordinates and {} colour offsets for a face of {} vertices",
+            uvs.len(),
+            offsets.len(),
+            face.positions.len()
+        )));
+    }
+    let mut drawn = rerender(face, view, how)?;
+    let mut white = face.clone();
+    white.colors = vec![[1.0; 3]; face.positions.len()];
+    let shade = rerender(&white, view, how)?;
+    let triangles: Vec<[u32; 3]> = face.triangles().collect();
+    let b = &drawn.buffers;
+    for (i, &t) in b.triangle.iter().enumerate() {
+        if t == crate::render::NO_TRIANGLE {
+            continue;
+        }
+        let corners = triangles[t as usize];
+        let l = b.bary[i];
+        let mix2 = |k: usize| -> f32 { (0..3).map(|c| l[c] * uvs[corners[c] as usize][k]).sum() };
+        let mut albedo = map.sample([mix2(0), mix2(1)]);
+        if !offsets.is_empty() {
+            for (k, a) in albedo.iter_mut().enumerate() {
+                *a += (0..3)
+                    .map(|c| l[c] * offsets[corners[c] as usize][k])
+                    .sum::<f32>();
+            }
+        }
+        let s = shade.color[i];
+        for k in 0..3 {
+            let v = s[k] * albedo[k];
+            drawn.color[i][k] = v;
+            drawn.image.data[4 * i + k] = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+        }
+    }
+    Ok(drawn)
 }
 
 /// `photo` (8-bit RGB or RGBA, the size of `layer`) with the RGBA `layer` drawn over it, its

@@ -512,3 +512,62 @@ fn analysis_by_synthesis_improves_on_the_landmark_fit() {
     assert!(p2 < 0.7 * p1, "photometric RMS {p1} → {p2}");
     assert!(full.views[0].landmark_error.rms_px < 3.0);
 }
+
+#[test]
+fn texture_map_inverts_a_known_illumination() {
+    let m = model();
+    assert_eq!(
+        m.uvs.len(),
+        m.num_vertices(),
+        "built on the canonical topology"
+    );
+    let truth = m.sample(23, 1.0);
+    let camera = true_camera(CameraModel::Orthographic { scale: 25.0 });
+    let light = (
+        [0.35, 0.3, 0.3],
+        [0.6, 0.65, 0.7],
+        crate::geom::vec3::normalize([0.4, 0.3, 1.0]),
+    );
+    let (photo, _) = photo_of(m, &truth, camera, light, 0.0);
+    let face = m.instance(&truth).unwrap();
+    let mean = m.instance(&Default::default()).unwrap();
+    let normals = crate::mesh::vertex_normals::vertex_normals(&face);
+    let mapped = |colors| texture_map::MappedFace {
+        positions: &face.positions,
+        normals: &normals,
+        colors,
+        triangles: &m.triangles,
+        uvs: &m.uvs,
+    };
+    // Nothing of a 1 × 1 photo shows the face: the map is the colours interpolated.
+    let dark = Photo {
+        width: 1,
+        height: 1,
+        rgb: vec![[0.0; 3]],
+    };
+    let albedo = texture_map::extract_texture_map(mapped(&face.colors), &camera, light, &dark, 256);
+    assert!(albedo.from_photo.iter().all(|&w| w <= 0.0));
+    // From the photo, with the mean face's colours where it is not seen.
+    let map = texture_map::extract_texture_map(mapped(&mean.colors), &camera, light, &photo, 256);
+    let covered = map.from_photo.iter().filter(|&&w| w >= 0.0).count();
+    assert!(covered > 256 * 256 / 4, "{covered} texels covered");
+    let mut errs: Vec<f32> = (0..map.rgb.len())
+        .filter(|&t| map.from_photo[t] > 0.99)
+        .map(|t| {
+            (0..3)
+                .map(|c| (map.rgb[t][c] - albedo.rgb[t][c]).abs())
+                .fold(0.0, f32::max)
+        })
+        .collect();
+    assert!(errs.len() > 5000, "{} texels from the photo", errs.len());
+    errs.sort_by(f32::total_cmp);
+    let median = errs[errs.len() / 2];
+    assert!(median < 0.015, "median texel error {median}");
+    // Texels the photo does not show keep the mean face's colours.
+    let mean_map =
+        texture_map::extract_texture_map(mapped(&mean.colors), &camera, light, &dark, 256);
+    let hidden = (0..map.rgb.len())
+        .find(|&t| map.from_photo[t] == 0.0 && mean_map.from_photo[t] == 0.0)
+        .expect("a hidden texel");
+    assert_eq!(map.rgb[hidden], mean_map.rgb[hidden]);
+}

@@ -29,12 +29,10 @@ pub fn extract_texture(
     photo: &Photo,
     light: Light,
 ) -> Texture {
-    let (lo, hi) = (80f64.to_radians().cos(), 60f64.to_radians().cos());
     let mut colors = Vec::with_capacity(model_colors.len());
     let mut from_photo = Vec::with_capacity(model_colors.len());
     for (i, &m) in model_colors.iter().enumerate() {
-        let t = ((views.cos_view[i] - lo) / (hi - lo)).clamp(0.0, 1.0);
-        let w = t * t * (3.0 - 2.0 * t);
+        let w = photo_weight(views.cos_view[i]);
         let seen = if views.visible[i] && w > 0.0 {
             let [x, y] = views.pixel[i];
             photo.sample(x, y)
@@ -43,16 +41,7 @@ pub fn extract_texture(
         };
         match seen {
             Some(observed) => {
-                let s = shading(views.normal[i], light);
-                let c: [f32; 3] = std::array::from_fn(|c| {
-                    let albedo = if s[c] > 1e-3 {
-                        observed[c] as f64 / s[c]
-                    } else {
-                        m[c] as f64
-                    };
-                    (w * albedo + (1.0 - w) * m[c] as f64).clamp(0.0, 1.0) as f32
-                });
-                colors.push(c);
+                colors.push(corrected(observed, m, views.normal[i], light, w));
                 from_photo.push(w as f32);
             }
             None => {
@@ -62,4 +51,32 @@ pub fn extract_texture(
         }
     }
     Texture { colors, from_photo }
+}
+
+/// w = smoothstep(cos 80°, cos 60°, cos θ): how much of a surface point's colour comes from
+/// the photo when it is seen at angle θ from its normal.
+pub(crate) fn photo_weight(cos_view: f64) -> f64 {
+    let (lo, hi) = (80f64.to_radians().cos(), 60f64.to_radians().cos());
+    let t = ((cos_view - lo) / (hi - lo)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// The photo's colour with the shading at camera-frame `normal` divided out, blended by `w`
+/// with the model's colour `model`, clamped to [0, 1].
+pub(crate) fn corrected(
+    observed: [f32; 3],
+    model: [f32; 3],
+    normal: [f64; 3],
+    light: Light,
+    w: f64,
+) -> [f32; 3] {
+    let s = shading(normal, light);
+    std::array::from_fn(|c| {
+        let albedo = if s[c] > 1e-3 {
+            observed[c] as f64 / s[c]
+        } else {
+            model[c] as f64
+        };
+        (w * albedo + (1.0 - w) * model[c] as f64).clamp(0.0, 1.0) as f32
+    })
 }

@@ -18,6 +18,92 @@ pub struct VertexViews {
     pub covered: usize,
 }
 
+/// The z-buffer of a face seen by a fitted camera in a photo: what is in front where.
+pub(crate) struct FaceDepth {
+    render: crate::render::Camera,
+    vis: crate::render::zbuffer::Visibility,
+    mode: DepthInterpolation,
+    width: usize,
+    height: usize,
+    /// How far behind the front surface a point still counts as on it (1 % of the face).
+    tolerance: f64,
+}
+
+impl FaceDepth {
+    pub(crate) fn new(
+        positions: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        camera: &FitCamera,
+        width: usize,
+        height: usize,
+    ) -> Self {
+        let size = crate::geom::vec3::bounding_box(positions)
+            .map(|[lo, hi]| (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt())
+            .unwrap_or(1.0);
+        let render = camera.render_camera(width, height, size);
+        let mode = match camera.model {
+            CameraModel::Orthographic { .. } => DepthInterpolation::Linear,
+            CameraModel::Perspective { .. } => DepthInterpolation::Perspective,
+        };
+        let screen: Vec<ScreenVertex> = positions
+            .iter()
+            .map(|&p| Self::screen_of(&render, p, width, height))
+            .collect();
+        let vis = rasterize(&screen, triangles, width, height, mode, Culling::BackFaces);
+        FaceDepth {
+            render,
+            vis,
+            mode,
+            width,
+            height,
+            tolerance: 0.01 * size,
+        }
+    }
+
+    fn screen_of(
+        render: &crate::render::Camera,
+        p: [f64; 3],
+        width: usize,
+        height: usize,
+    ) -> ScreenVertex {
+        match render.project(p, width, height) {
+            Some([x, y, depth]) => ScreenVertex { x, y, depth },
+            None => ScreenVertex {
+                x: f64::NAN,
+                y: f64::NAN,
+                depth: f64::NAN,
+            },
+        }
+    }
+
+    /// Where model point `p` lands (pixel, depth).
+    pub(crate) fn screen(&self, p: [f64; 3]) -> ScreenVertex {
+        Self::screen_of(&self.render, p, self.width, self.height)
+    }
+
+    /// True when the point at screen position `s` is the front surface there.
+    pub(crate) fn shows(&self, s: ScreenVertex) -> bool {
+        let (px, py) = (s.x.round(), s.y.round());
+        let inside = px >= 0.0 && py >= 0.0 && px < self.width as f64 && py < self.height as f64;
+        inside && {
+            let at = py as usize * self.width + px as usize;
+            self.vis.triangle[at] != NO_TRIANGLE && {
+                let front = self.mode.depth(self.vis.key[at]) as f64;
+                s.depth <= front + self.tolerance
+            }
+        }
+    }
+
+    /// Pixels the face covers.
+    pub(crate) fn covered(&self) -> usize {
+        self.vis
+            .triangle
+            .iter()
+            .filter(|&&t| t != NO_TRIANGLE)
+            .count()
+    }
+}
+
 /// The views of the vertices `positions` (with `normals` in the model frame) of a mesh
 /// with `triangles`, seen by `camera` in a `width` × `height` photo.
 pub fn vertex_views(
@@ -28,50 +114,22 @@ pub fn vertex_views(
     width: usize,
     height: usize,
 ) -> VertexViews {
-    let size = crate::geom::vec3::bounding_box(positions)
-        .map(|[lo, hi]| (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt())
-        .unwrap_or(1.0);
-    let render = camera.render_camera(width, height, size);
-    let mode = match camera.model {
-        CameraModel::Orthographic { .. } => DepthInterpolation::Linear,
-        CameraModel::Perspective { .. } => DepthInterpolation::Perspective,
-    };
-    let screen: Vec<ScreenVertex> = positions
-        .iter()
-        .map(|&p| match render.project(p, width, height) {
-            Some([x, y, depth]) => ScreenVertex { x, y, depth },
-            None => ScreenVertex {
-                x: f64::NAN,
-                y: f64::NAN,
-                depth: f64::NAN,
-            },
-        })
-        .collect();
-    let vis = rasterize(&screen, triangles, width, height, mode, Culling::BackFaces);
-    let tolerance = 0.01 * size;
+    let depth = FaceDepth::new(positions, triangles, camera, width, height);
     let mut out = VertexViews {
         pixel: Vec::with_capacity(positions.len()),
         normal: Vec::with_capacity(positions.len()),
         cos_view: Vec::with_capacity(positions.len()),
         visible: Vec::with_capacity(positions.len()),
-        covered: vis.triangle.iter().filter(|&&t| t != NO_TRIANGLE).count(),
+        covered: depth.covered(),
     };
-    for (i, s) in screen.iter().enumerate() {
+    for (i, &p) in positions.iter().enumerate() {
+        let s = depth.screen(p);
         let n = crate::geom::vec3::normalize(super::camera::mat_vec(&camera.rotation, normals[i]));
-        let cos = dot(n, camera.towards_viewer(positions[i]));
-        let (px, py) = (s.x.round(), s.y.round());
-        let inside = px >= 0.0 && py >= 0.0 && px < width as f64 && py < height as f64;
-        let visible = inside && cos > 0.0 && {
-            let at = py as usize * width + px as usize;
-            vis.triangle[at] != NO_TRIANGLE && {
-                let front = mode.depth(vis.key[at]) as f64;
-                s.depth <= front + tolerance
-            }
-        };
+        let cos = dot(n, camera.towards_viewer(p));
         out.pixel.push([s.x, s.y]);
         out.normal.push(n);
         out.cos_view.push(cos);
-        out.visible.push(visible);
+        out.visible.push(cos > 0.0 && depth.shows(s));
     }
     out
 }
