@@ -7,7 +7,8 @@ use anyhow::Result;
 use morphkit::face::fit::face_fit::FaceFit;
 use morphkit::face::fit::rerender::{residual_image, transfer_colors, with_opacity};
 use morphkit::face::fit::{
-    composite, fit_face, rerender, FitInput, FitOptions, LandmarkMap, Photo, Rerender,
+    composite, fit_face, rerender, rerender_mapped, FitInput, FitOptions, LandmarkMap, Photo,
+    Rerender,
 };
 use morphkit::face::{AttributeDirection, FaceModel};
 use morphkit::landmarks::{self, Rgb8};
@@ -39,7 +40,11 @@ pub fn fitting(model: &FaceModel, smile: &AttributeDirection) -> Result<(Vec<Ima
         points: &face.points,
         correspondences: &correspondences,
     };
-    let fit = fit_face(model, &[input], &FitOptions::default())?;
+    let options = FitOptions {
+        texture_map: (!model.uvs.is_empty()).then_some(512),
+        ..FitOptions::default()
+    };
+    let fit = fit_face(model, &[input], &options)?;
     let view = &fit.views[0];
 
     // The crop around the face that every picture shows.
@@ -73,6 +78,13 @@ pub fn fitting(model: &FaceModel, smile: &AttributeDirection) -> Result<(Vec<Ima
     let textured = with_colors(&model_face, &fit.texture.colors);
     let draw =
         |mesh: &Mesh, how: &Rerender| -> Result<Image<u8>> { Ok(rerender(mesh, view, how)?.image) };
+    // The re-renders read the texture map where there is one (it keeps the photo's detail).
+    let draw_textured = |how: &Rerender| -> Result<Image<u8>> {
+        Ok(match &fit.texture_map {
+            Some(map) => rerender_mapped(&textured, view, how, &model.uvs, map, &[])?.image,
+            None => draw(&textured, how)?,
+        })
+    };
     let at_fit = Rerender::default();
     let over = |layer: &Image<u8>, feather: f64| composite(&photo8, layer, feather);
     let feather = 0.015 * photo8.width.min(photo8.height) as f64;
@@ -80,7 +92,7 @@ pub fn fitting(model: &FaceModel, smile: &AttributeDirection) -> Result<(Vec<Ima
     // 1. The photo; 2. the landmark fit (model colours) over it; 3. the residual.
     let model_drawn = draw(&model_face, &at_fit)?;
     let fitted_over = over(&with_opacity(&model_drawn, 0.75), 0.0)?;
-    let textured_drawn = draw(&textured, &at_fit)?;
+    let textured_drawn = draw_textured(&at_fit)?;
     let residual = residual_image(&photo8, &model_drawn);
     // 4. The extracted texture alone; 5–6. turned ±30°; 7. a new light; 8. smiling.
     let turned = |yaw: f64| -> Result<Image<u8>> {
@@ -88,7 +100,7 @@ pub fn fitting(model: &FaceModel, smile: &AttributeDirection) -> Result<(Vec<Ima
             turn_deg: [yaw, 0.0, 0.0],
             ..Rerender::default()
         };
-        over(&draw(&textured, &how)?, feather).map_err(Into::into)
+        over(&draw_textured(&how)?, feather).map_err(Into::into)
     };
     // The fitted light's strength from the right: albedo and light are only known up to a
     // common scale, so a new light keeps the fitted one's intensities.
@@ -97,13 +109,10 @@ pub fn fitting(model: &FaceModel, smile: &AttributeDirection) -> Result<(Vec<Ima
         l.direction = [0.9, 0.25, 0.35];
     }
     let relit = over(
-        &draw(
-            &textured,
-            &Rerender {
-                illumination: Some(side_light),
-                ..Rerender::default()
-            },
-        )?,
+        &draw_textured(&Rerender {
+            illumination: Some(side_light),
+            ..Rerender::default()
+        })?,
         feather,
     )?;
     let smiling = smiling(model, smile, &fit, &model_face)?;
@@ -120,7 +129,7 @@ pub fn fitting(model: &FaceModel, smile: &AttributeDirection) -> Result<(Vec<Ima
     ];
     let e = &view.landmark_error;
     let caption = format!(
-        "the face model fitted to a public-domain portrait from its 468 automatic landmarks (`morphkit face fit`): photo | landmark fit, model colours over the photo ({:.2} px RMS landmark error) | |photo − fit| × 4 | the texture read from the photo, the fitted light divided out | drawn again turned −30° and +30° | under a new light from the right | with +3σ of the learnt smile direction, each pasted back into the photo (`face render --fit … --composite`); camera, shape, light and colour in {:.0} ms",
+        "the face model fitted to a public-domain portrait from its 468 automatic landmarks (`morphkit face fit`): photo | the fit (landmarks, then analysis-by-synthesis against the photo), model colours over the photo ({:.2} px RMS landmark error) | |photo − fit| × 4 | the texture map read from the photo, the fitted light divided out | drawn again turned −30° and +30° | under a new light from the right | with +3σ of the learnt smile direction (per-vertex texture), each pasted back into the photo (`face render --fit … --composite`); camera, shape, light and colour in {:.0} ms",
         e.rms_px,
         fit.stages.iter().map(|s| s.seconds).sum::<f64>() * 1e3
     );
