@@ -6,6 +6,7 @@
 #
 #   benchmarks/face_fit.sh
 #
+# Then the same for two public-domain portraits (real photos) with MediaPipe's landmarks.
 # Not measured yet: eos (pip eos-py) on the same faces and landmarks.
 set -euo pipefail
 cd "$(dirname "$0")/.."
