@@ -56,8 +56,8 @@ fn main() {
         };
         let src = read_points(&dir.join(format!("src_{size}.txt"))).expect("src");
         let dst = read_points(&dir.join(format!("dst_{size}.txt"))).expect("dst");
-        let cp =
-            ControlPoints::new(&src, &dst, img.width, img.height, Outside::Transparent, 3).unwrap();
+        // The point files hold the frame anchors already: nothing is added (the plain maps).
+        let cp = ControlPoints::new(&src, &dst, img.width, img.height, Outside::Extend, 3).unwrap();
         let (t_setup, warp) = best_of(runs, || PiecewiseAffine::new(cp.clone()).unwrap());
         let mut out = Image::new(img.width, img.height, img.channels);
         let (t_warp, _) = best_of(runs, || {

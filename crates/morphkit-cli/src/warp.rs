@@ -11,6 +11,7 @@ use morphkit::cage::{Cage2, CageOutside, CageWarp, Coordinates2, Green2, MeanVal
 use morphkit::map_image;
 use morphkit::number_text::shown_number;
 use morphkit::points::read_points;
+use morphkit::raster::digits::{draw_labelled_points, label_scale};
 use morphkit::raster::draw::{draw_polygon, overlay_color};
 use morphkit::raster::io::{encode_image, output_format};
 use morphkit::raster::{Image, Sample};
@@ -28,18 +29,23 @@ use std::time::Instant;
   morphkit warp examples/data/grace_hopper.jpg --from examples/data/grace_hopper.pts --to examples/data/grace_hopper_smile.pts -o smile.png
   morphkit warp examples/data/grace_hopper.jpg --from examples/data/grace_hopper.pts --to examples/data/grace_hopper_smile.pts \\
       --method tps --interp bicubic --outside transparent -o smile_tps.png --overlay triangles.png
+  morphkit warp examples/data/grace_hopper.jpg --from examples/data/grace_hopper.pts --to examples/data/grace_hopper_smile.pts \\
+      --method mls-rigid --outside anchor -o smile_pinned.png
   morphkit warp examples/data/grace_hopper.jpg --cage examples/data/grace_hopper_cage.txt \\
       --to-cage examples/data/grace_hopper_cage_bent.txt -o bent.png
   morphkit warp examples/data/grace_hopper.jpg --cage examples/data/grace_hopper_cage.txt \\
       --to-cage examples/data/grace_hopper_cage_bent.txt --coords green --outside keep -o bent_green.png
 
 --method affine triangulates the destination points (Delaunay) and maps each triangle
-affinely onto its source triangle; it kinks straight lines at triangle edges. --method tps is
-smooth everywhere (a thin-plate spline); --method mls-affine|mls-similarity|mls-rigid are
-Schaefer et al.'s moving least squares warps. Both are evaluated within --tolerance of the
-exact map. Point files as for `triangulate`: .pts,
-.txt/.csv, .json, in pixels (x right, y down, the top-left pixel's centre at (0, 0)); both
-files list the same points in the same order.
+affinely onto its source triangle; it kinks straight lines at triangle edges, and it pins the
+image frame (--outside anchor) so that the whole image warps. --method tps is smooth
+everywhere (a thin-plate spline); --method mls-affine|mls-similarity|mls-rigid are Schaefer
+et al.'s moving least squares warps. Both are evaluated within --tolerance of the exact map
+and are, by default, the plain map through the given points alone (--outside extend, as
+scikit-image and OpenCV compute it); --outside anchor adds the frame's corners and edge
+midpoints as fixed points. Point files as for `triangulate`: .pts, .txt/.csv, .json, in
+pixels (x right, y down, the top-left pixel's centre at (0, 0)); both files list the same
+points in the same order.
 
 --cage C.pts --to-cage C2.pts (instead of --from/--to) moves a polygon cage: the vertices of a
 simple polygon in order, and the same vertices moved. Every point of the image is written in
@@ -72,8 +78,10 @@ pub struct Args {
     /// Interpolation of the input.
     #[arg(long, value_enum, default_value_t = Interp::Bilinear)]
     interp: Interp,
-    /// Outside the destination points' hull (anchor, the default, or transparent); outside
-    /// the cage (extend, transparent or keep; default extend for mvc, transparent for green).
+    /// Outside the destination points' hull: anchor pins the image frame (the default of
+    /// --method affine), extend is the smooth warp through the given points alone (the
+    /// default of tps and mls-*), transparent clears every pixel outside the hull. Outside
+    /// the cage: extend, transparent or keep (default extend for mvc, transparent for green).
     #[arg(long, value_enum)]
     outside: Option<OutsideArg>,
     /// For --method tps and mls-* and for cages: the largest allowed deviation (pixels) of
@@ -89,8 +97,8 @@ pub struct Args {
     /// footprint, by the local scale of the map (each triangle's, for piecewise affine).
     #[arg(long)]
     antialias: bool,
-    /// Also write the output with the destination triangulation (or the deformed cage)
-    /// drawn on it.
+    /// Also write the output with the destination triangulation and the destination points
+    /// with their indices (or the deformed cage and its vertex indices) drawn on it.
     #[arg(long, value_name = "OUT2")]
     overlay: Option<PathBuf>,
     /// Print the image size, the number of control points and the time taken; for the
@@ -104,14 +112,16 @@ pub struct Args {
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum OutsideArg {
-    /// Control points: the image corners and edge midpoints stay fixed; the whole image warps.
+    /// Control points: the image corners and edge midpoints are added as fixed points; the
+    /// whole image warps and its frame stays in place.
     Anchor,
     /// Pixels outside the hull of the destination points, or outside the warped cage, are
     /// transparent (black without alpha).
     Transparent,
     /// Cages: the warped inside of the cage is drawn over the original image.
     Keep,
-    /// Cages, --coords mvc: the whole image is mapped through the coordinates.
+    /// The map extends over the whole image: the smooth warps (tps, mls-*) through the given
+    /// points alone; cages with --coords mvc through the coordinates.
     Extend,
 }
 
@@ -184,17 +194,23 @@ pub fn run(args: Args) -> Result<()> {
     let src = read_points(from)?;
     let dst = read_points(to)?;
     let (w, h) = image.size();
-    let outside = match args.outside.unwrap_or(OutsideArg::Anchor) {
-        OutsideArg::Anchor => Outside::Anchor,
-        OutsideArg::Transparent => Outside::Transparent,
-        other => {
-            return Err(bad_input(format!(
-                "--outside {}: for control points, expected anchor or transparent (keep and extend are for --cage)",
-                outside_name(other)
-            )))
+    let method = crate::method_arg::method(args.method.as_deref(), args.regularization);
+    let outside = match args.outside {
+        None => method.default_outside(),
+        Some(OutsideArg::Anchor) => Outside::Anchor,
+        Some(OutsideArg::Transparent) => Outside::Transparent,
+        Some(OutsideArg::Extend) if method != Method::PiecewiseAffine => Outside::Extend,
+        Some(OutsideArg::Extend) => {
+            return Err(bad_input(
+                "--outside extend: the piecewise affine warp has no map outside the destination points' hull; use --outside anchor (its default) or transparent, or a smooth --method (tps, mls-affine, mls-similarity, mls-rigid)",
+            ))
+        }
+        Some(OutsideArg::Keep) => {
+            return Err(bad_input(
+                "--outside keep is for --cage; for control points, expected anchor, extend (smooth methods) or transparent",
+            ))
         }
     };
-    let method = crate::method_arg::method(args.method.as_deref(), args.regularization);
     let names = format!("{} → {}", from.display(), to.display());
     let points = ControlPoints::new(&src, &dst, w, h, outside, 3).with_context(|| names.clone())?;
     check_tolerance(args.tolerance)?;
@@ -225,7 +241,11 @@ pub fn run(args: Args) -> Result<()> {
             })?,
         };
         let mut drawn = out;
-        map_image!(&mut drawn, img => affine.draw_triangulation(img); plain);
+        let user = &points.dst[..points.user];
+        map_image!(&mut drawn, img => {
+            affine.draw_triangulation(img);
+            label_points(img, user);
+        }; plain);
         write_atomic(path, &encode_image(&drawn, path)?)?;
     }
     if args.stats {
@@ -251,15 +271,6 @@ fn check_tolerance(tolerance: f64) -> Result<()> {
             "--tolerance {}: expected a positive number of pixels",
             shown_number(tolerance)
         )))
-    }
-}
-
-fn outside_name(o: OutsideArg) -> &'static str {
-    match o {
-        OutsideArg::Anchor => "anchor",
-        OutsideArg::Transparent => "transparent",
-        OutsideArg::Keep => "keep",
-        OutsideArg::Extend => "extend",
     }
 }
 
@@ -355,7 +366,10 @@ fn run_cage(args: &Args, rest_path: &PathBuf, moved_path: &PathBuf) -> Result<()
     write_atomic(&args.output, &encode_image(&out, &args.output)?)?;
     if let Some(path) = &args.overlay {
         let mut drawn = out;
-        map_image!(&mut drawn, img => draw_polygon(img, &moved, &overlay_color_of(img)); plain);
+        map_image!(&mut drawn, img => {
+            draw_polygon(img, &moved, &overlay_color_of(img));
+            label_points(img, &moved);
+        }; plain);
         write_atomic(path, &encode_image(&drawn, path)?)?;
     }
     if args.stats {
@@ -373,6 +387,18 @@ fn run_cage(args: &Args, rest_path: &PathBuf, moved_path: &PathBuf) -> Result<()
         );
     }
     Ok(())
+}
+
+/// Marks `points` on `img` with their indices (the overlay colour, outlined in black).
+fn label_points<T: Sample>(img: &mut Image<T>, points: &[morphkit::geom::Point2]) {
+    let scale = label_scale(img.width, img.height);
+    draw_labelled_points(
+        img,
+        points,
+        scale,
+        &overlay_color::<T>(),
+        &[0.0, 0.0, 0.0, T::MAX],
+    );
 }
 
 /// The overlay colour in the sample range of `img`'s type.

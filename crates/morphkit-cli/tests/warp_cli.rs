@@ -587,13 +587,14 @@ fn tps_regularization_gives_the_librarys_smoothing_spline() {
             .map(|&(x, y)| Point2::new(x, y))
             .collect::<Vec<_>>()
     };
-    // The CLI's default: the frame anchored.
-    let cp = ControlPoints::new(&pts(&src), &pts(&dst), w, h, Outside::Anchor, 3).unwrap();
+    // The CLI's default for tps: the plain spline through the given points (no frame
+    // anchors, as scikit-image and OpenCV compute it); --outside anchor pins the frame.
     let mut missed = vec![];
-    for lambda in ["0", "0.5"] {
-        let name = format!("tps-{lambda}.png");
-        let o = morphkit(
-            &[
+    for (flag, outside) in [(None, Outside::Extend), (Some("anchor"), Outside::Anchor)] {
+        let cp = ControlPoints::new(&pts(&src), &pts(&dst), w, h, outside, 3).unwrap();
+        for lambda in ["0", "0.5"] {
+            let name = format!("tps-{lambda}-{}.png", flag.unwrap_or("default"));
+            let mut args = vec![
                 "warp",
                 "c.png",
                 "--from",
@@ -608,41 +609,201 @@ fn tps_regularization_gives_the_librarys_smoothing_spline() {
                 "0.01",
                 "-o",
                 &name,
-            ],
-            &dir,
-        );
-        assert!(o.status.success(), "{}", stderr(&o));
-        let AnyImage::U16(out) = read_image(&dir.join(&name)).unwrap() else {
-            panic!("16-bit")
-        };
-        let spline = ThinPlateSpline::new(&cp, lambda.parse().unwrap()).unwrap();
-        let came_from = |x: usize, y: usize| {
-            let p = out.pixel(x, y);
-            Point2::new(f64::from(p[0]) / 16.0, f64::from(p[1]) / 16.0)
-        };
-        // Every pixel whose source is inside the image came from the library's spline for
-        // this λ (within the tolerance and the 16-bit quantisation).
-        for y in 0..h {
-            for x in 0..w {
-                let e = spline.source_of(Point2::new(x as f64, y as f64));
-                if e.x < 0.0 || e.y < 0.0 || e.x > (w - 1) as f64 || e.y > (h - 1) as f64 {
-                    continue;
+            ];
+            if let Some(f) = flag {
+                args.extend(["--outside", f]);
+            }
+            let o = morphkit(&args, &dir);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let AnyImage::U16(out) = read_image(&dir.join(&name)).unwrap() else {
+                panic!("16-bit")
+            };
+            let spline = ThinPlateSpline::new(&cp, lambda.parse().unwrap()).unwrap();
+            let came_from = |x: usize, y: usize| {
+                let p = out.pixel(x, y);
+                Point2::new(f64::from(p[0]) / 16.0, f64::from(p[1]) / 16.0)
+            };
+            // Every pixel whose source is inside the image came from the library's spline
+            // for this λ and these points (within the tolerance and the 16-bit quantisation).
+            for y in 0..h {
+                for x in 0..w {
+                    let e = spline.source_of(Point2::new(x as f64, y as f64));
+                    if e.x < 0.0 || e.y < 0.0 || e.x > (w - 1) as f64 || e.y > (h - 1) as f64 {
+                        continue;
+                    }
+                    let d = came_from(x, y).distance_squared(e).sqrt();
+                    assert!(
+                        d < 0.06,
+                        "{flag:?}, λ {lambda}, ({x}, {y}): {d} px from the spline"
+                    );
                 }
-                let d = came_from(x, y).distance_squared(e).sqrt();
-                assert!(d < 0.06, "λ {lambda}, ({x}, {y}): {d} px from the spline");
+            }
+            let worst = dst
+                .iter()
+                .zip(&src)
+                .map(|(&(x, y), &(sx, sy))| {
+                    came_from(x as usize, y as usize)
+                        .distance_squared(Point2::new(sx, sy))
+                        .sqrt()
+                })
+                .fold(0.0, f64::max);
+            missed.push(worst);
+        }
+    }
+    // The two splines differ away from the points: the anchored one keeps the frame.
+    let plain = ThinPlateSpline::new(
+        &ControlPoints::new(&pts(&src), &pts(&dst), w, h, Outside::Extend, 3).unwrap(),
+        0.0,
+    )
+    .unwrap();
+    let corner = plain.source_of(Point2::new(-0.5, -0.5));
+    assert!(
+        corner.distance_squared(Point2::new(-0.5, -0.5)).sqrt() > 1.0,
+        "the plain spline moves the frame's corner: {corner:?}"
+    );
+    // λ = 0 interpolates the control points; λ > 0 smooths and misses them.
+    assert!(
+        missed[0] < 0.06 && missed[1] > 0.5 && missed[2] < 0.06 && missed[3] > 0.5,
+        "{missed:?}"
+    );
+}
+
+#[test]
+fn smooth_warps_extend_by_default_and_transparent_clears_outside_the_hull() {
+    use morphkit::geom::convex_hull::{convex_hull, hull_contains};
+    use morphkit::geom::Point2;
+    let dir = scratch("smooth-outside");
+    save(&dir.join("in.png"), &AnyImage::U8(picture(64, 48, 3)));
+    std::fs::write(dir.join("a.txt"), SRC).unwrap();
+    std::fs::write(dir.join("b.txt"), DST).unwrap();
+    let warp = |extra: &[&str], out: &str| {
+        let mut args = vec!["warp", "in.png", "--from", "a.txt", "--to", "b.txt"];
+        args.extend_from_slice(extra);
+        args.extend(["-o", out]);
+        let o = morphkit(&args, &dir);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        let AnyImage::U8(img) = read_image(&dir.join(out)).unwrap() else {
+            panic!("8-bit")
+        };
+        img
+    };
+    let hull = convex_hull(
+        &DST.lines()
+            .map(|l| {
+                let v: Vec<f64> = l.split(' ').map(|t| t.parse().unwrap()).collect();
+                Point2::new(v[0], v[1])
+            })
+            .collect::<Vec<_>>(),
+    );
+    for method in ["tps", "mls-rigid"] {
+        // Default and `extend` are the same plain map; `anchor` differs near the frame.
+        let plain = warp(&["--method", method], "plain.png");
+        let extend = warp(&["--method", method, "--outside", "extend"], "extend.png");
+        let anchored = warp(&["--method", method, "--outside", "anchor"], "anchored.png");
+        assert_eq!(plain, extend, "{method}: the default is extend");
+        assert_eq!(plain.channels, 3);
+        assert_ne!(plain, anchored, "{method}: anchoring changes the map");
+        // Transparent: RGBA, opaque exactly at the pixel centres inside the hull, where it
+        // is the plain map (within a level: RGB and RGBA outputs round on different paths).
+        let t = warp(&["--method", method, "--outside", "transparent"], "t.png");
+        assert_eq!(t.channels, 4, "{method}");
+        for y in 0..48 {
+            for x in 0..64 {
+                let inside = hull_contains(&hull, Point2::new(x as f64, y as f64));
+                let px = t.pixel(x, y);
+                if inside {
+                    assert_eq!(px[3], 255, "{method} ({x}, {y})");
+                    let plain = plain.pixel(x, y);
+                    assert!(
+                        (0..3).all(|c| px[c].abs_diff(plain[c]) <= 1),
+                        "{method} ({x}, {y}): {px:?} vs {plain:?}"
+                    );
+                } else {
+                    assert_eq!(px, &[0, 0, 0, 0], "{method} ({x}, {y})");
+                }
             }
         }
-        let worst = dst
-            .iter()
-            .zip(&src)
-            .map(|(&(x, y), &(sx, sy))| {
-                came_from(x as usize, y as usize)
-                    .distance_squared(Point2::new(sx, sy))
-                    .sqrt()
-            })
-            .fold(0.0, f64::max);
-        missed.push(worst);
     }
-    // λ = 0 interpolates the control points; λ > 0 smooths and misses them.
-    assert!(missed[0] < 0.06 && missed[1] > 0.5, "{missed:?}");
+    // One meaning per value: extend is the smooth warps', keep the cages'.
+    for (args, expected) in [
+        (
+            &["--outside", "extend"][..],
+            "--outside extend: the piecewise affine warp has no map outside",
+        ),
+        (
+            &["--method", "tps", "--outside", "keep"][..],
+            "--outside keep is for --cage",
+        ),
+    ] {
+        let mut all = vec!["warp", "in.png", "--from", "a.txt", "--to", "b.txt"];
+        all.extend_from_slice(args);
+        all.extend(["-o", "bad.png"]);
+        assert_input_error(&morphkit(&all, &dir), expected);
+        assert!(!dir.join("bad.png").exists());
+    }
+}
+
+#[test]
+fn the_overlay_labels_the_destination_points_with_their_indices() {
+    let dir = scratch("overlay-labels");
+    // A flat grey picture, so that everything drawn stands out.
+    let mut grey = Image::<u8>::new(64, 48, 3);
+    grey.data.fill(128);
+    save(&dir.join("in.png"), &AnyImage::U8(grey));
+    std::fs::write(dir.join("a.txt"), SRC).unwrap();
+    std::fs::write(dir.join("b.txt"), DST).unwrap();
+    let o = morphkit(
+        &[
+            "warp",
+            "in.png",
+            "--from",
+            "a.txt",
+            "--to",
+            "b.txt",
+            "--method",
+            "tps",
+            "-o",
+            "out.png",
+            "--overlay",
+            "ov.png",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let AnyImage::U8(ov) = read_image(&dir.join("ov.png")).unwrap() else {
+        panic!("8-bit")
+    };
+    let yellow = [255u8, 217, 0];
+    // A dot on each destination point, and its index up and to the right: point 1 at
+    // (48, 14) has the digit '1' at x 50…52, y 7…11 (its stem at x = 51).
+    for (x, y) in [(12, 9), (48, 14), (31, 38), (22, 31)] {
+        assert_eq!(ov.pixel(x, y), yellow, "dot at ({x}, {y})");
+    }
+    for y in 7..=11 {
+        assert_eq!(ov.pixel(51, y), yellow, "the stem of '1' at (51, {y})");
+    }
+    assert_eq!(ov.pixel(50, 10), [0, 0, 0], "outline beside the stem");
+    // Cage overlays label the cage's vertices.
+    std::fs::write(dir.join("cage.txt"), "8 8\n56 8\n56 40\n8 40\n").unwrap();
+    std::fs::write(dir.join("moved.txt"), "8 8\n56 4\n58 42\n8 40\n").unwrap();
+    let o = morphkit(
+        &[
+            "warp",
+            "in.png",
+            "--cage",
+            "cage.txt",
+            "--to-cage",
+            "moved.txt",
+            "-o",
+            "c.png",
+            "--overlay",
+            "cov.png",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let AnyImage::U8(cov) = read_image(&dir.join("cov.png")).unwrap() else {
+        panic!("8-bit")
+    };
+    assert_eq!(&cov.pixel(58, 42)[..3], yellow, "the dot on cage vertex 2");
 }

@@ -11,8 +11,10 @@
 //! crate): their sign is always exact, however close the points are to degenerate, for any
 //! finite coordinates whose products do not overflow (|x| ≲ 1e75).
 //!
-//! Submodules: [`vec3`] (3D vector arithmetic), [`segment`] (exact segment tests).
+//! Submodules: [`vec3`] (3D vector arithmetic), [`segment`] (exact segment tests),
+//! [`convex_hull`] (the exact convex hull of points).
 
+pub mod convex_hull;
 pub mod segment;
 pub mod vec3;
 

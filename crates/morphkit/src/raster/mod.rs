@@ -8,6 +8,7 @@
 //! | `bilinear_fixed` | the 8-bit bilinear fast path along affine spans, and the fused morph blend, in fixed point |
 //! | `bilinear_avx2` | its AVX2 kernel: corners by gathers |
 //! | `bilinear_avx512` | the 8-bit RGB bilinear span kernel with AVX-512: corners by byte permutes, not gathers |
+//! | [`digits`] | numbers in a built-in 3 × 5 pixel font, for labelling points in overlays |
 //! | [`draw`] | anti-aliased lines for debugging overlays |
 //! | [`image_warp`] | [`Warp`](image_warp::Warp): the interface of every image warp, its settings and result |
 //! | [`image`] | [`Image`]: an interleaved 8- or 16-bit buffer with 1–4 channels |
@@ -27,6 +28,7 @@ mod bilinear_avx2;
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod bilinear_avx512;
 mod bilinear_fixed;
+pub mod digits;
 pub mod draw;
 pub mod image;
 pub mod image_limits;

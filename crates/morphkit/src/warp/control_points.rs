@@ -4,18 +4,29 @@
 //! edges — (−0.5, −0.5) … (w − 0.5, h − 0.5), the outer boundary of the pixel squares — are
 //! added as fixed points (source = destination), so the warp covers the whole image and
 //! leaves its frame in place. An anchor that coincides with a user's destination point is
-//! left out.
+//! left out. [`Outside::Extend`] and [`Outside::Transparent`] add nothing: the smooth warps
+//! are then the plain spline (or moving least squares map) through the given points, as
+//! scikit-image's and OpenCV's thin-plate splines are.
 
 use super::{WarpError, WarpWarning};
 use crate::geom::Point2;
 
-/// What happens outside the destination points' convex hull. Default value: anchor.
+/// What happens outside the destination points' convex hull. Default value: anchor (the
+/// default of the piecewise affine warp; [`Method::default_outside`](super::Method) gives
+/// each method's).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Outside {
-    /// Fixed anchor points on the image frame: the whole image warps continuously.
+    /// Fixed anchor points on the image frame (its corners and edge midpoints) are added:
+    /// the whole image warps continuously and the frame stays in place.
     #[default]
     Anchor,
-    /// Pixels outside the hull (of the user's destination points) are transparent.
+    /// Nothing is added: the smooth warps (thin-plate spline, moving least squares) extend
+    /// their map, through the given points only, over the whole image. The piecewise affine
+    /// warp has no map outside the hull: there the output is 0 (as with `Transparent`,
+    /// without an added alpha channel).
+    Extend,
+    /// Nothing is added, and every pixel whose centre is outside the hull of the user's
+    /// destination points is transparent (0 in every channel), whatever the method.
     Transparent,
 }
 
@@ -27,6 +38,9 @@ pub struct ControlPoints {
     pub dst: Vec<Point2>,
     pub user: usize,
     pub warnings: Vec<WarpWarning>,
+    /// What the warps do outside the destination hull (anchors, if any, are already in
+    /// `src` and `dst`).
+    pub outside: Outside,
 }
 
 impl ControlPoints {
@@ -109,7 +123,15 @@ impl ControlPoints {
             dst: dst_all,
             user: src.len(),
             warnings,
+            outside,
         })
+    }
+
+    /// The convex hull of the user's destination points, when pixels outside it are to be
+    /// transparent ([`Outside::Transparent`]); `None` otherwise.
+    pub fn transparent_hull(&self) -> Option<Vec<Point2>> {
+        (self.outside == Outside::Transparent)
+            .then(|| crate::geom::convex_hull::convex_hull(&self.dst[..self.user]))
     }
 }
 

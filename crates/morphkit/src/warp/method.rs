@@ -13,7 +13,9 @@
 //! assert_eq!(Method::PiecewiseAffine.name(), "affine");
 //! ```
 
-use super::{ControlPoints, MlsKind, MovingLeastSquares, PiecewiseAffine, ThinPlateSpline};
+use super::{
+    ControlPoints, MlsKind, MovingLeastSquares, Outside, PiecewiseAffine, ThinPlateSpline,
+};
 use super::{WarpError, WarpWarning};
 use crate::raster::image_warp::{Warp, WarpSettings, Warped};
 use crate::raster::{Image, Sample};
@@ -55,6 +57,24 @@ impl Method {
             "mls-rigid" => Method::MovingLeastSquares(MlsKind::Rigid),
             _ => return None,
         })
+    }
+
+    /// What the method does outside the destination points' hull unless told otherwise:
+    /// the piecewise affine warp pins the image frame ([`Outside::Anchor`]: it has no map
+    /// outside the hull), the smooth warps compute the plain spline or moving least squares
+    /// map through the given points over the whole image ([`Outside::Extend`]), as
+    /// scikit-image and OpenCV do.
+    ///
+    /// ```
+    /// use morphkit::warp::{Method, Outside};
+    /// assert_eq!(Method::PiecewiseAffine.default_outside(), Outside::Anchor);
+    /// assert_eq!(Method::ThinPlateSpline { regularization: 0.0 }.default_outside(), Outside::Extend);
+    /// ```
+    pub fn default_outside(self) -> Outside {
+        match self {
+            Method::PiecewiseAffine => Outside::Anchor,
+            _ => Outside::Extend,
+        }
     }
 
     /// Sets the warp up for these control points.
@@ -106,7 +126,6 @@ impl Warp for ControlPointWarp {
 mod tests {
     use super::*;
     use crate::geom::Point2;
-    use crate::warp::Outside;
 
     #[test]
     fn names_round_trip_and_every_method_warps() {

@@ -8,6 +8,7 @@
 //! |---|---|
 //! | [`method`] | [`Method`], the choice of warp, and the [`ControlPointWarp`] it prepares |
 //! | [`control_points`] | validation of point pairs, the fixed anchor points on the image frame |
+//! | [`outside_hull`] | clearing the smooth warps' output outside the destination hull (`Outside::Transparent`) |
 //! | [`piecewise_affine`] | the lecture's piecewise affine warp over the Delaunay triangulation of the destination points |
 //! | [`moving_least_squares`] | Schaefer et al.'s moving least squares: affine, similarity, rigid |
 //! | [`thin_plate_spline`] | Bookstein's thin-plate spline, evaluated on a refined grid within a measured tolerance |
@@ -18,6 +19,7 @@
 pub mod control_points;
 pub mod method;
 pub mod moving_least_squares;
+pub mod outside_hull;
 pub mod piecewise_affine;
 pub mod thin_plate_spline;
 

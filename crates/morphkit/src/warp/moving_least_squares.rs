@@ -21,10 +21,10 @@
 //! points the weights become nearly equal and f tends to the global least-squares
 //! transformation.
 
+use super::outside_hull::warped_within;
 use super::{ControlPoints, WarpError};
 use crate::geom::{orient2d, Point2};
 use crate::raster::image_warp::{Warp, WarpSettings, Warped};
-use crate::raster::refined_grid::warped_by_map;
 use crate::raster::{Image, Interpolation, Sample};
 
 /// The kind of transformation fitted around each point.
@@ -48,6 +48,9 @@ pub struct MovingLeastSquares {
     /// Anti-alias where the map shrinks the image (supersampling by the local Jacobian).
     /// Default false.
     pub antialias: bool,
+    /// With [`Outside::Transparent`](super::Outside::Transparent): the hull of the user's
+    /// destination points, outside which the output is cleared.
+    hull: Option<Vec<Point2>>,
 }
 
 impl MovingLeastSquares {
@@ -71,6 +74,7 @@ impl MovingLeastSquares {
             q,
             kind,
             antialias: false,
+            hull: points.transparent_hull(),
         })
     }
 
@@ -157,10 +161,17 @@ impl MovingLeastSquares {
 }
 
 impl Warp for MovingLeastSquares {
-    /// The map within `settings.tolerance` pixels (anti-aliasing from `settings`; every
-    /// output pixel is defined, so no alpha is added).
+    /// The map within `settings.tolerance` pixels (anti-aliasing from `settings`). Every
+    /// output pixel is defined, except outside the hull with
+    /// [`Outside::Transparent`](super::Outside::Transparent) (there 0, with an alpha channel
+    /// added if `settings.add_alpha`).
     fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T> {
-        warped_by_map(&|x, y| self.source_at(x, y), img, settings)
+        warped_within(
+            &|x, y| self.source_at(x, y),
+            img,
+            settings,
+            self.hull.as_deref(),
+        )
     }
 }
 

@@ -19,10 +19,11 @@
 //! O(n³) setup (n = 2,000 control points takes about a second); evaluation O(n) per grid node,
 //! O(1) per pixel.
 
+use super::outside_hull::warped_within;
 use super::{ControlPoints, WarpError};
 use crate::geom::{orient2d, Point2};
 use crate::raster::image_warp::{Warp, WarpSettings, Warped};
-use crate::raster::refined_grid::{warp_by_map, warped_by_map};
+use crate::raster::refined_grid::warp_by_map;
 use crate::raster::{Image, Interpolation, Sample};
 use faer::linalg::solvers::Solve;
 use faer::Mat;
@@ -76,6 +77,9 @@ pub struct ThinPlateSpline {
     /// Anti-alias where the spline shrinks the image (supersampling by the local Jacobian).
     /// Default false.
     pub antialias: bool,
+    /// With [`Outside::Transparent`](super::Outside::Transparent): the hull of the user's
+    /// destination points, outside which the output is cleared.
+    hull: Option<Vec<Point2>>,
 }
 
 impl ThinPlateSpline {
@@ -149,6 +153,7 @@ impl ThinPlateSpline {
             centre,
             scale,
             antialias: false,
+            hull: points.transparent_hull(),
         })
     }
 
@@ -265,10 +270,17 @@ impl ThinPlateSpline {
 }
 
 impl Warp for ThinPlateSpline {
-    /// The spline within `settings.tolerance` pixels (anti-aliasing from `settings`; every
-    /// output pixel is defined, so no alpha is added).
+    /// The spline within `settings.tolerance` pixels (anti-aliasing from `settings`). Every
+    /// output pixel is defined, except outside the hull with
+    /// [`Outside::Transparent`](super::Outside::Transparent) (there 0, with an alpha channel
+    /// added if `settings.add_alpha`).
     fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T> {
-        warped_by_map(&|x, y| self.source_at(x, y), img, settings)
+        warped_within(
+            &|x, y| self.source_at(x, y),
+            img,
+            settings,
+            self.hull.as_deref(),
+        )
     }
 }
 
