@@ -169,6 +169,59 @@ fn drag_moves_a_point_to_its_target() {
 }
 
 #[test]
+fn move_takes_wildcards_and_ranges() {
+    let dir = scratch("ffd-move-select");
+    std::fs::write(dir.join("p.txt"), "0 0\n10 0\n10 8\n").unwrap();
+    ok(&morphkit(&["ffd", "init", "p.txt", "-o", "lat.json"], &dir));
+    let rest = read_lattice(&dir.join("lat.json")).unwrap();
+    let o = morphkit(
+        &[
+            "ffd",
+            "move",
+            "lat.json",
+            "--point",
+            "*,3",
+            "--by",
+            "0,2",
+            "--point",
+            "1..2,0..1",
+            "--by",
+            "1,0",
+            "--point",
+            "2..,1",
+            "--by",
+            "0.5,0",
+            "-o",
+            "m.json",
+        ],
+        &dir,
+    );
+    ok(&o);
+    // 4 + 4 + 2 selections: the point (2, 1) is chosen twice and moves by both.
+    assert!(
+        stdout(&o).contains("moved 10 control points"),
+        "{}",
+        stdout(&o)
+    );
+    let m = read_lattice(&dir.join("m.json")).unwrap();
+    for i in 0..4 {
+        for j in 0..4 {
+            let mut want = rest.control_points[rest.index(i, j, 0)];
+            if j == 3 {
+                want[1] += 2.0;
+            }
+            if (1..=2).contains(&i) && j <= 1 {
+                want[0] += 1.0;
+            }
+            if i >= 2 && j == 1 {
+                want[0] += 0.5;
+            }
+            assert_eq!(m.control_points[m.index(i, j, 0)], want, "({i}, {j})");
+        }
+    }
+}
+
+#[test]
 fn bad_input_is_reported() {
     let dir = scratch("ffd-bad");
     std::fs::write(dir.join("p.txt"), "0 0\n10 0\n10 8\n").unwrap();
@@ -202,6 +255,30 @@ fn bad_input_is_reported() {
         (
             &["ffd", "move", "lat.json", "--point", "1,1", "-o", "x.json"],
             "--by",
+        ),
+        (
+            &[
+                "ffd", "move", "lat.json", "--point", "*,1..9", "--by", "1,1", "-o", "x.json",
+            ],
+            "--point *,1..9: index j = 9 is out of range; the lattice has 4 control points",
+        ),
+        (
+            &[
+                "ffd", "move", "lat.json", "--point", "2..1,*", "--by", "1,1", "-o", "x.json",
+            ],
+            "--point 2..1,*: i = '2..1': the range is empty (2 > 1)",
+        ),
+        (
+            &[
+                "ffd", "move", "lat.json", "--point", "a,*", "--by", "1,1", "-o", "x.json",
+            ],
+            "--point a,*: i = 'a': expected an index",
+        ),
+        (
+            &[
+                "ffd", "move", "lat.json", "--point", "*,*,*", "--by", "1,1", "-o", "x.json",
+            ],
+            "expected 2 comma-separated indices",
         ),
         (
             &[

@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use clap::{Subcommand, ValueEnum};
 use morphkit::ffd::direct_manipulation::drag;
 use morphkit::ffd::lattice_file::{read_lattice, to_json};
+use morphkit::ffd::point_selection::select_points;
 use morphkit::ffd::{Basis, Lattice};
 use morphkit::mesh::{read_mesh, MeshFormat};
 use morphkit::points::{read_points, PointFormat};
@@ -23,8 +24,7 @@ mod apply;
   morphkit ffd drag lattice.json --from 271,333 --to 271,370 --keep-boundary -o dragged.json
   morphkit ffd apply examples/data/grace_hopper.jpg --lattice moved.json -o bent.png
   morphkit ffd init examples/data/peanut.obj --degree 2,1,1 -o peanut_lattice.json
-  morphkit ffd move peanut_lattice.json --point 2,0,0 --by 0,0,1 --point 2,1,0 --by 0,0,1 \\
-      --point 2,0,1 --by 0,0,1 --point 2,1,1 --by 0,0,1 -o lifted.json
+  morphkit ffd move peanut_lattice.json --point '2,*,*' --by 0,0,1 -o lifted.json
   morphkit ffd apply examples/data/peanut.obj --lattice lifted.json --jacobian -o lifted.ply
 
 A lattice file is JSON (see the README): its basis, origin, axes, degree (or divisions) and
@@ -83,6 +83,9 @@ enum BasisArg {
 #[command(after_help = "Examples:
   morphkit ffd move examples/data/grace_hopper_lattice.json --point 1,2 --by 10,-5 -o moved.json
   morphkit ffd move examples/data/grace_hopper_lattice.json --point 1,1 --by -20,0 --point 2,1 --by 20,0 -o wider.json
+  morphkit ffd move examples/data/grace_hopper_lattice.json --point '*,3' --by 0,25 -o lower_edge.json
+  morphkit ffd init examples/data/peanut.obj --degree 2,1,1 -o peanut_lattice.json
+  morphkit ffd move peanut_lattice.json --point '2,*,*' --by 0,0,1 --point '1..2,0,*' --by 0,-0.2,0 -o lifted.json
 
 Control point (i, j[, k]) rests at X₀ + (i/l)·S + (j/m)·T [+ (k/n)·U] (see `morphkit ffd
 init`); offsets are in the lattice's coordinates (pixels for a lattice over an image or a
@@ -90,8 +93,10 @@ point file).")]
 struct MoveArgs {
     /// The lattice file (.json, from `morphkit ffd init` or an earlier edit).
     lattice: PathBuf,
-    /// A control point by its indices i,j[,k], each from 0 to the lattice's degree (or
-    /// divisions) on that axis (repeatable; one --by each).
+    /// Control points by their indices i,j[,k], each from 0 to the lattice's degree (or
+    /// divisions) on that axis, or `*` (every index on that axis), or an inclusive range
+    /// `a..b` (`..b`, `a..`): `0,*,*` is the face i = 0 (repeatable; one --by each; a point
+    /// chosen twice moves by both).
     #[arg(long = "point", value_name = "I,J[,K]", required = true)]
     points: Vec<String>,
     /// Its displacement dx,dy[,dz], in the lattice's coordinates (pixels for a lattice over
@@ -288,32 +293,26 @@ fn move_points(a: MoveArgs) -> Result<()> {
         )));
     }
     let dim = lattice.dim;
-    let counts = lattice.counts();
+    let mut moved = 0;
     for (p, by) in a.points.iter().zip(&a.by) {
-        let parts: Vec<&str> = p.split(',').map(str::trim).collect();
-        let ijk: Vec<usize> = parts.iter().filter_map(|s| s.parse().ok()).collect();
-        if ijk.len() != dim || parts.len() != dim {
-            return Err(bad_input(format!(
-                "--point {p}: expected {dim} comma-separated indices"
-            )));
-        }
-        for (axis, (&q, &n)) in ijk.iter().zip(&counts).enumerate() {
-            if q >= n {
-                return Err(bad_input(format!(
-                    "--point {p}: index {} = {q} is out of range; the lattice has {n} control points on that axis (0 … {})",
-                    ["i", "j", "k"][axis],
-                    n - 1
-                )));
+        let chosen =
+            select_points(&lattice, p).map_err(|e| bad_input(format!("--point {p}: {e}")))?;
+        let d = parse_vector(by, dim, "--by")?;
+        for &index in &chosen {
+            for (p, d) in lattice.control_points[index].iter_mut().zip(&d[..dim]) {
+                *p += d;
             }
         }
-        let d = parse_vector(by, dim, "--by")?;
-        let index = lattice.index(ijk[0], ijk[1], ijk.get(2).copied().unwrap_or(0));
-        for (p, d) in lattice.control_points[index].iter_mut().zip(&d[..dim]) {
-            *p += d;
-        }
+        moved += chosen.len();
     }
     lattice.validate()?;
-    write_lattice(&lattice, &a.output, &[&a.lattice])
+    write_lattice(&lattice, &a.output, &[&a.lattice])?;
+    say!(
+        "moved {moved} control point{} → {}",
+        if moved == 1 { "" } else { "s" },
+        a.output.display()
+    );
+    Ok(())
 }
 
 fn drag_points(a: DragArgs) -> Result<()> {

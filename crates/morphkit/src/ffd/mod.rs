@@ -16,6 +16,8 @@
 //! | [`compose`] | several lattices applied in sequence, with the chain rule for J |
 //! | [`image_warp`] | a 2D FFD of an image: the inverse map by Newton's method, on the raster module's refined grid |
 //! | [`lattice_file`] | the lattice file (JSON) |
+//! | [`point_selection`] | control points chosen by index, wildcard (`*`) and range (`1..2`) |
+//! | [`control_net`] | the control net: which control points are neighbours, as segments to draw |
 //! | [`volume`] | the smallest lattice change that keeps a closed mesh's volume (Newton on the constraint) |
 //!
 //! A 2D lattice deforms the plane (images, point sets); a 3D lattice deforms space (meshes).
@@ -28,6 +30,7 @@ pub mod apply_mesh;
 pub mod bernstein;
 pub mod bspline;
 pub mod compose;
+pub mod control_net;
 pub mod deform_mesh;
 pub mod deformation;
 pub mod direct_manipulation;
@@ -35,6 +38,7 @@ pub mod image_warp;
 pub mod jacobian;
 pub mod lattice;
 pub mod lattice_file;
+pub mod point_selection;
 pub mod volume;
 
 pub use apply_mesh::{apply_mesh, apply_mesh_stream, ApplyMeshOptions, MeshApplied};
@@ -50,6 +54,10 @@ pub enum FfdError {
     Invalid(String),
     #[error("{file}: {message}")]
     File { file: String, message: String },
+    /// A control point selection (`i,j[,k]` with wildcards and ranges) that does not fit the
+    /// lattice.
+    #[error("{0}")]
+    Selection(String),
     /// Volume preservation was asked for a mesh that is not closed (its first bad edge).
     #[error("volume preservation needs a closed mesh: {0}")]
     NotClosed(crate::mesh::volume::EdgeDefect),
