@@ -1,7 +1,7 @@
 //! The deformation-handle pictures of the demo: a detailed mesh driven by a coarse box cage
 //! (mean value beside Green coordinates), and an image warped by moving a polygon cage.
 
-use super::scene::{draw_wireframe, z_up_view, Segment};
+use super::scene::z_up_view;
 use anyhow::{Context, Result};
 use morphkit::cage::binding::{Binding, Coords};
 use morphkit::cage::make::box_cage;
@@ -11,7 +11,8 @@ use morphkit::geom::Point2;
 use morphkit::mesh::Mesh;
 use morphkit::raster::draw::draw_line;
 use morphkit::raster::{Image, Interpolation};
-use morphkit::render::{render, Camera, MeshData, Projection};
+use morphkit::render::overlay::LATTICE_COLOR;
+use morphkit::render::{draw_overlay, render, Camera, MeshData, Overlay, Projection, Segment};
 
 /// A slab of round bumps in a 98-vertex box cage; the cage's right half stretched to twice
 /// its length; the slab deformed by mean value and by Green coordinates. Returns the three
@@ -52,7 +53,8 @@ pub fn mesh_cage() -> Result<(Vec<Image<u8>>, String)> {
     let picture = |positions: &[[f64; 3]], cage_vertices: &[[f64; 3]]| -> Result<Image<u8>> {
         let data = MeshData::new(positions, &triangles).with_colors(&colors);
         let mut img = super::rgb(&render(&data, &camera, &illumination, &options)?.image);
-        draw_wireframe(&mut img, &camera, &edges(&cage, cage_vertices), &[]);
+        let wire = Overlay::segments(edges(&cage, cage_vertices), LATTICE_COLOR);
+        draw_overlay(&mut img, &camera, &wire, None);
         Ok(img)
     };
     let pictures = vec![
@@ -118,7 +120,7 @@ fn edges(cage: &Cage3, at: &[[f64; 3]]) -> Vec<Segment> {
         }
     }
     seen.into_iter()
-        .map(|(a, b)| (at[a as usize], at[b as usize]))
+        .map(|(a, b)| [at[a as usize], at[b as usize]])
         .collect()
 }
 
@@ -176,7 +178,7 @@ pub fn image_cage(img: &Image<u8>) -> Result<(Vec<Image<u8>>, String)> {
 }
 
 fn draw_polygon(img: &mut Image<u8>, polygon: &[Point2]) {
-    let colour = [200.0, 30.0, 160.0];
+    let colour = LATTICE_COLOR.map(f32::from);
     for (k, &a) in polygon.iter().enumerate() {
         let b = polygon[(k + 1) % polygon.len()];
         for d in [-0.5, 0.5] {

@@ -1,6 +1,6 @@
 //! The free-form deformation pictures of the demo.
 
-use super::scene::{draw_wireframe, floor_under, z_up_view, Segment, FLOOR};
+use super::scene::z_up_view;
 use anyhow::{Context, Result};
 use morphkit::ffd::deform_mesh::{deform_mesh, jacobian_dets};
 use morphkit::ffd::image_warp::warp_image;
@@ -11,7 +11,9 @@ use morphkit::mesh::primitives::torus;
 use morphkit::mesh::volume::signed_volume;
 use morphkit::raster::draw::draw_line;
 use morphkit::raster::{Image, Interpolation};
-use morphkit::render::{render, Camera, MeshData, Projection};
+use morphkit::render::ground::{ground_under, GROUND_COLOR};
+use morphkit::render::overlay::LATTICE_COLOR;
+use morphkit::render::{draw_overlay, render, Camera, MeshData, Overlay, Projection};
 
 /// The grid image bent by a 2D Bernstein lattice: the input with the lattice at rest, and
 /// the output with the moved lattice. Returns the two pictures and a caption.
@@ -50,30 +52,24 @@ pub fn image_ffd(img: &Image<u8>) -> Result<(Vec<Image<u8>>, String)> {
 /// Draws a 2D lattice's control net (lines between neighbouring control points, and a small
 /// square at each).
 pub fn draw_lattice(img: &mut Image<u8>, lattice: &Lattice) {
-    let [cl, cm, _] = lattice.counts();
-    let at = |i: usize, j: usize| {
-        let p = lattice.control_points[lattice.index(i, j, 0)];
+    let at = |i: usize| {
+        let p = lattice.control_points[i];
         Point2::new(p[0], p[1])
     };
-    let colour = [200.0, 30.0, 160.0];
-    for i in 0..cl {
-        for j in 0..cm {
-            if i + 1 < cl {
-                draw_line(img, at(i, j), at(i + 1, j), &colour);
-            }
-            if j + 1 < cm {
-                draw_line(img, at(i, j), at(i, j + 1), &colour);
-            }
-            let c = at(i, j);
-            for d in -3..=3 {
-                let d = d as f64;
-                draw_line(
-                    img,
-                    Point2::new(c.x - 3.0, c.y + d),
-                    Point2::new(c.x + 3.0, c.y + d),
-                    &colour,
-                );
-            }
+    let colour = LATTICE_COLOR.map(f32::from);
+    for [a, b] in lattice.net_edges() {
+        draw_line(img, at(a), at(b), &colour);
+    }
+    for i in 0..lattice.control_points.len() {
+        let c = at(i);
+        for d in -3..=3 {
+            let d = d as f64;
+            draw_line(
+                img,
+                Point2::new(c.x - 3.0, c.y + d),
+                Point2::new(c.x + 3.0, c.y + d),
+                &colour,
+            );
         }
     }
 }
@@ -107,20 +103,27 @@ pub fn mesh_ffd() -> Result<(Vec<Image<u8>>, String)> {
     deform_mesh(&seq, &mut deformed, &|_| {});
     let colors: Vec<[f32; 3]> = dets.iter().map(|&d| det_colour(d)).collect();
     let grey = vec![[0.75f32, 0.75, 0.75]; mesh.positions.len()];
-    // A floor under the lattice to catch the shadow: two triangles after the torus's.
-    let mut triangles: Vec<[u32; 3]> = mesh.triangles().collect();
-    let v = mesh.positions.len() as u32;
-    triangles.extend([[v, v + 1, v + 2], [v, v + 2, v + 3]]);
-    let floor = floor_under(min, max, 2.2, 0.35);
-    let with_floor =
-        |p: &[[f64; 3]]| -> Vec<[f64; 3]> { p.iter().chain(&floor).copied().collect() };
-    let colors: Vec<[f32; 3]> = colors.into_iter().chain([FLOOR; 4]).collect();
-    let grey: Vec<[f32; 3]> = grey.into_iter().chain([FLOOR; 4]).collect();
-    let (w, h) = (520, 400);
-    // Both pictures framed alike: around everything either shows.
-    let mut all = with_floor(&deformed.positions);
+    // Both pictures framed alike: around the torus and both lattices; the library's ground
+    // under all of them catches the shadow (its triangles after the torus's).
+    let mut all = deformed.positions.clone();
     all.extend(&rest.control_points);
     all.extend(&lat.control_points);
+    let (lo, hi) = all.iter().fold((min, max), |(lo, hi), p| {
+        (
+            std::array::from_fn(|c| lo[c].min(p[c])),
+            std::array::from_fn(|c| hi[c].max(p[c])),
+        )
+    });
+    let mut triangles: Vec<[u32; 3]> = mesh.triangles().collect();
+    let (floor, floor_triangles) =
+        ground_under(lo, hi, morphkit::render::Up::Z, mesh.positions.len() as u32);
+    triangles.extend(floor_triangles);
+    let with_floor =
+        |p: &[[f64; 3]]| -> Vec<[f64; 3]> { p.iter().chain(&floor).copied().collect() };
+    let floor_colors = vec![GROUND_COLOR; floor.len()];
+    let colors: Vec<[f32; 3]> = colors.into_iter().chain(floor_colors.clone()).collect();
+    let grey: Vec<[f32; 3]> = grey.into_iter().chain(floor_colors).collect();
+    let (w, h) = (520, 400);
     let camera = Camera::framing(
         &all,
         z_up_view(35.0, 30.0),
@@ -141,8 +144,11 @@ pub fn mesh_ffd() -> Result<(Vec<Image<u8>>, String)> {
         |positions: &[[f64; 3]], colors: &[[f32; 3]], lattice: &Lattice| -> Result<Image<u8>> {
             let data = MeshData::new(positions, &triangles).with_colors(colors);
             let mut img = super::rgb(&render(&data, &camera, &illumination, &options)?.image);
-            let (lines, points) = net(lattice);
-            draw_wireframe(&mut img, &camera, &lines, &points);
+            let net = Overlay {
+                points: lattice.control_points.clone(),
+                ..Overlay::segments(lattice.net_segments(), LATTICE_COLOR)
+            };
+            draw_overlay(&mut img, &camera, &net, None);
             Ok(img)
         };
     let before = picture(&with_floor(&mesh.positions), &grey, &rest)?;
@@ -156,28 +162,4 @@ pub fn mesh_ffd() -> Result<(Vec<Image<u8>>, String)> {
         signed_volume(&deformed)
     );
     Ok((vec![before, after], caption))
-}
-
-/// The control net of a 3D lattice: segments between neighbouring control points, and the
-/// points.
-fn net(lattice: &Lattice) -> (Vec<Segment>, Vec<[f64; 3]>) {
-    let [cl, cm, cn] = lattice.counts();
-    let p = |i, j, k| lattice.control_points[lattice.index(i, j, k)];
-    let mut lines = Vec::new();
-    for i in 0..cl {
-        for j in 0..cm {
-            for k in 0..cn {
-                if i + 1 < cl {
-                    lines.push((p(i, j, k), p(i + 1, j, k)));
-                }
-                if j + 1 < cm {
-                    lines.push((p(i, j, k), p(i, j + 1, k)));
-                }
-                if k + 1 < cn {
-                    lines.push((p(i, j, k), p(i, j, k + 1)));
-                }
-            }
-        }
-    }
-    (lines, lattice.control_points.clone())
 }

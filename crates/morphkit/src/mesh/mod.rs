@@ -11,6 +11,7 @@
 //! | [`io`] | [`read_mesh`] / [`write_mesh`] by extension, [`MeshFormat`] |
 //! | [`volume`] | enclosed signed volume (divergence theorem) and the closedness check |
 //! | [`vertex_normals`] | area-weighted per-vertex normals |
+//! | [`edges`](mod@edges) | the polygon edges, each once (wireframes) |
 //! | [`primitives`] | icosphere, torus and box meshes for demos and tests |
 //!
 //! A [`Mesh`] is plain data: positions, polygon faces in CSR form (offsets into one index
@@ -36,6 +37,7 @@
 //! assert!((signed_volume(&m) - 1.0 / 6.0).abs() < 1e-15);
 //! ```
 
+pub mod edges;
 pub mod error;
 pub mod io;
 pub mod obj;

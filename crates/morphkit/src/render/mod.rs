@@ -11,7 +11,11 @@
 //! | [`zbuffer`] | the z-buffer: visible triangle per pixel, perspective-correct barycentrics, [`Buffers`] |
 //! | [`shadow`] | [`ShadowMap`]: cast shadows of a directed light, with a slope-scaled depth bias |
 //! | [`pipeline`] | [`render`]: the image formation below, from [`MeshData`] and [`RenderOptions`] to [`Rendered`] |
-//! | [`render_mesh`](mod@render_mesh) | a [`Mesh`](crate::mesh::Mesh) rendered with a camera framing it ([`View`]): the `morphkit render` job |
+//! | [`render_mesh`](mod@render_mesh) | a [`Mesh`](crate::mesh::Mesh) rendered with a camera framing it ([`View`], with its [`Up`] axis) |
+//! | [`scene`] | [`render_scene`]: the mesh with a ground plane, line overlays and a camera framed on other points or given: the `morphkit render` job |
+//! | [`overlay`] | [`Overlay`]: segments and points in model coordinates drawn over a rendering, on top or depth-tested |
+//! | [`ground`] | the ground plane under a model |
+//! | [`camera_file`] | the camera file (JSON): a camera saved and read back exactly |
 //! | [`shade`] | deferred per-pixel shading, smooth (area-weighted) vertex normals, the supersampling box filter |
 //!
 //! # Image formation
@@ -74,17 +78,23 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod camera;
+pub mod camera_file;
+pub mod ground;
 pub mod lights;
+pub mod overlay;
 pub mod pipeline;
 pub mod render_mesh;
+pub mod scene;
 pub mod shade;
 pub mod shadow;
 pub mod zbuffer;
 
 pub use camera::{Camera, Pose, Projection};
 pub use lights::{DirectedLight, Illumination};
+pub use overlay::{draw_overlay, Overlay, Segment};
 pub use pipeline::{render, Background, MeshData, RenderOptions, Rendered};
-pub use render_mesh::{render_mesh, MeshRender, View};
+pub use render_mesh::{render_mesh, MeshRender, Up, View};
+pub use scene::{render_scene, Scene};
 pub use shadow::ShadowMap;
 pub use zbuffer::{Buffers, Culling, NO_TRIANGLE};
 
@@ -130,6 +140,8 @@ pub enum RenderError {
     NormalCountMismatch { normals: usize, vertices: usize },
     #[error("camera: {0}")]
     Camera(String),
+    #[error("{file}: {message}")]
+    CameraFile { file: String, message: String },
     #[error("illumination: {0}")]
     Illumination(String),
     #[error("render options: {0}")]

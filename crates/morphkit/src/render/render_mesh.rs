@@ -4,7 +4,7 @@
 //! [`Camera::framing`] of the mesh's bounding box for the view's rotation and projection, and
 //! an opaque image drops its alpha channel.
 //!
-//! Costs one [`render`] plus O(vertices) for the framing and O(pixels) for the coverage count.
+//! Costs one [`render`](super::render) plus O(vertices) for the framing and O(pixels) for the coverage count.
 //!
 //! ```
 //! use morphkit::mesh::primitives::icosphere;
@@ -16,25 +16,50 @@
 //! assert!(out.covered > 0 && out.covered < 64 * 48);
 //! ```
 
-use super::camera::{Camera, Pose, Projection};
+use super::camera::{mat_mul, Camera, Mat3, Pose, Projection};
 use super::lights::Illumination;
-use super::pipeline::{render, Background, MeshData, RenderOptions, Rendered};
-use super::zbuffer::NO_TRIANGLE;
+use super::pipeline::{RenderOptions, Rendered};
+use super::scene::Scene;
 use super::RenderError;
 use crate::mesh::Mesh;
 use crate::raster::Image;
 
-/// How the camera looks at the mesh. Default: front view, perspective with a 30° vertical
-/// field of view, the mesh filling 90 % of the smaller image side.
+/// Which model axis points up on screen before the view's rotation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Up {
+    /// +y up, the model seen from +z (OBJ, glTF and the face models' convention).
+    #[default]
+    Y,
+    /// +z up, the model seen from −y (Blender's and most CAD programs' front view).
+    Z,
+}
+
+impl Up {
+    /// The rotation taking this up axis to +y (the camera's up) and the front to +z.
+    pub fn basis(self) -> Mat3 {
+        match self {
+            Up::Y => [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            // (x, y, z) → (x, z, −y).
+            Up::Z => [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]],
+        }
+    }
+}
+
+/// How the camera looks at the mesh. Default: front view, y up, perspective with a 30°
+/// vertical field of view, the mesh filling 90 % of the smaller image side.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct View {
-    /// The mesh's rotation (Euler angles: [`Pose::from_euler_deg`]). Default value: none.
+    /// The mesh's rotation (Euler angles: [`Pose::from_euler_deg`]), applied after the
+    /// [`up`](Self::up) axis is turned to the screen's up, so yaw turns about the model's up
+    /// axis. Default value: none.
     pub rotation: Pose,
     /// Perspective or scaled orthographic. Default value: perspective, 30° field of view.
     pub projection: Projection,
     /// The fraction of the smaller image side the mesh's bounding sphere fills. Default
     /// value: 0.9.
     pub fill: f64,
+    /// The model's up axis. Default value: [`Up::Y`].
+    pub up: Up,
 }
 
 impl Default for View {
@@ -43,7 +68,30 @@ impl Default for View {
             rotation: Pose::default(),
             projection: Projection::PerspectiveFov { fov_y_deg: 30.0 },
             fill: 0.9,
+            up: Up::Y,
         }
+    }
+}
+
+impl View {
+    /// The model's whole rotation: [`rotation`](Self::rotation) after the up axis's basis.
+    pub fn model_rotation(&self) -> Pose {
+        Pose {
+            rotation: mat_mul(&self.rotation.rotation, &self.up.basis()),
+            ..self.rotation
+        }
+    }
+
+    /// The camera that frames `positions` in a `width` × `height` image as this view says.
+    pub fn camera_framing(&self, positions: &[[f64; 3]], width: usize, height: usize) -> Camera {
+        Camera::framing(
+            positions,
+            self.model_rotation(),
+            self.projection,
+            width,
+            height,
+            self.fill,
+        )
     }
 }
 
@@ -56,73 +104,46 @@ pub struct MeshRender {
     pub rendered: Rendered,
     /// The camera used (to render something else with the same framing).
     pub camera: Camera,
-    /// Triangles drawn (after fan triangulation).
+    /// Triangles of the mesh drawn (after fan triangulation; a ground plane not counted).
     pub triangles: usize,
-    /// Pixels whose centre some triangle covers.
+    /// Pixels whose centre some triangle of the mesh covers.
     pub covered: usize,
 }
 
 /// Renders `mesh` framed by `view` (see the module docs). A mesh without faces is
-/// [`RenderError::NoFaces`].
+/// [`RenderError::NoFaces`]. [`render_scene`](super::scene::render_scene) with nothing
+/// besides the mesh.
 pub fn render_mesh(
     mesh: &Mesh,
     view: &View,
     illumination: &Illumination,
     options: &RenderOptions,
 ) -> Result<MeshRender, RenderError> {
-    let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
-    if triangles.is_empty() {
-        return Err(RenderError::NoFaces);
-    }
-    let mut data = MeshData::new(&mesh.positions, &triangles);
-    if mesh.colors.len() == mesh.positions.len() {
-        data = data.with_colors(&mesh.colors);
-    }
-    if mesh.has_per_vertex_normals() {
-        data = data.with_normals(&mesh.normals);
-    }
-    let camera = Camera::framing(
-        &mesh.positions,
-        view.rotation,
-        view.projection,
-        options.width,
-        options.height,
-        view.fill,
-    );
-    let rendered = render(&data, &camera, illumination, options)?;
-    let image = if options.background == Background::Transparent {
-        rendered.image.clone()
-    } else {
-        Image {
-            width: options.width,
-            height: options.height,
-            channels: 3,
-            data: rendered
-                .image
-                .data
-                .chunks_exact(4)
-                .flat_map(|p| [p[0], p[1], p[2]])
-                .collect(),
-        }
-    };
-    let covered = rendered
-        .buffers
-        .triangle
-        .iter()
-        .filter(|&&t| t != NO_TRIANGLE)
-        .count();
-    Ok(MeshRender {
-        image,
-        rendered,
-        camera,
-        triangles: triangles.len(),
-        covered,
-    })
+    super::scene::render_scene(mesh, &Scene::default(), view, illumination, options)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    use crate::render::Background;
+
+    #[test]
+    fn z_up_turns_the_model_z_axis_to_the_screen_up() {
+        let view = View {
+            up: Up::Z,
+            rotation: Pose::from_euler_deg(90.0, 0.0, 0.0),
+            ..View::default()
+        };
+        let r = view.model_rotation();
+        let close = |a: [f64; 3], b: [f64; 3]| (0..3).all(|c| (a[c] - b[c]).abs() < 1e-12);
+        assert!(
+            close(r.rotate([0.0, 0.0, 1.0]), [0.0, 1.0, 0.0]),
+            "z stays up under yaw"
+        );
+        // Unturned, the model's −y faces the camera (+z); yaw 90° turns it to +x.
+        assert!(close(r.rotate([0.0, -1.0, 0.0]), [1.0, 0.0, 0.0]));
+    }
 
     #[test]
     fn a_mesh_without_faces_is_an_error_and_transparent_keeps_alpha() {
