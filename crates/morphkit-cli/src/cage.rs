@@ -27,7 +27,7 @@ use std::time::Instant;
   morphkit cage deform examples/data/peanut.obj --binding peanut.binding --deformed examples/data/peanut_cage_bent.obj -o bent.ply
   morphkit cage deform examples/data/peanut.obj --cage examples/data/peanut_cage.obj --deformed examples/data/peanut_cage_bent.obj --coords green -o bent_green.ply
 
-A cage is any closed mesh file (.obj, .ply, .stl, .off) of triangles, counter-clockwise
+A cage is any closed mesh file (.obj, .ply, .stl, .off, .gltf, .glb) of triangles, counter-clockwise
 seen from outside.")]
 pub struct Args {
     #[command(subcommand)]
@@ -90,7 +90,7 @@ impl CoordsArg {
 
 #[derive(clap::Args)]
 struct BindArgs {
-    /// The mesh (.obj, .ply, .stl or .off).
+    /// The mesh (.obj, .ply, .stl, .off, .gltf or .glb).
     mesh: PathBuf,
     /// The cage: a closed, manifold, outward-oriented mesh file around the mesh.
     #[arg(long, value_name = "CAGE")]
@@ -117,7 +117,7 @@ struct BindArgs {
 #[derive(clap::Args)]
 #[command(group(clap::ArgGroup::new("source").required(true).args(["binding", "cage"])))]
 struct DeformArgs {
-    /// The mesh (.obj, .ply, .stl or .off): the one that was bound.
+    /// The mesh (.obj, .ply, .stl, .off, .gltf or .glb): the one that was bound.
     mesh: PathBuf,
     /// A binding file from `cage bind`.
     #[arg(long, value_name = "BINDING")]
@@ -139,7 +139,7 @@ struct DeformArgs {
 #[derive(clap::Args)]
 #[command(group(clap::ArgGroup::new("kind").required(true).args(["faces", "box_divisions"])))]
 struct MakeArgs {
-    /// The mesh (.obj, .ply, .stl or .off).
+    /// The mesh (.obj, .ply, .stl, .off, .gltf or .glb).
     mesh: PathBuf,
     /// At most this many triangles (a count), following the shape: a voxel envelope
     /// simplified by quadric edge collapse that keeps every mesh vertex inside with the
@@ -174,7 +174,7 @@ fn make(args: MakeArgs) -> Result<()> {
     check_output(&args.output, &[&args.mesh])?;
     let format = MeshFormat::from_path(&args.output).ok_or_else(|| {
         bad_input(format!(
-            "output '{}': unknown mesh extension; expected .obj, .ply, .stl or .off",
+            "output '{}': unknown mesh extension; expected .obj, .ply, .stl, .off, .gltf or .glb",
             args.output.display()
         ))
     })?;
@@ -347,7 +347,7 @@ fn deform(args: DeformArgs) -> Result<()> {
     check_output(&args.output, &inputs)?;
     let format = MeshFormat::from_path(&args.output).ok_or_else(|| {
         bad_input(format!(
-            "output '{}': unknown mesh extension; expected .obj, .ply, .stl or .off",
+            "output '{}': unknown mesh extension; expected .obj, .ply, .stl, .off, .gltf or .glb",
             args.output.display()
         ))
     })?;

@@ -11,7 +11,7 @@ use morphkit::mesh::{
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Inspect, convert and generate meshes (.obj, .ply, .stl, .off).
+/// Inspect, convert and generate meshes (.obj, .ply, .stl, .off, .gltf, .glb).
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
   morphkit mesh info examples/data/face.ply
@@ -62,7 +62,7 @@ none).")]
 
 #[derive(clap::Args)]
 struct InfoArgs {
-    /// Mesh file (.obj, .ply, .stl or .off).
+    /// Mesh file (.obj, .ply, .stl, .off, .gltf or .glb).
     file: PathBuf,
 }
 
@@ -163,7 +163,7 @@ fn read(path: &Path) -> Result<Mesh> {
 fn output_format(path: &Path) -> Result<MeshFormat> {
     MeshFormat::from_path(path).ok_or_else(|| {
         bad_input(format!(
-            "output '{}': unknown mesh extension; expected .obj, .ply, .stl or .off",
+            "output '{}': unknown mesh extension; expected .obj, .ply, .stl, .off, .gltf or .glb",
             path.display()
         ))
     })

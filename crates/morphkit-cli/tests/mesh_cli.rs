@@ -325,7 +325,7 @@ fn usage_errors_exit_2() {
     );
     assert_input_error(
         &morphkit(&["mesh", "convert", "t.off", "-o", "t.dae"], &dir),
-        "output 't.dae': unknown mesh extension; expected .obj, .ply, .stl or .off",
+        "output 't.dae': unknown mesh extension; expected .obj, .ply, .stl, .off, .gltf or .glb",
     );
     assert_input_error(
         &morphkit(&["mesh", "info", "missing.obj"], &dir),
@@ -368,4 +368,89 @@ fn usage_errors_exit_2() {
         "minor radius 2",
     );
     assert_eq!(files(&dir), vec!["t.off".to_string()]);
+}
+
+#[test]
+fn gltf_and_glb_round_trip_with_colours_and_every_command_reads_them() {
+    use morphkit::mesh::read_mesh;
+    let dir = scratch("mesh-gltf");
+    std::fs::write(dir.join("t.ply"), RICH_PLY).unwrap();
+    let ply = read_mesh(&dir.join("t.ply")).unwrap();
+    for ext in ["gltf", "glb"] {
+        let name = format!("t.{ext}");
+        let o = morphkit(&["mesh", "convert", "t.ply", "-o", &name], &dir);
+        assert!(o.status.success(), "{ext}: {}", stderr(&o));
+        // The PLY's extra property and elements cannot go to glTF: said so.
+        assert!(stderr(&o).contains("dropped"), "{ext}: {}", stderr(&o));
+        let back = read_mesh(&dir.join(&name)).unwrap();
+        assert_eq!(back.positions, ply.positions, "{ext}");
+        assert_eq!(back.colors, ply.colors, "{ext}: vertex colours kept");
+        assert_eq!(back.face_indices, ply.face_indices, "{ext}");
+        let info = stdout(&morphkit(&["mesh", "info", &name], &dir));
+        assert!(
+            info.contains("vertices: 4") && info.contains("colours: yes"),
+            "{info}"
+        );
+        // Back to PLY, and rendered.
+        let o = morphkit(&["mesh", "convert", &name, "-o", "again.ply"], &dir);
+        assert!(o.status.success(), "{ext}: {}", stderr(&o));
+        assert_eq!(
+            read_mesh(&dir.join("again.ply")).unwrap().colors,
+            ply.colors
+        );
+        let o = morphkit(
+            &[
+                "render",
+                &name,
+                "--no-cull",
+                "--size",
+                "32x32",
+                "-o",
+                "t.png",
+            ],
+            &dir,
+        );
+        assert!(o.status.success(), "{ext}: {}", stderr(&o));
+    }
+    // A .gltf whose buffer is a file beside it is read through that file.
+    let text = std::fs::read_to_string(dir.join("t.gltf")).unwrap();
+    let start = text.find("data:").unwrap();
+    let end = start + text[start..].find('"').unwrap();
+    let b64 = &text[start + "data:application/octet-stream;base64,".len()..end];
+    let glb = std::fs::read(dir.join("t.glb")).unwrap();
+    let json_len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
+    let bin = &glb[20 + json_len + 8..];
+    std::fs::create_dir_all(dir.join("sub")).unwrap();
+    std::fs::write(dir.join("sub/buffer data.bin"), bin).unwrap();
+    let external = text.replace(
+        &format!("data:application/octet-stream;base64,{b64}"),
+        "buffer%20data.bin",
+    );
+    std::fs::write(dir.join("sub/ext.gltf"), external).unwrap();
+    assert_eq!(
+        read_mesh(&dir.join("sub/ext.gltf")).unwrap().positions,
+        ply.positions
+    );
+    // Bad files: exit 2 naming the file.
+    std::fs::write(dir.join("bad.glb"), b"glTF\x02\0\0\0garbage").unwrap();
+    std::fs::write(
+        dir.join("lines.gltf"),
+        "{\"asset\": {\"version\": \"2.0\"}}",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("missing.gltf"),
+        text.replace(
+            &format!("data:application/octet-stream;base64,{b64}"),
+            "nowhere.bin",
+        ),
+    )
+    .unwrap();
+    for (file, expected) in [
+        ("bad.glb", "bad.glb: not a valid glTF 2.0 file"),
+        ("lines.gltf", "lines.gltf: no triangles"),
+        ("missing.gltf", "cannot read"),
+    ] {
+        assert_input_error(&morphkit(&["mesh", "info", file], &dir), expected);
+    }
 }

@@ -61,7 +61,7 @@ fn mesh_files(dir: &Path) -> Result<Vec<PathBuf>> {
     files.sort();
     if files.is_empty() {
         return Err(bad_input(format!(
-            "{}: no mesh files (.ply, .obj, .off, .stl) in the folder",
+            "{}: no mesh files (.ply, .obj, .off, .stl, .gltf, .glb) in the folder",
             dir.display()
         )));
     }

@@ -75,7 +75,7 @@ pub fn run(args: Args) -> Result<()> {
 fn mesh_format(path: &Path) -> Result<MeshFormat> {
     MeshFormat::from_path(path).ok_or_else(|| {
         bad_input(format!(
-            "output '{}': unknown mesh extension; expected .ply, .obj, .off or .stl",
+            "output '{}': unknown mesh extension; expected .ply, .obj, .off, .stl, .gltf or .glb",
             path.display()
         ))
     })

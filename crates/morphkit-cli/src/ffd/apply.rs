@@ -101,7 +101,7 @@ pub fn apply(a: ApplyArgs) -> Result<()> {
     check_output(&a.output, &inputs)?;
     if (a.jacobian || a.preserve_volume) && !matches!(kind, InputKind::Mesh(_)) {
         return Err(bad_input(
-            "--jacobian and --preserve-volume apply to meshes (.obj, .ply, .stl, .off)",
+            "--jacobian and --preserve-volume apply to meshes (.obj, .ply, .stl, .off, .gltf, .glb)",
         ));
     }
     let lattices = a

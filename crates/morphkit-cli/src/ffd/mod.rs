@@ -169,7 +169,7 @@ fn kind_of(path: &Path) -> Result<InputKind> {
         return Ok(InputKind::Image);
     }
     Err(bad_input(format!(
-        "'{}': unknown extension; expected an image (.png, .jpg, .tif, .webp, …), a point file (.pts, .txt, .csv, .json) or a mesh (.obj, .ply, .stl, .off)",
+        "'{}': unknown extension; expected an image (.png, .jpg, .tif, .webp, …), a point file (.pts, .txt, .csv, .json) or a mesh (.obj, .ply, .stl, .off, .gltf, .glb)",
         path.display()
     )))
 }

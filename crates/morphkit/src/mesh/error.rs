@@ -28,7 +28,7 @@ pub enum MeshError {
     #[error("{file}: cannot write: {message}")]
     Write { file: String, message: String },
     /// The file name's extension is not a mesh format.
-    #[error("{file}: unknown mesh extension; expected .obj, .ply, .stl or .off")]
+    #[error("{file}: unknown mesh extension; expected .obj, .ply, .stl, .off, .gltf or .glb")]
     UnknownFormat { file: String },
     /// Malformed content.
     #[error("{}", ParseDisplay(file, at, message))]

@@ -14,7 +14,7 @@
 //! assert_eq!(back.positions.len(), sphere.positions.len()); // welded on read
 //! ```
 
-use super::{obj, off, ply, stl, Extras, Mesh, MeshError};
+use super::{gltf, obj, off, ply, stl, Extras, Mesh, MeshError};
 use std::path::Path;
 
 /// A mesh file format.
@@ -28,6 +28,10 @@ pub enum MeshFormat {
     Stl,
     /// Geomview `.off`.
     Off,
+    /// glTF 2.0 JSON `.gltf` (written with its buffer embedded).
+    Gltf,
+    /// glTF 2.0 binary `.glb`.
+    Glb,
 }
 
 impl MeshFormat {
@@ -39,6 +43,8 @@ impl MeshFormat {
             "ply" => Some(MeshFormat::Ply),
             "stl" => Some(MeshFormat::Stl),
             "off" => Some(MeshFormat::Off),
+            "gltf" => Some(MeshFormat::Gltf),
+            "glb" => Some(MeshFormat::Glb),
             _ => None,
         }
     }
@@ -50,6 +56,8 @@ impl MeshFormat {
             MeshFormat::Ply => "PLY",
             MeshFormat::Stl => "STL",
             MeshFormat::Off => "OFF",
+            MeshFormat::Gltf => "glTF",
+            MeshFormat::Glb => "GLB",
         }
     }
 }
@@ -87,6 +95,11 @@ pub fn read_mesh(path: &Path) -> Result<Mesh, MeshError> {
         file: file.clone(),
         message: e.to_string(),
     })?;
+    if format == MeshFormat::Gltf {
+        // A .gltf may name buffer files beside it.
+        let folder = path.parent().unwrap_or(Path::new("."));
+        return gltf::parse_gltf(&bytes, &file, Some(folder));
+    }
     parse_mesh(&bytes, format, &file)
 }
 
@@ -97,6 +110,7 @@ pub fn parse_mesh(bytes: &[u8], format: MeshFormat, file: &str) -> Result<Mesh, 
         MeshFormat::Ply => ply::parse_ply(bytes, file),
         MeshFormat::Stl => stl::parse_stl(bytes, file),
         MeshFormat::Off => off::parse_off(bytes, file),
+        MeshFormat::Gltf | MeshFormat::Glb => gltf::parse_gltf(bytes, file, None),
     }
 }
 
@@ -112,6 +126,8 @@ pub fn encode_mesh(
         MeshFormat::Ply => ply::write_ply(mesh, ply_encoding(mesh, options))?,
         MeshFormat::Stl => stl::write_stl(mesh, stl_ascii(mesh, options))?,
         MeshFormat::Off => off::write_off(mesh)?,
+        MeshFormat::Gltf => gltf::write_gltf(mesh, false)?,
+        MeshFormat::Glb => gltf::write_gltf(mesh, true)?,
     };
     if let Some(from) = mesh.source_format().filter(|&f| f != format) {
         let kept = match &mesh.extras {

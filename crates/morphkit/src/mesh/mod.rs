@@ -1,4 +1,4 @@
-//! Polygon meshes: the [`Mesh`] data structure and its files (OBJ, PLY, STL, OFF).
+//! Polygon meshes: the [`Mesh`] data structure and its files (OBJ, PLY, STL, OFF, glTF).
 //!
 //! | file | what it computes |
 //! |---|---|
@@ -8,6 +8,7 @@
 //! | [`ply`] | PLY: ASCII and binary (both byte orders), every scalar type, lists, extra properties and elements kept |
 //! | [`stl`] | STL: ASCII and binary (detected by size), vertices welded by exact position |
 //! | [`off`] | Geomview OFF, COFF, NOFF, CNOFF |
+//! | [`gltf`](mod@gltf) | glTF 2.0, `.gltf` and `.glb`: the scene's triangles with node transforms, normals, vertex colours |
 //! | [`io`] | [`read_mesh`] / [`write_mesh`] by extension, [`MeshFormat`] |
 //! | [`volume`] | enclosed signed volume (divergence theorem) and the closedness check |
 //! | [`vertex_normals`] | area-weighted per-vertex normals |
@@ -39,6 +40,7 @@
 
 pub mod edges;
 pub mod error;
+pub mod gltf;
 pub mod io;
 pub mod obj;
 pub mod off;
