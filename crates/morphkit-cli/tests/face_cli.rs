@@ -334,6 +334,43 @@ fn attribute_and_edit() {
     );
     assert_input_error(&e, "no column \"age\"");
     assert_input_error(&e, "weight, masculinity, smile");
+    // Without --faces the labels file's folder holds the faces: the same direction.
+    ok(&morphkit(
+        &[
+            "face",
+            "attribute",
+            "model.safetensors",
+            "--labels",
+            "faces/labels.csv",
+            "--column",
+            "smile",
+            "-o",
+            "smile2.json",
+        ],
+        &dir,
+    ));
+    assert_eq!(
+        std::fs::read(dir.join("smile.json")).unwrap(),
+        std::fs::read(dir.join("smile2.json")).unwrap()
+    );
+    // A labels file elsewhere, without --faces, names faces that are not beside it.
+    std::fs::copy(dir.join("faces/labels.csv"), dir.join("labels.csv")).unwrap();
+    let e = morphkit(
+        &[
+            "face",
+            "attribute",
+            "model.safetensors",
+            "--labels",
+            "labels.csv",
+            "--column",
+            "smile",
+            "-o",
+            "smile3.json",
+        ],
+        &dir,
+    );
+    assert_input_error(&e, "labels.csv: face");
+    assert_input_error(&e, "is listed but");
 }
 
 #[test]

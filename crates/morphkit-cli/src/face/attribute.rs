@@ -13,17 +13,19 @@ use std::path::{Path, PathBuf};
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
   morphkit face synth --count 40 --subdivisions 0 -o faces/
-  morphkit face attribute examples/data/face_model.safetensors --faces faces/ --labels faces/labels.csv --column smile -o smile.json
+  morphkit face attribute examples/data/face_model.safetensors --labels faces/labels.csv --column smile -o smile.json
   morphkit face attribute examples/data/face_model.safetensors --faces faces/ --labels faces/labels.csv --column weight -o weight.json
 
 ΔS is the least-squares slope of the faces on the centred labels: adding amount·ΔS raises a
-face's label by amount. The faces must be registered with the model.")]
+face's label by amount. The faces must be registered with the model. The labels file's face
+names are relative to --faces, by default the labels file's own folder.")]
 pub struct AttributeArgs {
     /// The model file (.safetensors).
     model: PathBuf,
-    /// Folder of the labelled faces (file names as in the labels file).
+    /// Folder of the labelled faces (file names as in the labels file) [default: the labels
+    /// file's folder].
     #[arg(long, value_name = "DIR")]
-    faces: PathBuf,
+    faces: Option<PathBuf>,
     /// Labels CSV: `file,NAME,…`, one line per face.
     #[arg(long, value_name = "L.csv")]
     labels: PathBuf,
@@ -67,9 +69,16 @@ pub fn attribute(a: AttributeArgs) -> Result<()> {
     check_not_input(&a.output, &[&a.model, &a.labels])?;
     let labels = Labels::read(&a.labels)?;
     let values = labels.column(&a.column)?;
+    let folder = match &a.faces {
+        Some(dir) => dir.clone(),
+        None => a
+            .labels
+            .parent()
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+    };
     let mut faces = Vec::with_capacity(labels.rows.len());
     for (file, _) in &labels.rows {
-        let path = a.faces.join(file);
+        let path = folder.join(file);
         if !path.is_file() {
             return Err(bad_input(format!(
                 "{}: face {file} is listed but {} does not exist",
