@@ -207,7 +207,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         Some(OutsideArg::Keep) => {
             return Err(bad_input(
-                "--outside keep is for --cage; for control points, expected anchor, extend (smooth methods) or transparent",
+                "--outside keep: for control points, expected anchor, extend (smooth methods) or transparent (keep is for --cage)",
             ))
         }
     };

@@ -732,7 +732,7 @@ fn smooth_warps_extend_by_default_and_transparent_clears_outside_the_hull() {
         ),
         (
             &["--method", "tps", "--outside", "keep"][..],
-            "--outside keep is for --cage",
+            "--outside keep: for control points, expected anchor, extend (smooth methods) or transparent",
         ),
     ] {
         let mut all = vec!["warp", "in.png", "--from", "a.txt", "--to", "b.txt"];
