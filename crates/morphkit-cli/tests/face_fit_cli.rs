@@ -163,13 +163,17 @@ fn a_portrait_is_fitted_and_drawn_again_turned_and_composited() {
     };
     assert_eq!(comp.channels, 3);
     assert_eq!(&comp.data[..3 * 512 * 20], &orig.data[..3 * 512 * 20]); // rows far above the face
-                                                                        // Drawn with the map: the same coverage as with the per-vertex texture, other colours.
+                                                                        // FIT.json names the map it wrote, so the default render uses it, as an explicit
+                                                                        // --texture-map does; the model's colours cover the same pixels, in other colours.
+    assert_eq!(fit["texture_map"], "map.png");
     let mapped = render(&["--texture-map", "map.png"], "mapped.png");
+    assert_eq!(mapped.data, same.data);
+    let model_colours = render(&["--texture", "model"], "model_colours.png");
     let covered = |img: &morphkit::raster::Image<u8>| {
         img.data.chunks_exact(4).filter(|p| p[3] == 255).count()
     };
-    assert_eq!(covered(&mapped), covered(&same));
-    assert_ne!(mapped.data, same.data);
+    assert_eq!(covered(&model_colours), covered(&same));
+    assert_ne!(model_colours.data, same.data);
     let o = morphkit(
         &[
             "face",

@@ -350,6 +350,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
             .collect(),
         converged: worst.is_none(),
         forced: worst.is_some(),
+        texture_map: a.texture_map.as_ref().map(|p| p.display().to_string()),
     };
     write_atomic(&a.output, fit_to_json(&fit, &provenance).as_bytes())?;
     let face = model.instance(&fit.coefficients)?;

@@ -93,7 +93,28 @@ pub fn render_fit(a: &FitRender, view: &crate::render::View) -> Result<()> {
             fit.coefficients.clone(),
         ),
     };
-    let map = match a.texture_map {
+    // The map given, or else the one FIT.json names (as given to `face fit`, or beside
+    // FIT.json), unless the model's colours are asked for.
+    let recorded = match (&fit.provenance.texture_map, a.texture) {
+        (Some(p), TextureArg::Extracted) if a.texture_map.is_none() => {
+            let beside = a.fit.parent().map(|d| d.join(p));
+            let found = [Some(std::path::PathBuf::from(p)), beside]
+                .into_iter()
+                .flatten()
+                .find(|c| c.is_file());
+            if found.is_none() {
+                eprintln!(
+                    "note: {name} names the texture map {p}, which is not there; drawing with the per-vertex texture"
+                );
+            }
+            found
+        }
+        _ => None,
+    };
+    if let Some(r) = &recorded {
+        check_not_input(a.output, &[r.as_path()])?;
+    }
+    let map = match a.texture_map.or(recorded.as_deref()) {
         None => None,
         Some(p) => {
             if model.uvs.is_empty() {

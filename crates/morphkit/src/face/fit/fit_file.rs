@@ -20,6 +20,7 @@
 //!   }],
 //!   "stages": [{"name": "landmarks", "iterations": …, "seconds": …, "losses": […]}, …],
 //!   "converged": true, "forced": false,
+//!   "texture_map": "map.png",          // only when one was written (the path as given)
 //!   "texture": [r, g, b, r, g, b, …]   // per vertex, 0–1, illumination divided out
 //! }
 //! ```
@@ -45,6 +46,8 @@ pub struct FitProvenance {
     pub converged: bool,
     /// Written although it did not converge (`--force`).
     pub forced: bool,
+    /// The texture map written with the fit, as its path was given.
+    pub texture_map: Option<String>,
 }
 
 fn round(v: f64, digits: i32) -> f64 {
@@ -102,7 +105,7 @@ pub fn fit_to_json(fit: &FaceFit, p: &FitProvenance) -> String {
         .flatten()
         .map(|&v| round(v as f64, 4))
         .collect();
-    json!({
+    let mut out = json!({
         "format": "morphkit-face-fit",
         "version": 1,
         "model": {"file": p.model_file, "sha256": p.model_sha256, "vertices": p.model_vertices},
@@ -113,8 +116,11 @@ pub fn fit_to_json(fit: &FaceFit, p: &FitProvenance) -> String {
         "converged": p.converged,
         "forced": p.forced,
         "texture": texture,
-    })
-    .to_string()
+    });
+    if let Some(map) = &p.texture_map {
+        out["texture_map"] = json!(map);
+    }
+    out.to_string()
 }
 
 /// A fit read back: coefficients, one camera + illumination + size per view, the texture.
@@ -304,6 +310,10 @@ pub fn fit_from_json(text: &str, file: &str) -> Result<FitFile, FaceError> {
             images,
             converged: v.get("converged").and_then(Value::as_bool).unwrap_or(false),
             forced: v.get("forced").and_then(Value::as_bool).unwrap_or(false),
+            texture_map: v
+                .get("texture_map")
+                .and_then(Value::as_str)
+                .map(str::to_string),
         },
     })
 }

@@ -356,6 +356,7 @@ fn fit_file_round_trips_and_names_what_is_wrong() {
         images: vec!["a.png".into()],
         converged: true,
         forced: false,
+        texture_map: Some("map.png".into()),
     };
     let text = fit_to_json(&fit, &provenance);
     let back = fit_from_json(&text, "fit.json").unwrap();

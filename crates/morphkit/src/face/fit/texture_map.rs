@@ -46,16 +46,7 @@ impl TextureMap {
         let n = self.size as f64;
         let x = (uv[0] as f64 * n - 0.5).clamp(0.0, n - 1.0);
         let y = ((1.0 - uv[1] as f64) * n - 0.5).clamp(0.0, n - 1.0);
-        let (x0, y0) = (x.floor() as usize, y.floor() as usize);
-        let (x1, y1) = ((x0 + 1).min(self.size - 1), (y0 + 1).min(self.size - 1));
-        let (fx, fy) = ((x - x0 as f64) as f32, (y - y0 as f64) as f32);
-        let at = |x: usize, y: usize| self.rgb[y * self.size + x];
-        let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
-        std::array::from_fn(|k| {
-            let top = a[k] + fx * (b[k] - a[k]);
-            let bottom = c[k] + fx * (d[k] - c[k]);
-            top + fy * (bottom - top)
-        })
+        super::photo::bilinear(&self.rgb, self.size, self.size, x, y)
     }
 
     /// The map as 8-bit RGB rows.
