@@ -103,6 +103,21 @@ impl Photo {
     }
 }
 
+/// The bilinear mix at (x, y) of the row-major `width` × `height` colours `rgb` (pixel
+/// centres at integers; (x, y) within them).
+pub(crate) fn bilinear(rgb: &[[f32; 3]], width: usize, height: usize, x: f64, y: f64) -> [f32; 3] {
+    let (x0, y0) = (x.floor() as usize, y.floor() as usize);
+    let (x1, y1) = ((x0 + 1).min(width - 1), (y0 + 1).min(height - 1));
+    let (fx, fy) = ((x - x0 as f64) as f32, (y - y0 as f64) as f32);
+    let at = |x: usize, y: usize| rgb[y * width + x];
+    let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
+    std::array::from_fn(|k| {
+        let top = a[k] + fx * (b[k] - a[k]);
+        let bottom = c[k] + fx * (d[k] - c[k]);
+        top + fy * (bottom - top)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -157,19 +172,4 @@ mod tests {
         assert_eq!((half.width, half.height), (2, 1));
         assert_eq!(half.rgb, vec![[0.5; 3], [0.5; 3]]);
     }
-}
-
-/// The bilinear mix at (x, y) of the row-major `width` × `height` colours `rgb` (pixel
-/// centres at integers; (x, y) within them).
-pub(crate) fn bilinear(rgb: &[[f32; 3]], width: usize, height: usize, x: f64, y: f64) -> [f32; 3] {
-    let (x0, y0) = (x.floor() as usize, y.floor() as usize);
-    let (x1, y1) = ((x0 + 1).min(width - 1), (y0 + 1).min(height - 1));
-    let (fx, fy) = ((x - x0 as f64) as f32, (y - y0 as f64) as f32);
-    let at = |x: usize, y: usize| rgb[y * width + x];
-    let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
-    std::array::from_fn(|k| {
-        let top = a[k] + fx * (b[k] - a[k]);
-        let bottom = c[k] + fx * (d[k] - c[k]);
-        top + fy * (bottom - top)
-    })
 }
