@@ -3,7 +3,9 @@
 use crate::face_points::{aligned, points_of};
 use crate::failure::bad_input;
 use crate::limits::{image_bytes, read_image, threads};
-use crate::output::{check_not_input, check_output, check_writable_folder, write_atomic};
+use crate::output::{
+    check_not_input, check_output, check_writable_folder, remove_stale, write_atomic,
+};
 use crate::progress;
 use anyhow::{Context, Result};
 use morphkit::morph::fit::to_size_fit;
@@ -238,7 +240,7 @@ pub fn run(args: Args) -> Result<()> {
     .with_context(|| names.clone())?;
     bar.finish_and_clear();
     if folder {
-        let stale = remove_stale_frames(&args.output, times.len())?;
+        let stale = remove_stale(&args.output, times.len(), ("frame_", ".png"), frame_name)?;
         say!(
             "wrote {} frames into {}{}",
             times.len(),
@@ -263,28 +265,6 @@ pub fn run(args: Args) -> Result<()> {
 /// The file name of frame `k` in a folder output.
 fn frame_name(k: usize) -> String {
     format!("frame_{k:03}.png")
-}
-
-/// Removes the frames `frame_NNN.png` with NNN ≥ `count` from `dir`: left by an earlier run
-/// with more frames, they would mix two sequences. Returns how many were removed.
-fn remove_stale_frames(dir: &Path, count: usize) -> Result<usize> {
-    let mut removed = 0;
-    let entries =
-        std::fs::read_dir(dir).with_context(|| format!("cannot list '{}'", dir.display()))?;
-    for entry in entries.flatten() {
-        let name = entry.file_name();
-        let index = name
-            .to_str()
-            .and_then(|n| n.strip_prefix("frame_")?.strip_suffix(".png"))
-            .filter(|k| k.len() >= 3 && k.bytes().all(|b| b.is_ascii_digit()))
-            .and_then(|k| k.parse::<usize>().ok());
-        if index.is_some_and(|k| k >= count && name.to_str() == Some(&frame_name(k))) {
-            std::fs::remove_file(entry.path())
-                .with_context(|| format!("cannot remove '{}'", entry.path().display()))?;
-            removed += 1;
-        }
-    }
-    Ok(removed)
 }
 
 /// Fails before the work when the morph would need more memory than the budget

@@ -96,7 +96,9 @@ pub fn check_writable(output: &Path) -> Result<()> {
 /// takes no new file.
 pub fn check_writable_folder(dir: &Path) -> Result<()> {
     let shown = dir.display();
-    let mut existing = dir;
+    // Without a trailing slash: "file/" names the file "file", which stat would not find.
+    let plain: PathBuf = dir.components().collect();
+    let mut existing = plain.as_path();
     while !existing.exists() {
         match existing.parent() {
             Some(p) if !p.as_os_str().is_empty() => existing = p,
@@ -208,6 +210,34 @@ fn temporary_beside(path: &Path) -> Result<PathBuf> {
         name.to_string_lossy(),
         std::process::id()
     )))
+}
+
+/// Removes from `dir` the files an earlier, longer run left: the names `prefix` + k + `suffix`
+/// that `name_of(k)` gives with k ≥ `count` (so they do not mix two populations or
+/// sequences). Returns how many were removed.
+pub fn remove_stale(
+    dir: &Path,
+    count: usize,
+    (prefix, suffix): (&str, &str),
+    name_of: impl Fn(usize) -> String,
+) -> Result<usize> {
+    let mut removed = 0;
+    let entries =
+        std::fs::read_dir(dir).with_context(|| format!("cannot list '{}'", dir.display()))?;
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let index = name
+            .to_str()
+            .and_then(|n| n.strip_prefix(prefix)?.strip_suffix(suffix))
+            .filter(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+            .and_then(|k| k.parse::<usize>().ok());
+        if index.is_some_and(|k| k >= count && name.to_str() == Some(&name_of(k))) {
+            std::fs::remove_file(entry.path())
+                .with_context(|| format!("cannot remove '{}'", entry.path().display()))?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
 }
 
 #[cfg(test)]

@@ -523,3 +523,62 @@ fn import_bfm_is_in_the_default_build() {
     assert_input_error(&o, "m.h5: not an HDF5 file");
     assert!(!stderr(&o).contains("--features bfm"), "{}", stderr(&o));
 }
+
+#[test]
+fn face_outputs_are_checked_first_and_stale_faces_go() {
+    let dir = scratch("face_outputs");
+    // A bigger population, then a smaller one in the same folder: no face of the first stays.
+    ok(&morphkit(
+        &[
+            "face",
+            "synth",
+            "--count",
+            "4",
+            "--subdivisions",
+            "0",
+            "-o",
+            "pop/",
+        ],
+        &dir,
+    ));
+    let out = ok(&morphkit(
+        &[
+            "face",
+            "synth",
+            "--count",
+            "2",
+            "--subdivisions",
+            "0",
+            "-o",
+            "pop/",
+        ],
+        &dir,
+    ));
+    assert!(out.contains("removed 2 faces"), "{out}");
+    let mut names: Vec<String> = std::fs::read_dir(dir.join("pop"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["face_0000.ply", "face_0001.ply", "labels.csv"]);
+    // A file where the folder should be, and outputs in a folder that does not exist: exit 2
+    // before any work.
+    std::fs::write(dir.join("file"), "x").unwrap();
+    assert_input_error(
+        &morphkit(&["face", "synth", "--count", "1", "-o", "file/"], &dir),
+        "file",
+    );
+    ok(&morphkit(
+        &["face", "build", "pop/", "-o", "m.safetensors"],
+        &dir,
+    ));
+    for args in [
+        vec!["face", "build", "pop/", "-o", "missing/m.safetensors"],
+        vec!["face", "sample", "m.safetensors", "-o", "missing/f.ply"],
+        vec!["face", "render", "m.safetensors", "-o", "missing/f.png"],
+    ] {
+        let o = morphkit(&args, &dir);
+        assert_input_error(&o, "does not exist");
+        assert!(!dir.join("missing").exists());
+    }
+}

@@ -3,7 +3,7 @@
 
 use super::{load_coeffs, load_mesh, load_model, write_mesh_file};
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_output, write_atomic};
 use anyhow::Result;
 use morphkit::face::attributes::{attribute_direction, AttributeDirection};
 use morphkit::face::Labels;
@@ -66,7 +66,7 @@ pub struct EditArgs {
 
 pub fn attribute(a: AttributeArgs) -> Result<()> {
     let m = load_model(&a.model)?;
-    check_not_input(&a.output, &[&a.model, &a.labels])?;
+    check_output(&a.output, &[&a.model, &a.labels])?;
     let labels = Labels::read(&a.labels)?;
     let values = labels.column(&a.column)?;
     let folder = match &a.faces {
@@ -114,7 +114,7 @@ pub fn edit(a: EditArgs) -> Result<()> {
     if let Some(c) = &a.coeffs {
         inputs.push(c);
     }
-    check_not_input(&a.output, &inputs)?;
+    check_output(&a.output, &inputs)?;
     if !a.amount.is_finite() {
         return Err(bad_input(format!("--amount {} is not finite", a.amount)));
     }
@@ -130,7 +130,7 @@ pub fn edit(a: EditArgs) -> Result<()> {
     let (face, moved) = d.apply(&m, &c, a.amount)?;
     write_mesh_file(&face, &a.output)?;
     if let Some(p) = &a.save_coeffs {
-        check_not_input(p, &inputs)?;
+        check_output(p, &inputs)?;
         write_atomic(p, moved.to_json().as_bytes())?;
     }
     say!(

@@ -2,7 +2,7 @@
 
 use super::load_mesh;
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_output, write_atomic};
 use anyhow::Result;
 use morphkit::face::build::landmark_ids;
 use morphkit::face::model_file::encode_model;
@@ -79,7 +79,7 @@ pub fn build(a: BuildArgs) -> Result<()> {
         }
     }
     let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
-    check_not_input(&a.output, &inputs)?;
+    check_output(&a.output, &inputs)?;
     let components = match (a.components, a.variance) {
         (Some(k), _) => ComponentCount::Fixed(k),
         (None, Some(f)) => ComponentCount::Variance(f),

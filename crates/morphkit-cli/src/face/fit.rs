@@ -2,7 +2,7 @@
 
 use super::{load_model, write_mesh_file};
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_output, write_atomic};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use morphkit::face::fit::face_fit::FaceFit;
@@ -198,7 +198,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
     let mut inputs_paths: Vec<&Path> = vec![&a.model];
     inputs_paths.extend(photos.iter().map(PathBuf::as_path));
     inputs_paths.extend(a.landmarks.iter().map(PathBuf::as_path));
-    check_not_input(&a.output, &inputs_paths)?;
+    check_output(&a.output, &inputs_paths)?;
     for p in [
         &a.mesh,
         &a.texture,
@@ -210,7 +210,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
     .into_iter()
     .flatten()
     {
-        check_not_input(p, &inputs_paths)?;
+        check_output(p, &inputs_paths)?;
     }
     if !(1..=8192).contains(&a.texture_map_size) {
         return Err(bad_input(format!(

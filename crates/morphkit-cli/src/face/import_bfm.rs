@@ -1,6 +1,6 @@
 //! `morphkit face import-bfm`: a Basel Face Model file as a model file.
 
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_output, write_atomic};
 use anyhow::Result;
 use morphkit::face::model_file::encode_model;
 use std::path::PathBuf;
@@ -32,7 +32,7 @@ pub struct ImportBfmArgs {
 }
 
 pub fn import_bfm(a: ImportBfmArgs) -> Result<()> {
-    check_not_input(&a.output, &[&a.input])?;
+    check_output(&a.output, &[&a.input])?;
     let t = Instant::now();
     let m = morphkit::face::bfm::import_bfm(&a.input, &a.units)?;
     let read = t.elapsed().as_secs_f64();

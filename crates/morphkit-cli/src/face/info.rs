@@ -1,7 +1,7 @@
 //! `morphkit face info`: a model's summary and its variance-explained chart.
 
 use super::load_model;
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_output, write_atomic};
 use anyhow::Result;
 use morphkit::face::variance_chart::variance_svg;
 use morphkit::face::FaceModel;
@@ -93,7 +93,7 @@ pub fn info(a: InfoArgs) -> Result<()> {
     let m = load_model(&a.model)?;
     summary(&a.model, &m);
     if let Some(plot) = &a.plot {
-        check_not_input(plot, &[&a.model])?;
+        check_output(plot, &[&a.model])?;
         write_atomic(plot, variance_svg(&m).as_bytes())?;
         say!("wrote {}", plot.display());
     }

@@ -2,7 +2,7 @@
 //! inspect it, sample, project, learn and apply attribute directions.
 
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_output, write_atomic};
 use anyhow::Result;
 use clap::Subcommand;
 use morphkit::face::model_file::read_model;
@@ -113,7 +113,7 @@ pub fn check_face_inputs<'a>(
 ) -> Result<Vec<&'a Path>> {
     let mut inputs: Vec<&Path> = vec![model];
     inputs.extend(coeffs);
-    check_not_input(output, &inputs)?;
+    check_output(output, &inputs)?;
     if !sigma.is_finite() || sigma < 0.0 {
         return Err(bad_input(format!("--sigma {sigma} must be finite and ≥ 0")));
     }

@@ -1,7 +1,7 @@
 //! `morphkit face project`: a registered mesh projected onto the model.
 
 use super::{load_mesh, load_model, write_mesh_file};
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_output, write_atomic};
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 
@@ -33,13 +33,13 @@ pub struct ProjectArgs {
 pub fn project(a: ProjectArgs) -> Result<()> {
     let m = load_model(&a.model)?;
     let inputs: Vec<&Path> = vec![&a.model, &a.face];
-    check_not_input(&a.save_coeffs, &inputs)?;
+    check_output(&a.save_coeffs, &inputs)?;
     let mesh = load_mesh(&a.face)?;
     m.check_registered(&mesh, &a.face.display().to_string())?;
     let p = m.project(&mesh, a.prior)?;
     write_atomic(&a.save_coeffs, p.coefficients.to_json().as_bytes())?;
     if let Some(o) = &a.output {
-        check_not_input(o, &inputs)?;
+        check_output(o, &inputs)?;
         write_mesh_file(&p.reconstruction, o)?;
     }
     say!(

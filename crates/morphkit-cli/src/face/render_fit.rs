@@ -3,7 +3,7 @@
 
 use super::load_model;
 use crate::failure::bad_input;
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_not_input, check_output, write_atomic};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use morphkit::face::fit::rerender::transfer_colors;
@@ -45,7 +45,7 @@ pub fn render_fit(a: &FitRender, view: &crate::render::View) -> Result<()> {
     inputs.extend(a.attribute);
     inputs.extend(a.composite);
     inputs.extend(a.texture_map);
-    check_not_input(a.output, &inputs)?;
+    check_output(a.output, &inputs)?;
     if a.texture_map.is_some() && a.texture == TextureArg::Model {
         return Err(bad_input(
             "--texture-map with --texture model: the map is the photo's texture; drop one",

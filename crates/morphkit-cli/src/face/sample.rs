@@ -2,7 +2,7 @@
 //! one or given coefficients — as a mesh or an image.
 
 use super::{check_face_inputs, coefficients, load_model, write_mesh_file};
-use crate::output::{check_not_input, write_atomic};
+use crate::output::{check_output, write_atomic};
 use anyhow::Result;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -111,7 +111,7 @@ pub fn sample(a: SampleArgs) -> Result<()> {
     write_mesh_file(&face, &a.output)?;
     let made = t1.elapsed().as_secs_f64();
     if let Some(p) = &a.save_coeffs {
-        check_not_input(p, &inputs)?;
+        check_output(p, &inputs)?;
         write_atomic(p, c.to_json().as_bytes())?;
     }
     say!(

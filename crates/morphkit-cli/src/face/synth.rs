@@ -51,6 +51,7 @@ pub fn synth(a: SynthArgs) -> Result<()> {
         &format!("--count {}", a.count),
         a.count as u128 * per_face as u128,
     )?;
+    crate::output::check_writable_folder(&a.output)?;
     let t = Instant::now();
     std::fs::create_dir_all(&a.output)
         .with_context(|| format!("cannot create '{}'", a.output.display()))?;
@@ -74,13 +75,19 @@ pub fn synth(a: SynthArgs) -> Result<()> {
         &a.output.join("labels.csv"),
         labels_csv(&names, &labels).as_bytes(),
     )?;
+    // Faces of an earlier, bigger population would mix with this one in `face build`.
+    let stale = crate::output::remove_stale(&a.output, a.count, ("face_", ".ply"), face_file_name)?;
     say!(
-        "wrote {} synthetic faces ({} vertices, {} triangles each) and labels.csv to {} in {:.2} s",
+        "wrote {} synthetic faces ({} vertices, {} triangles each) and labels.csv to {} in {:.2} s{}",
         a.count,
         g.num_vertices(),
         g.triangles().len(),
         a.output.display(),
-        t.elapsed().as_secs_f64()
+        t.elapsed().as_secs_f64(),
+        match stale {
+            0 => String::new(),
+            n => format!(" (and removed {n} faces of an earlier, bigger population)"),
+        }
     );
     Ok(())
 }
