@@ -5,7 +5,8 @@
 //! Minimises, over α, γ, β and per photo the camera ρ and the light,
 //!
 //! E = Σ_photos (N_pix / n) Σ_samples w_s ‖I_model(s) − I_photo(P(x_s))‖² / σ_I²
-//!   + λ·Σ_landmarks ‖P(x_l) − y_l‖² / σ_l² + W·(‖α‖² + ‖γ‖²) + W_β·‖β‖²,
+//!   + λ·Σ_landmarks ‖P(x_l) − y_l‖² / σ_l² + W·(‖α‖² + ‖γ‖²) + W_β·‖β‖²
+//!   + Σ_photos ‖ρ − ρ̄‖² / σ_ρ²,
 //!
 //! where a sample s is a face vertex that the z-buffer of the current fit shows and that faces
 //! the camera (more than 17° off grazing); I_model(s) = A(β)·(a + L·max(0, ⟨R n_s, l⟩)) per
@@ -17,7 +18,9 @@
 //! face get no weight: Tukey's biweight w_s at 4.685 robust standard deviations (1.4826 × the
 //! median residual). The
 //! landmarks of stage 1 stay in E (contour landmarks at their last vertices) and hold the
-//! fit where the image says little.
+//! fit where the image says little. ρ are the ambient and directed intensities (per channel)
+//! and ρ̄ the light fit's: albedo and light share a scale and a colour cast, and without this
+//! prior a photo the model cannot explain drives the light dim and the albedo past 1.
 //!
 //! **Gradients are analytic**: the chain rule through the illumination (∂/∂a, ∂/∂L, the light
 //! direction in its tangent plane, ∂/∂β through the albedo), through the normal (∂n/∂α, ∂n/∂γ
@@ -52,6 +55,9 @@ use crate::random::Rng;
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 
+/// Tukey's constant, in robust standard deviations (1.4826 × the median residual).
+const TUKEY_C: f64 = 4.685;
+
 /// Parameters of one photo's light in Jacobians: ambient (3), directed intensity (3), the
 /// direction's two tangent components.
 pub const LIGHT_PARAMS: usize = 8;
@@ -74,6 +80,10 @@ pub struct ImageFitOptions {
     pub prior: f64,
     /// W_β, the prior weight on β. Default 1.
     pub color_prior: f64,
+    /// σ_ρ of the prior that keeps each photo's ambient and directed intensities (per
+    /// channel) near the light fit's: albedo and light share a scale and a colour cast that
+    /// the photo alone does not tell apart. Default 0.1.
+    pub light_sigma: f64,
     /// Pyramid levels at most. Default 3.
     pub levels: usize,
     /// Seed of the sample draws.
@@ -89,6 +99,7 @@ impl Default for ImageFitOptions {
             landmark_weight: 1.0,
             prior: 1.0,
             color_prior: 1.0,
+            light_sigma: 0.1,
             levels: 3,
             seed: 1,
         }
@@ -154,6 +165,7 @@ pub fn fit_image(
         ("landmark weight", options.landmark_weight),
         ("prior weight", options.prior),
         ("colour prior weight", options.color_prior),
+        ("light prior σ", options.light_sigma),
     ] {
         if !(v.is_finite() && v >= 0.0) {
             return Err(FaceError::Invalid(format!(
@@ -249,6 +261,8 @@ struct Problem<'a, 'm> {
     ring: Vec<u32>,
     /// σ_I per photo.
     sigma: Vec<f64>,
+    /// The lights the fit starts from (ρ̄ of the light prior).
+    light_start: Vec<Light>,
 }
 
 impl<'a, 'm> Problem<'a, 'm> {
@@ -301,6 +315,7 @@ impl<'a, 'm> Problem<'a, 'm> {
             ring_start: count,
             ring,
             sigma: vec![1.0; views.len()],
+            light_start: start.lights.clone(),
         }
     }
 
@@ -407,8 +422,8 @@ impl<'a, 'm> Problem<'a, 'm> {
                 .collect();
             let mut sorted = residuals.clone();
             sorted.sort_by(f64::total_cmp);
-            // Tukey's biweight at 4.685 robust standard deviations (1.4826 × the median).
-            let c = (4.685 * 1.4826 * sorted[sorted.len() / 2]).max(1e-3);
+            // Tukey's biweight at TUKEY_C robust standard deviations (1.4826 × the median).
+            let c = (TUKEY_C * 1.4826 * sorted[sorted.len() / 2]).max(1e-3);
             out.extend(
                 candidates
                     .iter()
@@ -471,6 +486,31 @@ impl<'a, 'm> Problem<'a, 'm> {
         let sq = |x: &[f64]| x.iter().map(|a| a * a).sum::<f64>();
         e + self.options.prior * (sq(&state.shape) + sq(&state.expression))
             + self.options.color_prior * sq(&state.color)
+            + self.light_prior(state)
+    }
+
+    /// Σ (ρ − ρ̄)²/σ_ρ² over the ambient and directed intensities of every photo.
+    fn light_prior(&self, state: &FitState) -> f64 {
+        let w = self.light_weight();
+        state
+            .lights
+            .iter()
+            .zip(&self.light_start)
+            .map(|((a, l, _), (a0, l0, _))| {
+                (0..3)
+                    .map(|c| (a[c] - a0[c]).powi(2) + (l[c] - l0[c]).powi(2))
+                    .sum::<f64>()
+            })
+            .sum::<f64>()
+            * w
+    }
+
+    fn light_weight(&self) -> f64 {
+        if self.options.light_sigma > 0.0 {
+            1.0 / self.options.light_sigma.powi(2)
+        } else {
+            0.0
+        }
     }
 
     /// The residual vector's rows and Jacobian (weights applied) at `state`.
@@ -634,6 +674,18 @@ impl<'a, 'm> Problem<'a, 'm> {
         for i in 0..active.color {
             h[(cc + i, cc + i)] += self.options.color_prior;
             g[(cc + i, 0)] += self.options.color_prior * state.color[i];
+        }
+        let wl = self.light_weight();
+        for (view, ((a, l, _), (a0, l0, _))) in
+            state.lights.iter().zip(&self.light_start).enumerate()
+        {
+            let lc = active.light_col(view);
+            for c in 0..3 {
+                h[(lc + c, lc + c)] += wl;
+                g[(lc + c, 0)] += wl * (a[c] - a0[c]);
+                h[(lc + 3 + c, lc + 3 + c)] += wl;
+                g[(lc + 3 + c, 0)] += wl * (l[c] - l0[c]);
+            }
         }
         let cols = active.cols();
         for _ in 0..6 {
