@@ -27,10 +27,10 @@ use std::path::{Path, PathBuf};
 #[derive(clap::Args)]
 #[command(after_help = "\
 Examples:
-  morphkit face fit examples/data/face_model.safetensors examples/data/grace_hopper.jpg -o fit.json --overlay check.png --texture-map map.png
-  morphkit face fit examples/data/face_model.safetensors examples/data/grace_hopper.jpg --landmarks examples/data/grace_hopper.pts --landmark-map ibug68 --stage landmarks -o fit68.json
-  morphkit face fit examples/data/face_model.safetensors --image examples/data/grace_hopper.jpg --landmarks examples/data/grace_hopper_468.pts --image examples/data/grace_hopper.jpg --landmarks examples/data/grace_hopper.pts -o two.json
-  morphkit face render examples/data/face_model.safetensors --fit fit.json --yaw 30 --composite examples/data/grace_hopper.jpg -o turned.png
+  morphkit face fit examples/data/face_model.safetensors examples/data/astronaut.jpg -o fit.json --overlay check.png --texture-map map.png
+  morphkit face fit examples/data/face_model.safetensors examples/data/astronaut.jpg --landmarks examples/data/astronaut.pts --landmark-map ibug68 --stage landmarks -o fit68.json
+  morphkit face fit examples/data/face_model.safetensors --image examples/data/astronaut.jpg --landmarks examples/data/astronaut.pts --image examples/data/astronaut.jpg -o two.json
+  morphkit face render examples/data/face_model.safetensors --fit fit.json --yaw 30 --composite examples/data/astronaut.jpg -o turned.png
   morphkit face render examples/data/face_model.safetensors --fit fit.json --texture-map map.png -o mapped.png
 
 Without --landmarks the landmarks are found in the photo (morphkit landmarks). A fit whose
