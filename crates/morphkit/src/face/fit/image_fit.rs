@@ -4,7 +4,7 @@
 //!
 //! Minimises, over α, γ, β and per photo the camera ρ and the light,
 //!
-//! E = Σ_photos (N_pix / n) Σ_samples w_s ‖I_model(s) − I_photo(P(x_s))‖² / σ_I²
+//! E = Σ_photos (N_pix / n) Σ_samples w_s (‖I_model(s) − I_photo(P(x_s))‖² + ‖d(A_s)‖²) / σ_I²
 //!   + λ·Σ_landmarks ‖P(x_l) − y_l‖² / σ_l² + W·(‖α‖² + ‖γ‖²) + W_β·‖β‖²
 //!   + Σ_photos ‖ρ − ρ̄‖² / σ_ρ²,
 //!
@@ -13,14 +13,22 @@
 //! channel, the model's albedo at the vertex under ambient a and one directed light (L, l)
 //! (the illumination of [`super::light_fit`]), with n_s the vertex's area-weighted normal;
 //! I_photo is the photo sampled bilinearly. The samples are drawn at random each iteration,
-//! n of them per photo, and stand for the N_pix pixels the face covers, as the random
-//! triangles of Blanz & Vetter's stochastic descent do; hair, glasses or background over the
-//! face get no weight: Tukey's biweight w_s at 4.685 robust standard deviations (1.4826 × the
+//! n of them per photo, each vertex with probability in proportion to the image area it
+//! stands for (a third of its visible triangles'), and stand for the N_pix pixels the face
+//! covers, as the random triangles of Blanz & Vetter's stochastic descent, drawn by area,
+//! do (a model with no more than n visible vertices uses them all, weighted by area). Drawn
+//! uniformly, a mesh that is dense at the eyes and lips (MediaPipe's) would fit the colour and
+//! light to the eyes, brows and glasses and leave the cheeks too dark. Hair, glasses or
+//! background over the face get no weight: Tukey's biweight w_s at 4.685 robust standard deviations (1.4826 × the
 //! median residual). The
 //! landmarks of stage 1 stay in E (contour landmarks at their last vertices) and hold the
 //! fit where the image says little. ρ are the ambient and directed intensities (per channel)
-//! and ρ̄ the light fit's: albedo and light share a scale and a colour cast, and without this
-//! prior a photo the model cannot explain drives the light dim and the albedo past 1.
+//! and ρ̄ the light fit's. Albedo and light share a scale and a colour cast that the photo
+//! alone does not tell apart, and a photo the model cannot explain drives the light dim and
+//! the albedo past 1 (a grey or white face under any other light): d(A_s), the distance of
+//! the sample's albedo outside [0, 1] per channel, costs as much as a colour residual of the
+//! same size, with the same weight, so the light cannot dim below what the brightest skin
+//! needs. (The prior on ρ alone, Σ 1/σ_ρ², is far too weak against N_pix / σ_I².)
 //!
 //! **Gradients are analytic**: the chain rule through the illumination (∂/∂a, ∂/∂L, the light
 //! direction in its tangent plane, ∂/∂β through the albedo), through the normal (∂n/∂α, ∂n/∂γ
@@ -234,7 +242,15 @@ impl Active {
     }
 }
 
-/// One sample: a vertex of one photo, with its weight (Tukey weight × N_pix / n / σ_I²).
+/// What a photo shows of the face: visible, facing vertices, their areas, pixels covered.
+struct Candidates {
+    ids: Vec<u32>,
+    area: Vec<f64>,
+    covered: usize,
+}
+
+/// One sample: a vertex of one photo, with its weight (Tukey weight × the pixels it stands
+/// for / σ_I²).
 #[derive(Clone, Copy, Debug)]
 struct Sample {
     view: usize,
@@ -319,28 +335,34 @@ impl<'a, 'm> Problem<'a, 'm> {
         }
     }
 
-    /// Per photo, the RMS residual (per channel) of the visible vertices at `state`, ≥ 0.01.
+    /// Per photo, the RMS residual (per channel, over the face's pixels: each visible vertex
+    /// weighted by its area) at `state`, ≥ 0.01.
     fn start_sigma(&self, state: &FitState) -> Vec<f64> {
         let geo = self.geometry(state);
         (0..self.views.len())
             .map(|view| {
-                let (sum, n) = self
-                    .candidates(state, &geo, view)
-                    .0
+                let seen = self.candidates(state, &geo, view);
+                let (sum, total) = seen
+                    .ids
                     .iter()
-                    .map(|&v| {
+                    .zip(&seen.area)
+                    .map(|(&v, &a)| {
                         let r = self.residual(state, &geo, view, v, 0);
-                        dot(r, r)
+                        (a * dot(r, r), 3.0 * a)
                     })
-                    .fold((0.0, 0usize), |(s, n), r| (s + r, n + 3));
-                (sum / n.max(1) as f64).sqrt().max(0.01)
+                    .fold((0.0, 0.0), |(s, n), (r, a)| (s + r, n + a));
+                if total > 0.0 {
+                    (sum / total).sqrt().max(0.01)
+                } else {
+                    0.01
+                }
             })
             .collect()
     }
 
-    /// The vertices of photo `view` that its z-buffer shows, facing the camera, and the
-    /// pixels the face covers.
-    fn candidates(&self, state: &FitState, geo: &Geometry, view: usize) -> (Vec<u32>, usize) {
+    /// The vertices of photo `view` that its z-buffer shows, facing the camera, with the
+    /// image area each stands for (> 0), and the pixels the face covers.
+    fn candidates(&self, state: &FitState, geo: &Geometry, view: usize) -> Candidates {
         let photo = self.views[view].photo;
         let seen = vertex_views(
             &geo.positions,
@@ -350,11 +372,16 @@ impl<'a, 'm> Problem<'a, 'm> {
             photo.width,
             photo.height,
         );
-        let ids = (0..seen.visible.len())
-            .filter(|&i| seen.visible[i] && seen.cos_view[i] > MIN_COS_VIEW)
+        let ids: Vec<u32> = (0..seen.visible.len())
+            .filter(|&i| seen.visible[i] && seen.cos_view[i] > MIN_COS_VIEW && seen.area[i] > 0.0)
             .map(|i| i as u32)
             .collect();
-        (ids, seen.covered)
+        let area = ids.iter().map(|&i| seen.area[i as usize]).collect();
+        Candidates {
+            ids,
+            area,
+            covered: seen.covered,
+        }
     }
 
     /// The number of pyramid levels every photo has.
@@ -395,27 +422,44 @@ impl<'a, 'm> Problem<'a, 'm> {
         }
     }
 
-    /// n random visible, facing vertices per photo, with Tukey weights of their residuals.
+    /// n samples per photo of its visible, facing vertices, each drawn with probability in
+    /// proportion to its area (all of them, weighted by area, when there are no more than n),
+    /// so that the samples stand for the face's pixels; with Tukey weights of their residuals.
     fn draw_samples(&self, state: &FitState, level: usize, rng: &mut Rng) -> Vec<Sample> {
         let geo = self.geometry(state);
         let mut out = Vec::new();
         for view in 0..self.views.len() {
-            let (mut candidates, covered) = self.candidates(state, &geo, view);
-            let n = self.options.samples.max(1).min(candidates.len());
-            let total = candidates.len();
-            for i in 0..n {
-                let j = i + (rng.uniform() * (total - i) as f64) as usize;
-                candidates.swap(i, j.min(total - 1));
-            }
-            candidates.truncate(n);
-            if n == 0 {
+            let seen = self.candidates(state, &geo, view);
+            let total_area: f64 = seen.area.iter().sum();
+            if seen.ids.is_empty() || total_area <= 0.0 {
                 continue;
             }
-            let pixels = covered as f64 / (1u64 << (2 * level)) as f64;
-            let scale = pixels / n as f64 / self.sigma[view].powi(2);
-            let residuals: Vec<f64> = candidates
+            let pixels = seen.covered as f64 / (1u64 << (2 * level)) as f64;
+            let scale = pixels / self.sigma[view].powi(2);
+            let n = self.options.samples.max(1);
+            // (vertex, its share of the pixels).
+            let drawn: Vec<(u32, f64)> = if seen.ids.len() <= n {
+                seen.ids
+                    .iter()
+                    .zip(&seen.area)
+                    .map(|(&v, &a)| (v, a / total_area))
+                    .collect()
+            } else {
+                let mut cumulative = seen.area.clone();
+                for i in 1..cumulative.len() {
+                    cumulative[i] += cumulative[i - 1];
+                }
+                (0..n)
+                    .map(|_| {
+                        let t = rng.uniform() * total_area;
+                        let i = cumulative.partition_point(|&c| c <= t);
+                        (seen.ids[i.min(seen.ids.len() - 1)], 1.0 / n as f64)
+                    })
+                    .collect()
+            };
+            let residuals: Vec<f64> = drawn
                 .iter()
-                .map(|&vertex| {
+                .map(|&(vertex, _)| {
                     let r = self.residual(state, &geo, view, vertex, level);
                     dot(r, r).sqrt()
                 })
@@ -425,13 +469,13 @@ impl<'a, 'm> Problem<'a, 'm> {
             // Tukey's biweight at TUKEY_C robust standard deviations (1.4826 × the median).
             let c = (TUKEY_C * 1.4826 * sorted[sorted.len() / 2]).max(1e-3);
             out.extend(
-                candidates
+                drawn
                     .iter()
                     .zip(&residuals)
-                    .map(|(&vertex, &r)| Sample {
+                    .map(|(&(vertex, share), &r)| Sample {
                         view,
                         vertex,
-                        weight: scale * (1.0 - (r / c).powi(2)).max(0.0).powi(2),
+                        weight: scale * share * (1.0 - (r / c).powi(2)).max(0.0).powi(2),
                     }),
             );
         }
@@ -471,7 +515,8 @@ impl<'a, 'm> Problem<'a, 'm> {
             .iter()
             .map(|s| {
                 let r = self.residual(state, &geo, s.view, s.vertex, level);
-                s.weight * dot(r, r)
+                let x = albedo(self.model, s.vertex as usize, &state.color).map(out_of_range);
+                s.weight * (dot(r, r) + dot(x, x))
             })
             .sum();
         let basis = self.basis(state);
@@ -530,7 +575,9 @@ impl<'a, 'm> Problem<'a, 'm> {
             .chain((0..active.expression).map(|i| k + i))
             .collect();
         let landmark_rows: usize = self.views.iter().map(|v| 2 * v.points.len()).sum();
-        let rows = 3 * samples.len() + landmark_rows;
+        // Per sample: three colour rows, then (below them) three rows of the albedo's
+        // distance outside [0, 1]; then the landmarks.
+        let rows = 6 * samples.len() + landmark_rows;
         let cols = active.cols();
         let mut j = Mat::<f64>::zeros(rows, cols);
         let mut r = Mat::<f64>::zeros(rows, 1);
@@ -621,9 +668,18 @@ impl<'a, 'm> Problem<'a, 'm> {
                 for (col, (b, dn)) in columns.iter().enumerate() {
                     j[(row, col)] = w * (k_light * dn - dot(gx, *b));
                 }
+                let bound = 3 * samples.len() + row;
+                let x = out_of_range(alb[c]);
+                r[(bound, 0)] = w * x;
+                if x != 0.0 {
+                    for i in 0..active.color {
+                        j[(bound, cc + i)] =
+                            w * color.sigma[i] * color.basis[i * cd + 3 * v + c] as f64;
+                    }
+                }
             }
         }
-        let mut row = 3 * samples.len();
+        let mut row = 6 * samples.len();
         for (view, v) in self.views.iter().enumerate() {
             let cam = &state.cameras[view];
             let w = self.options.landmark_weight.sqrt() / v.sigma_px;
@@ -741,6 +797,15 @@ fn stepped(state: &FitState, delta: &[f64], active: &Active) -> FitState {
     next
 }
 
+/// How far an albedo lies outside [0, 1] (signed; 0 inside).
+fn out_of_range(a: f64) -> f64 {
+    if a > 1.0 {
+        a - 1.0
+    } else {
+        a.min(0.0)
+    }
+}
+
 /// Two unit vectors that span the plane orthogonal to the unit vector `l`.
 fn tangents(l: [f64; 3]) -> [[f64; 3]; 2] {
     let axis = if l[0].abs() < 0.9 {
@@ -795,14 +860,15 @@ pub(crate) mod check {
     //! Access for the gradient test in `super::super::tests`.
     use super::*;
 
-    /// The analytic Jacobian of the image rows against central differences of the residual
-    /// for every parameter; returns the worst relative difference.
+    /// The analytic Jacobian of the image rows (colour and albedo bound) against central
+    /// differences of the residual for every parameter; returns the worst relative
+    /// difference and how many albedo-bound rows are active.
     pub(crate) fn worst_gradient_error(
         model: &FaceModel,
         views: &[ImageView],
         state: &FitState,
         samples: usize,
-    ) -> f64 {
+    ) -> (f64, usize) {
         let options = ImageFitOptions {
             samples,
             ..Default::default()
@@ -826,6 +892,10 @@ pub(crate) mod check {
                     let r = p.residual(s, &geo, smp.view, smp.vertex, 0);
                     r.map(|x| x * smp.weight.sqrt())
                 })
+                .chain(drawn.iter().flat_map(|smp| {
+                    albedo(model, smp.vertex as usize, &s.color)
+                        .map(|a| out_of_range(a) * smp.weight.sqrt())
+                }))
                 .collect()
         };
         let base = rows_of(state);
@@ -848,6 +918,10 @@ pub(crate) mod check {
                 worst = worst.max((fd - j[(i, col)]).abs() / scale);
             }
         }
-        worst
+        let bound_rows = base[3 * drawn.len()..]
+            .iter()
+            .filter(|&&x| x != 0.0)
+            .count();
+        (worst, bound_rows)
     }
 }

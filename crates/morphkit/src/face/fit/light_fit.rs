@@ -12,8 +12,11 @@
 //! 2. the colour coefficients, (JᵀWJ/σ² + W_prior·I) β = JᵀW(I − shade·T̄)/σ² with
 //!    J = shade · ρᵢtᵢ — the prior in standard deviations, σ the photometric noise.
 //!
-//! Vertices seen at a grazing angle (> 73°) are left out. Samples are weighted by a Huber weight of their residual (scale 1.5 × the median absolute
-//! residual), so hair, glasses and background over the face move the fit little. At most
+//! Vertices seen at a grazing angle (> 73°) are left out. Each vertex counts for the image
+//! area it stands for ([`VertexViews::area`], scaled to mean 1), so that the sums run over
+//! the face's pixels and not over a mesh that is denser at the eyes and lips; and by a Huber
+//! weight of its residual (scale 1.5 × the median absolute residual), so hair, glasses and
+//! background over the face move the fit little. At most
 //! `max_samples` vertices take part (an even subset): O(samples · k²) per round.
 
 use super::photo::Photo;
@@ -107,7 +110,16 @@ pub fn fit_light_and_color(
         .num_components()
         .min(options.components.unwrap_or(usize::MAX));
     let mut beta = vec![0.0; kc];
-    let mut weights = vec![1.0; samples.len()];
+    // Each vertex counts for the pixels it stands for (mean 1): MediaPipe's mesh, dense at
+    // the eyes and lips, would otherwise fit the light and colour to the eyes and lips.
+    let area = relative_areas(
+        &samples
+            .iter()
+            .map(|s| views.area[s.vertex])
+            .collect::<Vec<_>>(),
+    );
+    let mut robust = vec![1.0; samples.len()];
+    let mut weights = area.clone();
     let mut light = ([0.3; 3], [0.7; 3], [0.0, 0.0, 1.0]);
     for _ in 0..options.rounds.max(1) {
         let albedos: Vec<[f64; 3]> = samples
@@ -133,15 +145,19 @@ pub fn fit_light_and_color(
         let mut sorted = res.clone();
         sorted.sort_by(f64::total_cmp);
         let scale = (1.5 * sorted[sorted.len() / 2]).max(1e-4);
-        for (w, r) in weights.iter_mut().zip(&res) {
+        for (w, r) in robust.iter_mut().zip(&res) {
             *w = if *r <= scale { 1.0 } else { scale / r };
+        }
+        for ((w, a), h) in weights.iter_mut().zip(&area).zip(&robust) {
+            *w = a * h;
         }
     }
     let rms = (samples
         .iter()
-        .map(|s| {
+        .zip(&area)
+        .map(|(s, a)| {
             let m = shaded(albedo(model, s.vertex, &beta), s.normal, light);
-            (0..3).map(|c| (m[c] - s.observed[c]).powi(2)).sum::<f64>()
+            a * (0..3).map(|c| (m[c] - s.observed[c]).powi(2)).sum::<f64>()
         })
         .sum::<f64>()
         / (3 * samples.len()) as f64)
@@ -166,8 +182,20 @@ pub fn illumination_of((ambient, intensity, direction): Light) -> Illumination {
     }
 }
 
-/// The RMS colour difference model − photo (colour units) over all vertices the photo shows
-/// at less than a grazing angle, with colour coefficients `beta` under `light`.
+/// `areas` scaled to mean 1 (all 1 when they sum to 0).
+pub(crate) fn relative_areas(areas: &[f64]) -> Vec<f64> {
+    let sum: f64 = areas.iter().sum();
+    if sum > 0.0 && sum.is_finite() {
+        let f = areas.len() as f64 / sum;
+        areas.iter().map(|a| a * f).collect()
+    } else {
+        vec![1.0; areas.len()]
+    }
+}
+
+/// The RMS colour difference model − photo (colour units) over the pixels of the vertices
+/// the photo shows at less than a grazing angle (each vertex weighted by its area), with
+/// colour coefficients `beta` under `light`.
 pub fn photometric_rms(
     model: &FaceModel,
     views: &VertexViews,
@@ -175,7 +203,7 @@ pub fn photometric_rms(
     beta: &[f64],
     light: Light,
 ) -> f64 {
-    let (mut sum, mut n) = (0.0, 0usize);
+    let (mut sum, mut total) = (0.0, 0.0);
     for i in 0..views.visible.len() {
         if !(views.visible[i] && views.cos_view[i] > MIN_COS_VIEW) {
             continue;
@@ -183,11 +211,16 @@ pub fn photometric_rms(
         let [x, y] = views.pixel[i];
         if let Some(o) = photo.sample(x, y) {
             let m = shaded(albedo(model, i, beta), views.normal[i], light);
-            sum += (0..3).map(|c| (m[c] - o[c] as f64).powi(2)).sum::<f64>();
-            n += 3;
+            let a = views.area[i];
+            sum += a * (0..3).map(|c| (m[c] - o[c] as f64).powi(2)).sum::<f64>();
+            total += 3.0 * a;
         }
     }
-    (sum / n.max(1) as f64).sqrt()
+    if total > 0.0 {
+        (sum / total).sqrt()
+    } else {
+        0.0
+    }
 }
 
 /// A = T̄ + Σ βᵢρᵢtᵢ at vertex `v`.

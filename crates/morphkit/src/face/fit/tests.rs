@@ -448,7 +448,10 @@ fn image_fit_gradients_match_finite_differences() {
         let state = FitState {
             shape: truth.shape.iter().map(|a| 0.7 * a + 0.1).collect(),
             expression: Vec::new(),
-            color: truth.color.iter().map(|b| 0.5 * b - 0.2).collect(),
+            // The first component far out, so that some albedos leave [0, 1].
+            color: (truth.color.iter().enumerate())
+                .map(|(i, b)| 0.5 * b - 0.2 + if i == 0 { 6.0 } else { 0.0 })
+                .collect(),
             cameras: vec![camera.stepped(&[0.02, -0.01, 0.03, 0.01, 0.4, -0.3])],
             lights: vec![(
                 [0.25, 0.3, 0.3],
@@ -456,12 +459,65 @@ fn image_fit_gradients_match_finite_differences() {
                 crate::geom::vec3::normalize([0.3, 0.5, 1.0]),
             )],
         };
-        let worst = image_fit::check::worst_gradient_error(m, &[view], &state, 200);
+        let (worst, bound_rows) = image_fit::check::worst_gradient_error(m, &[view], &state, 200);
+        assert!(
+            bound_rows > 20,
+            "{model:?}: {bound_rows} albedo-bound rows active"
+        );
         assert!(
             worst < 1e-4,
             "{model:?}: worst relative gradient error {worst:.2e}"
         );
     }
+}
+
+/// Mean distance between the fit's vertices and the truth's after a similarity alignment.
+fn vertex_error(m: &FaceModel, fit: &FaceFit, truth: &crate::mesh::Mesh) -> f64 {
+    let mesh = m.instance(&fit.coefficients).unwrap();
+    let s = crate::face::procrustes::similarity_fit(&mesh.positions, &truth.positions);
+    mesh.positions
+        .iter()
+        .zip(&truth.positions)
+        .map(|(p, q)| crate::geom::vec3::norm(crate::geom::vec3::sub(s.apply(*p), *q)))
+        .sum::<f64>()
+        / mesh.positions.len() as f64
+}
+
+/// The RMS colour difference (0–1) between the fit drawn with its camera and light and the
+/// photo, over the pixels the true face covers seen by its `camera`.
+fn rerender_rms(
+    m: &FaceModel,
+    fit: &FaceFit,
+    photo: &Photo,
+    truth: &crate::mesh::Mesh,
+    camera: FitCamera,
+) -> f64 {
+    let view = ViewFit {
+        camera,
+        ..fit.views[0].clone()
+    };
+    let covered = rerender(truth, &view, &Rerender::default())
+        .unwrap()
+        .buffers
+        .triangle;
+    let face = m.instance(&fit.coefficients).unwrap();
+    let drawn = rerender(&face, &fit.views[0], &Rerender::default())
+        .unwrap()
+        .image;
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (i, &t) in covered.iter().enumerate() {
+        if t == crate::render::NO_TRIANGLE {
+            continue;
+        }
+        let (x, y) = (i % photo.width, i / photo.width);
+        let o = photo.sample(x as f64, y as f64).unwrap();
+        for c in 0..3 {
+            let d = drawn.data[drawn.channels * i + c] as f64 / 255.0 - o[c] as f64;
+            sum += d * d;
+        }
+        n += 3;
+    }
+    (sum / n as f64).sqrt()
 }
 
 #[test]
@@ -490,27 +546,21 @@ fn analysis_by_synthesis_improves_on_the_landmark_fit() {
     assert_eq!(full.stages.len(), 3);
     assert_eq!(full.stages[2].name, "analysis-by-synthesis");
     let truth_mesh = m.instance(&truth).unwrap();
-    let error = |fit: &FaceFit| {
-        let mesh = m.instance(&fit.coefficients).unwrap();
-        let s = crate::face::procrustes::similarity_fit(&mesh.positions, &truth_mesh.positions);
-        mesh.positions
-            .iter()
-            .zip(&truth_mesh.positions)
-            .map(|(p, q)| crate::geom::vec3::norm(crate::geom::vec3::sub(s.apply(*p), *q)))
-            .sum::<f64>()
-            / mesh.positions.len() as f64
-    };
-    let (e1, e2) = (error(&stage1), error(&full));
-    let (p1, p2) = (
-        stage1.views[0].photometric_rms,
-        full.views[0].photometric_rms,
+    let (e1, e2) = (
+        vertex_error(m, &stage1, &truth_mesh),
+        vertex_error(m, &full, &truth_mesh),
+    );
+    // Not the fits' own photometric_rms: each is over the vertices its own fit shows.
+    let (r1, r2) = (
+        rerender_rms(m, &stage1, &photo, &truth_mesh, camera),
+        rerender_rms(m, &full, &photo, &truth_mesh, camera),
     );
     eprintln!(
-        "vertex error {e1:.4} → {e2:.4}; photometric RMS {p1:.4} → {p2:.4}; landmarks {:.2} → {:.2} px; losses {:?}",
+        "vertex error {e1:.4} → {e2:.4}; re-render RMS {r1:.4} → {r2:.4}; landmarks {:.2} → {:.2} px; losses {:?}",
         stage1.views[0].landmark_error.rms_px, full.views[0].landmark_error.rms_px, full.stages[2].losses
     );
     assert!(e2 < 0.8 * e1, "vertex error {e1} → {e2}");
-    assert!(p2 < 0.7 * p1, "photometric RMS {p1} → {p2}");
+    assert!(r2 < 0.9 * r1, "re-render RMS {r1} → {r2}");
     assert!(full.views[0].landmark_error.rms_px < 3.0);
 }
 
@@ -571,4 +621,82 @@ fn texture_map_inverts_a_known_illumination() {
         .find(|&t| map.from_photo[t] == 0.0 && mean_map.from_photo[t] == 0.0)
         .expect("a hidden texel");
     assert_eq!(map.rgb[hidden], mean_map.rgb[hidden]);
+}
+
+#[test]
+fn analysis_by_synthesis_recovers_ten_faces_in_different_poses_and_lights() {
+    let m = model();
+    let corr = LandmarkMap::MediaPipe468.resolve(m, 468).unwrap();
+    let (mut before, mut after) = ([0.0; 2], [0.0; 2]);
+    for k in 0..10 {
+        let truth = m.sample(100 + k, 1.0);
+        let f = k as f64;
+        let mut camera = true_camera(CameraModel::Orthographic { scale: 25.0 });
+        camera.rotation = Pose::from_euler_deg(-30.0 + 6.0 * f, 10.0 - 2.0 * f, 3.0).rotation;
+        let light = (
+            [0.2 + 0.03 * f, 0.3, 0.3],
+            [0.6, 0.65, 0.7 - 0.02 * f],
+            crate::geom::vec3::normalize([-0.4 + 0.1 * f, 0.3, 1.0]),
+        );
+        let (photo, points) = photo_of(m, &truth, camera, light, 1.5);
+        let input = FitInput {
+            photo: &photo,
+            points: &points,
+            correspondences: &corr,
+        };
+        let landmarks_only = FitOptions {
+            image: None,
+            ..FitOptions::default()
+        };
+        let stage1 = fit_face(m, &[input], &landmarks_only).unwrap();
+        let full = fit_face(m, &[input], &FitOptions::default()).unwrap();
+        let truth_mesh = m.instance(&truth).unwrap();
+        let (e1, e2) = (
+            vertex_error(m, &stage1, &truth_mesh),
+            vertex_error(m, &full, &truth_mesh),
+        );
+        let (r1, r2) = (
+            rerender_rms(m, &stage1, &photo, &truth_mesh, camera),
+            rerender_rms(m, &full, &photo, &truth_mesh, camera),
+        );
+        eprintln!("face {k}: vertex error {e1:.4} → {e2:.4}, re-render RMS {r1:.4} → {r2:.4}");
+        assert!(e2 < 0.7 * e1, "face {k}: vertex error {e1} → {e2}");
+        // A face the landmarks already fit well may end a little worse in colour.
+        assert!(r2 < 1.1 * r1, "face {k}: re-render RMS {r1} → {r2}");
+        before = [before[0] + e1, before[1] + r1];
+        after = [after[0] + e2, after[1] + r2];
+    }
+    assert!(
+        after[0] < 0.3 * before[0],
+        "vertex error {before:?} → {after:?} (× 10)"
+    );
+    assert!(
+        after[1] < 0.6 * before[1],
+        "re-render RMS {before:?} → {after:?} (× 10)"
+    );
+}
+
+#[test]
+fn vertex_areas_add_up_to_the_pixels_the_face_covers() {
+    let m = model();
+    let face = m.instance(&m.sample(5, 1.0)).unwrap();
+    let normals = crate::mesh::vertex_normals::vertex_normals(&face);
+    for yaw in [0.0, 35.0] {
+        let mut camera = true_camera(CameraModel::Orthographic { scale: 25.0 });
+        camera.rotation = Pose::from_euler_deg(yaw, 0.0, 0.0).rotation;
+        let seen =
+            visibility::vertex_views(&face.positions, &normals, &m.triangles, &camera, 512, 512);
+        let sum: f64 = seen.area.iter().sum();
+        let ratio = sum / seen.covered as f64;
+        // Triangles at the silhouette with a hidden corner count in part only.
+        assert!(
+            (0.9..1.05).contains(&ratio),
+            "yaw {yaw}: Σ area / covered = {ratio}"
+        );
+        assert!(seen
+            .area
+            .iter()
+            .zip(&seen.visible)
+            .all(|(&a, &v)| v || a == 0.0));
+    }
 }

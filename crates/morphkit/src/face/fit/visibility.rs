@@ -1,6 +1,6 @@
 //! Which vertices of a fitted face the photo shows: in front in the z-buffer of the fitted
-//! camera (the renderer's rasteriser at the photo's size) and facing the camera.
-//! O(n + pixels covered).
+//! camera (the renderer's rasteriser at the photo's size) and facing the camera, and how
+//! many pixels each stands for. O(n + triangles + pixels covered).
 
 use super::camera::{CameraModel, FitCamera};
 use crate::geom::vec3::dot;
@@ -14,6 +14,11 @@ pub struct VertexViews {
     pub normal: Vec<[f64; 3]>,
     pub cos_view: Vec<f64>,
     pub visible: Vec<bool>,
+    /// The image area (pixels²) each visible vertex stands for: a third of the projected
+    /// area of each of its triangles (0 for hidden vertices). A mesh denser at the eyes and lips
+    /// (MediaPipe's) has small areas there: a sum over vertices weighted by `area` is a sum
+    /// over the face's pixels, where a plain sum over vertices is not.
+    pub area: Vec<f64>,
     /// Pixels the face covers.
     pub covered: usize,
 }
@@ -120,6 +125,7 @@ pub fn vertex_views(
         normal: Vec::with_capacity(positions.len()),
         cos_view: Vec::with_capacity(positions.len()),
         visible: Vec::with_capacity(positions.len()),
+        area: vec![0.0; positions.len()],
         covered: depth.covered(),
     };
     for (i, &p) in positions.iter().enumerate() {
@@ -130,6 +136,19 @@ pub fn vertex_views(
         out.normal.push(n);
         out.cos_view.push(cos);
         out.visible.push(cos > 0.0 && depth.shows(s));
+    }
+    for t in triangles {
+        let [a, b, c] = t.map(|v| v as usize);
+        let [pa, pb, pc] = [a, b, c].map(|v| out.pixel[v]);
+        let third =
+            ((pb[0] - pa[0]) * (pc[1] - pa[1]) - (pb[1] - pa[1]) * (pc[0] - pa[0])).abs() / 6.0;
+        if third.is_finite() {
+            for v in [a, b, c] {
+                if out.visible[v] {
+                    out.area[v] += third;
+                }
+            }
+        }
     }
     out
 }
