@@ -1,34 +1,110 @@
-//! Interpolating subdivision of a triangle mesh: every triangle is split into four at its
-//! edge midpoints, and the new edge vertices are placed by Loop's edge rule
-//! (3/8 of each edge end plus 1/8 of each opposite vertex; the plain midpoint on boundary
-//! edges), while **the old vertices keep their ids and positions** — so landmarks defined on
-//! the coarse mesh are still vertex ids of the fine one.
+//! Loop subdivision of a triangle mesh (C. Loop, "Smooth Subdivision Surfaces Based on
+//! Triangles", 1987): every triangle is split into four at its edge midpoints.
 //!
-//! Source: C. Loop, "Smooth Subdivision Surfaces Based on Triangles", 1987 (the odd-vertex
-//! rule only; moving the even vertices as Loop does would shift the landmarks).
-//! One level maps V vertices, E edges, F triangles to V + E vertices and 4F triangles, in
-//! O(F) time with a hash map of edges. The result is not C¹ like Loop's limit surface, but
-//! creases of the coarse mesh are softened at every level.
+//! - **Odd (new edge) vertices**: 3/8 of each edge end plus 1/8 of each opposite vertex; the
+//!   plain midpoint on boundary edges.
+//! - **Even (old) vertices**, in [`subdivide_smooth`] only: an interior vertex of valence n
+//!   moves to (1 − nβ)·p + β·Σ neighbours with Warren's β = 3/(8n) (3/16 for n = 3); a
+//!   boundary vertex to 3/4·p + 1/8·(its two boundary neighbours); a vertex with any other
+//!   number of boundary edges (non-manifold) stays. Repeated, this converges to Loop's limit
+//!   surface: C² except at extraordinary vertices (C¹ there), with no creases.
+//! - [`subdivide`] keeps the old vertices where they are. The result interpolates the coarse
+//!   mesh but keeps its vertices as dimples and its edges as creases at every level; it is
+//!   meant for texture coordinates, which must stay where the coarse layout put them.
+//!
+//! Both keep the old vertices' ids, so landmarks defined on the coarse mesh are vertex ids
+//! of the fine one (with [`subdivide_smooth`], on the smooth surface rather than at the
+//! coarse positions). One level maps V vertices, E edges, F triangles to V + E vertices and
+//! 4F triangles, in O(F) time with a hash map of edges. Both give the same triangles.
 //!
 //! ```
-//! use morphkit::face::subdivide::subdivide;
-//! let (p, t) = subdivide(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[[0, 1, 2]]);
-//! assert_eq!((p.len(), t.len()), (6, 4));
-//! assert_eq!(p[3], [0.5, 0.0, 0.0]); // a boundary edge: the midpoint
+//! use morphkit::face::subdivide::{subdivide, subdivide_smooth};
+//! let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+//! let (q, t) = subdivide(&p, &[[0, 1, 2]]);
+//! assert_eq!((q.len(), t.len()), (6, 4));
+//! assert_eq!(q[3], [0.5, 0.0, 0.0]); // a boundary edge: the midpoint
+//! let (r, u) = subdivide_smooth(&p, &[[0, 1, 2]]);
+//! assert_eq!(u, t);
+//! assert_eq!(r[0], [0.125, 0.125, 0.0]); // 3/4 of itself, 1/8 of each boundary neighbour
 //! ```
 
 use std::collections::HashMap;
 
-/// One level of subdivision. Vertices `0..positions.len()` are unchanged; new vertices
-/// follow in the order their edges are first met. Triangles keep their orientation.
+/// One level of interpolating subdivision: vertices `0..positions.len()` are unchanged; new
+/// vertices follow in the order their edges are first met. Triangles keep their orientation.
 ///
 /// # Panics
 /// If a triangle refers to a vertex that does not exist.
 pub fn subdivide(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let (out, tris, _) = split(positions, triangles);
+    (out, tris)
+}
+
+/// One level of Loop subdivision: as [`subdivide`], and the old vertices (ids
+/// `0..positions.len()`) move by Loop's even rule (see the module docs).
+///
+/// # Panics
+/// If a triangle refers to a vertex that does not exist.
+pub fn subdivide_smooth(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let (mut out, tris, edges) = split(positions, triangles);
+    let n = positions.len();
+    // Per old vertex: Σ neighbours, valence, Σ boundary neighbours, boundary edges.
+    let mut sum = vec![[0.0; 3]; n];
+    let mut valence = vec![0u32; n];
+    let mut boundary_sum = vec![[0.0; 3]; n];
+    let mut boundary = vec![0u32; n];
+    // In a fixed order (the hash map's is random): the same sums, to the last bit, every run.
+    let mut sorted: Vec<_> = edges
+        .iter()
+        .map(|(&k, &(_, _, count))| (k, count))
+        .collect();
+    sorted.sort_unstable();
+    for ((a, b), count) in sorted {
+        let (a, b) = (a as usize, b as usize);
+        for (v, other) in [(a, b), (b, a)] {
+            valence[v] += 1;
+            for k in 0..3 {
+                sum[v][k] += positions[other][k];
+            }
+            if count == 1 {
+                boundary[v] += 1;
+                for k in 0..3 {
+                    boundary_sum[v][k] += positions[other][k];
+                }
+            }
+        }
+    }
+    for v in 0..n {
+        let p = positions[v];
+        out[v] = match (boundary[v], valence[v]) {
+            (0, k) if k >= 3 => {
+                let beta = if k == 3 {
+                    3.0 / 16.0
+                } else {
+                    3.0 / (8.0 * k as f64)
+                };
+                let keep = 1.0 - k as f64 * beta;
+                std::array::from_fn(|c| keep * p[c] + beta * sum[v][c])
+            }
+            (2, _) => std::array::from_fn(|c| 0.75 * p[c] + 0.125 * boundary_sum[v][c]),
+            _ => p,
+        };
+    }
+    (out, tris)
+}
+
+/// Per edge (smaller id, larger id): its new vertex, up to two opposite vertices, and how
+/// many triangles have it.
+type Edges = HashMap<(u32, u32), (u32, [u32; 2], u8)>;
+
+/// The 1-to-4 split with the odd vertices placed; old vertices unchanged.
+fn split(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Edges) {
     let key = |a: u32, b: u32| (a.min(b), a.max(b));
     // Per edge: its new vertex id and the opposite vertices seen so far.
-    let mut edges: HashMap<(u32, u32), (u32, [u32; 2], u8)> =
-        HashMap::with_capacity(triangles.len() * 2);
+    let mut edges: Edges = HashMap::with_capacity(triangles.len() * 2);
     let mut next = positions.len() as u32;
     let mut mids = Vec::with_capacity(triangles.len());
     for t in triangles {
@@ -66,7 +142,7 @@ pub fn subdivide(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> (Vec<[f64; 3
         tris.push([m[2], m[1], t[2]]);
         tris.push([m[0], m[1], m[2]]);
     }
-    (out, tris)
+    (out, tris, edges)
 }
 
 #[cfg(test)]
@@ -92,5 +168,77 @@ mod tests {
             .filter(|v| (v[2] - 0.125).abs() < 1e-12)
             .count();
         assert_eq!(shared, 1);
+    }
+
+    /// A closed octahedron, subdivided smoothly again and again, tends to a smooth convex
+    /// surface: every vertex's normal agrees with its neighbours' ever more closely.
+    #[test]
+    fn smooth_subdivision_smooths_an_octahedron() {
+        let mut p = vec![
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+        ];
+        let mut t: Vec<[u32; 3]> = vec![
+            [0, 2, 4],
+            [2, 1, 4],
+            [1, 3, 4],
+            [3, 0, 4],
+            [2, 0, 5],
+            [1, 2, 5],
+            [3, 1, 5],
+            [0, 3, 5],
+        ];
+        let mut worst = Vec::new();
+        for _ in 0..4 {
+            (p, t) = subdivide_smooth(&p, &t);
+            let mesh = crate::mesh::Mesh::from_triangles(p.clone(), &t);
+            let n = crate::mesh::vertex_normals::vertex_normals(&mesh);
+            let mut w: f64 = 1.0;
+            for tri in &t {
+                for e in 0..3 {
+                    let (a, b) = (tri[e] as usize, tri[(e + 1) % 3] as usize);
+                    w = w.min(crate::geom::vec3::dot(n[a], n[b]));
+                }
+            }
+            worst.push(w);
+        }
+        // The largest angle between neighbouring normals shrinks by about 0.71 per level
+        // (60°, 43°, 30°, 21°: the rate at the six valence-4 vertices; the edge lengths
+        // halve, so the surface tends to a smooth one).
+        for k in 1..worst.len() {
+            let (a, b) = (worst[k - 1].acos(), worst[k].acos());
+            assert!(b < 0.75 * a, "level {k}: {a} → {b} rad");
+        }
+        assert!(worst[3].acos().to_degrees() < 25.0);
+        // Symmetric about the origin, and inside the octahedron (an approximating scheme).
+        assert!(p
+            .iter()
+            .all(|v| v.iter().map(|x| x.abs()).sum::<f64>() < 1.0));
+        // The old vertex 0 stays on the x axis (by symmetry) and moves inward.
+        assert!(p[0][1].abs() < 1e-12 && p[0][2].abs() < 1e-12 && p[0][0] < 1.0);
+    }
+
+    #[test]
+    fn boundary_vertices_follow_the_boundary_curve() {
+        // A fan of four triangles around vertex 0 whose rim is a square: 0 is interior
+        // (valence 4), the rim vertices are boundary vertices.
+        let p = vec![
+            [0.0, 0.0, 1.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, -1.0, 0.0],
+        ];
+        let t = [[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1]];
+        let (q, s) = subdivide_smooth(&p, &t);
+        assert_eq!(s, subdivide(&p, &t).1);
+        // Interior, valence 4: β = 3/32; (1 − 4β)·p0 + β·Σ rim = 5/8·(0, 0, 1).
+        assert!((q[0][2] - 0.625).abs() < 1e-12 && q[0][0].abs() < 1e-12);
+        // A rim corner: 3/4·(1, 0, 0) + 1/8·((0, 1, 0) + (0, −1, 0)); stays in z = 0.
+        assert_eq!(q[1], [0.75, 0.0, 0.0]);
     }
 }

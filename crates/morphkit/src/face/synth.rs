@@ -5,9 +5,10 @@
 //!
 //! The base is MediaPipe's canonical face mesh (468 vertices, 898 triangles, cm, Apache-2.0,
 //! Copyright Google LLC; embedded from `data/canonical_face.obj` with its notice), refined by
-//! [`subdivide`](super::subdivide::subdivide) (`levels` times; 3 levels give 28 881 vertices
-//! and 57 472 triangles). The 468 canonical vertices stay vertices 0–467, so MediaPipe's
-//! landmark ids are vertex ids of every synthetic face.
+//! Loop subdivision ([`subdivide_smooth`](super::subdivide::subdivide_smooth), `levels`
+//! times; 3 levels give 28 881 vertices and 57 472 triangles) into a smooth surface. The 468
+//! canonical vertices stay vertices 0–467 (moved onto that surface), so MediaPipe's landmark
+//! ids are vertex ids of every synthetic face.
 //!
 //! A face is S = S₀ + Σⱼ aⱼ dⱼ + Σₐ ℓₐ Dₐ and T = T(skin, lips, brows, eyes) + Σₐ ℓₐ Eₐ:
 //! - identity: [`IDENTITY_MODES`] displacement fields dⱼ (global width/height/depth and
@@ -38,7 +39,7 @@
 //! assert!((0.0..1.0).contains(&smile));
 //! ```
 
-use super::subdivide::subdivide;
+use super::subdivide::{subdivide, subdivide_smooth};
 use crate::mesh::{parse_mesh, Mesh, MeshFormat};
 use crate::random::Rng;
 use rayon::prelude::*;
@@ -68,11 +69,13 @@ pub fn canonical_face() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     (mesh.positions, triangles)
 }
 
-/// The canonical face subdivided `levels` times; vertices 0–467 are the canonical ones.
+/// The canonical face refined by Loop subdivision `levels` times
+/// ([`subdivide_smooth`]): a smooth surface, with vertices 0–467 the canonical ones moved
+/// onto it (for 3 levels by 1 mm on average, 3 mm at most).
 pub fn refined_face(levels: u32) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     let (mut p, mut t) = canonical_face();
     for _ in 0..levels {
-        (p, t) = subdivide(&p, &t);
+        (p, t) = subdivide_smooth(&p, &t);
     }
     (p, t)
 }
@@ -94,7 +97,8 @@ pub fn canonical_uvs() -> Vec<[f64; 2]> {
 
 /// Texture coordinates for a mesh of `num_vertices` vertices and `triangles`: if they are
 /// the canonical face refined k ≤ 4 times ([`refined_face`]), the canonical coordinates
-/// refined by the same subdivision; otherwise `None`.
+/// refined k times by the interpolating [`subdivide`] (the same triangles; the coarse
+/// layout kept); otherwise `None`.
 pub fn canonical_uvs_for(num_vertices: usize, triangles: &[[u32; 3]]) -> Option<Vec<[f32; 2]>> {
     let (_, mut t) = canonical_face();
     let mut uv: Vec<[f64; 3]> = canonical_uvs().iter().map(|u| [u[0], u[1], 0.0]).collect();
@@ -624,8 +628,22 @@ mod tests {
         assert_eq!((p0.len(), t0.len()), (468, 898));
         let g = Generator::new(3);
         assert!(g.num_vertices() >= 10_000, "{}", g.num_vertices());
-        assert_eq!(&g.base_positions()[..468], &p0[..]);
         assert_eq!(g.triangles().len(), 898 * 64);
+        // Vertices 0–467 are the canonical ones, moved onto the smooth surface.
+        let moved: Vec<f64> = (g.base_positions()[..468].iter().zip(&p0))
+            .map(|(a, b)| crate::geom::vec3::norm(crate::geom::vec3::sub(*a, *b)))
+            .collect();
+        let mean = moved.iter().sum::<f64>() / 468.0;
+        let most = moved.iter().cloned().fold(0.0, f64::max);
+        eprintln!("canonical vertices moved {mean:.3} cm on average, {most:.3} cm at most");
+        assert!(
+            mean < 0.15 && most < 0.5,
+            "moved {mean} cm on average, {most} at most"
+        );
+        assert!(
+            mean > 0.001,
+            "the canonical vertices moved (an approximating scheme)"
+        );
     }
 
     #[test]

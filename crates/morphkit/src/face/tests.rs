@@ -324,8 +324,14 @@ fn landmarks_default_to_mediapipes_on_the_synthetic_faces() {
     )
     .unwrap();
     assert_eq!(m.landmarks.len(), 468);
+    // The canonical vertices, on the smooth refined surface (within millimetres).
     let (canonical, _) = synth::canonical_face();
-    assert_eq!(&population().0.base_positions()[..468], &canonical[..]);
+    for (a, b) in population().0.base_positions()[..468]
+        .iter()
+        .zip(&canonical)
+    {
+        assert!(crate::geom::vec3::norm(crate::geom::vec3::sub(*a, *b)) < 0.5);
+    }
     // Too many for the meshes: the builder says so.
     let e = build_model(
         &meshes()[..2],

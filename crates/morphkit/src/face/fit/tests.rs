@@ -631,7 +631,7 @@ fn analysis_by_synthesis_recovers_ten_faces_in_different_poses_and_lights() {
     for k in 0..10 {
         let truth = m.sample(100 + k, 1.0);
         let f = k as f64;
-        let mut camera = true_camera(CameraModel::Orthographic { scale: 25.0 });
+        let mut camera = true_camera(CameraModel::Orthographic { scale: 22.0 });
         camera.rotation = Pose::from_euler_deg(-30.0 + 6.0 * f, 10.0 - 2.0 * f, 3.0).rotation;
         let light = (
             [0.2 + 0.03 * f, 0.3, 0.3],
