@@ -13,6 +13,7 @@ macro_rules! say {
 }
 
 mod average;
+mod batch;
 mod cage;
 mod compare;
 mod demo;
@@ -60,6 +61,7 @@ enum Command {
     Face(face::Args),
     Cage(cage::Args),
     Landmarks(landmarks::Args),
+    Batch(batch::Args),
 }
 
 fn main() -> ExitCode {
@@ -86,6 +88,7 @@ fn main() -> ExitCode {
         Command::Face(args) => face::run(args),
         Command::Cage(args) => cage::run(args),
         Command::Landmarks(args) => landmarks::run(args),
+        Command::Batch(args) => batch::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -67,4 +67,6 @@ errors! {
     Cage(crate::cage::CageError),
     /// Face detection and landmarks.
     Landmarks(crate::landmarks::LandmarkError),
+    /// A job of a batch manifest.
+    Batch(crate::batch::BatchError),
 }

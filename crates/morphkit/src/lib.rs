@@ -27,7 +27,8 @@
 //!   (Blanz & Vetter's image formation) with per-pixel depth, triangle and barycentrics.
 //! - floor 4: [`morph`] — morph frames and sequences, averages; [`face`] — the 3D morphable
 //!   face model (synthetic faces, PCA, attributes, the Basel Face Model import) and its
-//!   fitting to photos ([`face::fit`]).
+//!   fitting to photos ([`face::fit`]); [`batch`] — manifests of warp jobs, each run,
+//!   skipped or failed on its own (the CLI's `batch` and the Python binding share it).
 //!
 //! Every job of the `morphkit` command line is one call here (the README's "Architecture"
 //! lists them), errors are typed and gathered in [`Error`], and long calls report through a
@@ -45,6 +46,7 @@
 //! assert!(q.min_angle_deg > 0.0);
 //! ```
 
+pub mod batch;
 pub mod cage;
 pub mod face;
 pub mod ffd;

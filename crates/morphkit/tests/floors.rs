@@ -24,6 +24,7 @@ const FLOORS: &[(&str, u32)] = &[
     ("landmarks", 3),
     ("face", 4),
     ("morph", 4),
+    ("batch", 4),
 ];
 
 fn floor(module: &str) -> Option<u32> {

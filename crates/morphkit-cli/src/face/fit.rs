@@ -254,15 +254,12 @@ pub fn fit(a: FitArgs) -> Result<()> {
         };
         let this_map = match &map {
             Some(m) if given => m.clone(),
-            _ => match points.len() {
-                468 => LandmarkMap::MediaPipe468,
-                68 => LandmarkMap::Ibug68,
-                n => {
-                    return Err(bad_input(format!(
-                        "{name}: {n} points; without --landmark-map only 468 (mediapipe468) or 68 (ibug68) are known"
-                    )))
-                }
-            },
+            _ => LandmarkMap::for_count(points.len()).ok_or_else(|| {
+                bad_input(format!(
+                    "{name}: {} points; without --landmark-map only 468 (mediapipe468) or 68 (ibug68) are known",
+                    points.len()
+                ))
+            })?,
         };
         let correspondences = this_map
             .resolve(&model, points.len())

@@ -1,6 +1,7 @@
 //! [`Image`]: a plain interleaved pixel buffer.
 
-/// A sample type: `u8` or `u16`, with its maximum value.
+/// A sample type: `u8`, `u16` or `f32` (0 … 1, not clamped: the bindings' float images),
+/// with its maximum value.
 pub trait Sample: Copy + Default + Send + Sync + 'static {
     /// The largest value (full intensity, opaque alpha).
     const MAX: f32;
@@ -86,6 +87,20 @@ impl Sample for u16 {
     #[inline(always)]
     fn from_f32(v: f32) -> Self {
         (v + 0.5).clamp(0.0, 65535.0) as u16
+    }
+}
+
+impl Sample for f32 {
+    /// Full intensity of a float image is 1 (opaque alpha: 1).
+    const MAX: f32 = 1.0;
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        self
+    }
+    /// Neither rounded nor clamped: float images keep values outside [0, 1].
+    #[inline(always)]
+    fn from_f32(v: f32) -> Self {
+        v
     }
 }
 

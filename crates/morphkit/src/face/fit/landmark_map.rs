@@ -120,6 +120,22 @@ impl LandmarkMap {
         }
     }
 
+    /// The built-in map of a landmark file of `num_points` points: 468 → MediaPipe's face
+    /// mesh, 68 → ibug's 68 points, else none (a map file is needed).
+    ///
+    /// ```
+    /// use morphkit::face::fit::LandmarkMap;
+    /// assert_eq!(LandmarkMap::for_count(68).unwrap().name(), "ibug68");
+    /// assert!(LandmarkMap::for_count(5).is_none());
+    /// ```
+    pub fn for_count(num_points: usize) -> Option<LandmarkMap> {
+        match num_points {
+            468 => Some(LandmarkMap::MediaPipe468),
+            68 => Some(LandmarkMap::Ibug68),
+            _ => None,
+        }
+    }
+
     /// The correspondences of a file of `num_points` points to `model`'s vertices; errors if
     /// the count does not match the map or the model lacks the landmarks the map needs.
     pub fn resolve(

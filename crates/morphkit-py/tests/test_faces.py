@@ -1,0 +1,95 @@
+"""The face model, attribute directions, landmarks and the photo fit."""
+
+import numpy as np
+import pytest
+
+import morphkit
+from conftest import DATA, read_pts
+
+
+@pytest.fixture(scope="module")
+def model():
+    return morphkit.FaceModel.load(DATA / "face_model.safetensors")
+
+
+def test_model_samples_instances_and_projects(model):
+    assert model.num_vertices == 468 and model.num_components[:2] == (8, 8)
+    assert model.triangles.shape == (898, 3)
+    c = model.sample(seed=7, sigma=1.0)
+    assert np.array_equal(c["shape"], model.sample(seed=7)["shape"])
+    assert not np.array_equal(c["shape"], model.sample(seed=8)["shape"])
+    v, col = model.instance(c["shape"], c["color"])
+    mean, _ = model.instance()
+    assert v.shape == (468, 3) and col.shape == (468, 3)
+    assert np.abs(v - mean).max() > 0.01
+    p = model.project(v, col, prior=0.0)
+    # Recovered to within the model file's float32 storage (coefficients differ by ~1
+    # between faces).
+    assert np.abs(p["shape"] - c["shape"]).max() < 0.01
+    assert np.abs(p["color"] - c["color"]).max() < 0.05
+    assert p["rms_distance"] < 1e-3 * np.ptp(v, axis=0).max()
+    with pytest.raises(morphkit.InputError):
+        model.instance(shape=np.ones(9))
+    with pytest.raises(morphkit.InputError, match="missing.safetensors"):
+        morphkit.FaceModel.load(DATA / "missing.safetensors")
+
+
+def test_attribute_direction_finds_a_planted_direction(model):
+    faces, labels = [], []
+    for k in range(40):
+        c = model.sample(seed=100 + k)
+        label = float(k % 4)
+        shape = c["shape"].copy()
+        shape[0] = label  # the label is the first shape coefficient
+        v, col = model.instance(shape, c["color"])
+        faces.append((v, col))
+        labels.append(label)
+    a = morphkit.attribute_direction(model, faces, labels, "planted")
+    assert a["faces"] == 40 and a["attribute"] == "planted"
+    sc = a["shape_coefficients"]
+    # The planted component's slope is 1; the others are noise of the 40 random faces.
+    assert abs(sc[0] - 1.0) < 0.2 and np.abs(sc[1:]).max() < 0.5, sc
+    with pytest.raises(morphkit.InputError, match="2 faces but 1 labels"):
+        morphkit.attribute_direction(model, faces[:2], labels[:1])
+
+
+def test_landmarks_equal_the_example_file():
+    img = morphkit.read_image(DATA / "grace_hopper.jpg")
+    faces = morphkit.landmarks(img)
+    assert len(faces) == 1
+    pts = faces[0]["points"]
+    assert pts.shape == (468, 2)
+    # examples/data/grace_hopper_468.pts is `morphkit landmarks` on the same photo (two decimals).
+    assert np.abs(pts - read_pts(DATA / "grace_hopper_468.pts")).max() <= 0.006
+    assert morphkit.landmarks(np.zeros((64, 64, 3), np.uint8)) == []
+
+
+def test_fit_to_a_photo(model):
+    img = morphkit.read_image(DATA / "grace_hopper.jpg")
+    pts = read_pts(DATA / "grace_hopper_468.pts")
+    quick = morphkit.fit(model, img, landmarks=pts, stage="landmarks")
+    assert quick["vertices"].shape == (468, 3)
+    assert quick["landmark_rms_px"] < 20, quick["landmark_rms_px"]
+    steps = []
+    full = morphkit.fit(model, img, landmarks=pts, iterations=2, progress=steps.append)
+    assert sum(steps) == 2
+    assert np.isfinite(full["photometric_rms"])
+    # Without landmarks they are found in the photo: the same fit as with the found points.
+    auto = morphkit.fit(model, img, stage="landmarks")
+    given = morphkit.fit(model, img, landmarks=morphkit.landmarks(img)[0]["points"], stage="landmarks")
+    assert np.array_equal(auto["shape"], given["shape"])
+    with pytest.raises(morphkit.InputError, match="5 landmarks"):
+        morphkit.fit(model, img, landmarks=pts[:5], stage="landmarks")
+    with pytest.raises(morphkit.InputError, match="no face|No face|face"):
+        morphkit.fit(model, np.zeros((64, 64, 3), np.uint8), stage="landmarks")
+
+
+def test_a_failing_progress_callback_raises_its_error(model):
+    img = morphkit.read_image(DATA / "grace_hopper.jpg")
+    pts = read_pts(DATA / "grace_hopper_468.pts")
+
+    def boom(n):
+        raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        morphkit.fit(model, img, landmarks=pts, iterations=1, progress=boom)

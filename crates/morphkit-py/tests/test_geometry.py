@@ -1,0 +1,163 @@
+"""Triangulations, meshes, lattices, cages and the renderer: against the CLI's files and
+scipy, round trips, and errors."""
+
+import json
+
+import numpy as np
+import pytest
+import scipy.spatial
+
+import morphkit
+from conftest import DATA
+
+
+def triangle_set(t):
+    """Triangles as a set of vertex triples, each rotated to start at its smallest index
+    (orientation kept)."""
+    out = set()
+    for a, b, c in np.asarray(t).tolist():
+        k = [a, b, c].index(min(a, b, c))
+        out.add(tuple([a, b, c][k:] + [a, b, c][:k]))
+    return out
+
+
+def unoriented(t):
+    return {tuple(sorted(x)) for x in np.asarray(t).tolist()}
+
+
+def csv_points(path):
+    rows = [l.split(",") for l in path.read_text().splitlines()[1:] if l.strip()]
+    return np.array(rows, float)
+
+
+def test_triangulate_equals_the_cli_and_scipy(cli, tmp_path):
+    pts = csv_points(DATA / "points.csv")
+    for method in ["delaunay", "naive", "flip"]:
+        out = tmp_path / f"{method}.json"
+        cli("triangulate", DATA / "points.csv", "--method", method, "-o", out)
+        theirs = json.loads(out.read_text())["triangles"]
+        ours = morphkit.triangulate(pts, method=method)
+        assert ours.dtype == np.uint32 and ours.shape[1] == 3
+        assert triangle_set(ours) == triangle_set(theirs), method
+    # scipy's Delaunay (Qhull) on points in general position: the same triangles.
+    rng = np.random.default_rng(0)
+    p = rng.random((500, 2)) * 1000
+    assert unoriented(morphkit.triangulate(p)) == unoriented(scipy.spatial.Delaunay(p).simplices)
+
+
+def test_quality_and_compare(cli, tmp_path):
+    pts = csv_points(DATA / "points.csv")
+    d, n = morphkit.triangulate(pts), morphkit.triangulate(pts, method="naive")
+    qd, qn = morphkit.quality(pts, d), morphkit.quality(pts, n)
+    assert qd["triangles"] == qn["triangles"] == len(d)
+    assert sum(qd["min_angle_histogram"]) == len(d)
+    assert qd["min_angle_deg"] > qn["min_angle_deg"]
+    order, where = morphkit.compare(pts, d, n)
+    assert order == 1 and where is not None
+    assert morphkit.compare(pts, d, d) == (0, None)
+    # The CLI prints the same statistics.
+    cli("triangulate", DATA / "points.csv", "-o", tmp_path / "d.json")
+    text = cli("triangulate", DATA / "points.csv", "--stats", "-o", tmp_path / "e.json").stdout
+    assert f"min angle: {qd['min_angle_deg']:.3f}°" in text
+    with pytest.raises(morphkit.InputError, match="not a valid triangulation"):
+        morphkit.quality(pts, d[:-1])
+    with pytest.raises(morphkit.InputError, match="method 'bogus'"):
+        morphkit.triangulate(pts, method="bogus")
+    with pytest.raises(morphkit.InputError, match="not finite"):
+        morphkit.triangulate([[0, 0], [1, 0], [np.nan, 1]])
+
+
+def test_meshes_round_trip(tmp_path):
+    m = morphkit.read_mesh(DATA / "face.ply")
+    assert m["vertices"].shape == (468, 3) and m["triangles"].shape == (898, 3)
+    assert m["colors"].shape == (468, 3)
+    for ext in ["ply", "obj", "off"]:
+        path = tmp_path / f"face.{ext}"
+        morphkit.write_mesh(path, m["vertices"], m["triangles"], colors=m["colors"])
+        back = morphkit.read_mesh(path)
+        assert np.allclose(back["vertices"], m["vertices"], atol=1e-6), ext
+        assert np.array_equal(back["triangles"], m["triangles"]), ext
+    with pytest.raises(morphkit.InputError, match="vertex"):
+        morphkit.write_mesh(tmp_path / "bad.ply", m["vertices"], [[0, 1, 100000]])
+    with pytest.raises(morphkit.InputError, match="missing.obj"):
+        morphkit.read_mesh(tmp_path / "missing.obj")
+
+
+def test_lattices_move_drag_and_deform(cli, tmp_path):
+    lat = morphkit.Lattice([0, 0, 0], [1, 1, 1], divisions=[2, 2, 2])
+    assert lat.dim == 3 and lat.control_points.shape == (27, 3)
+    pts = np.random.default_rng(1).random((1000, 3))
+    moved, det = morphkit.ffd(pts, lat, jacobian=True)
+    assert np.allclose(moved, pts) and np.allclose(det, 1)
+    # Moving the top layer by 0.3 in z stretches space by up to 1.3 in z.
+    lifted = lat.move("*,*,2", [0, 0, 0.3])
+    assert np.allclose(lifted.control_points[2::3, 2] - lat.control_points[2::3, 2], 0.3)
+    out = morphkit.ffd(pts, lifted)
+    assert np.allclose(out[:, :2], pts[:, :2]) and np.all(out[:, 2] >= pts[:, 2] - 1e-12)
+    # JSON round trip, and the CLI applies the same lattice to the same points.
+    again = morphkit.Lattice.from_json(lifted.to_json())
+    assert np.array_equal(again.control_points, lifted.control_points)
+    # drag: the point lands on its target.
+    dragged, miss = lat.drag([[0.5, 0.5, 0.5]], [[0.6, 0.5, 0.4]])
+    assert miss < 1e-9
+    assert np.allclose(morphkit.ffd([[0.5, 0.5, 0.5]], dragged), [[0.6, 0.5, 0.4]])
+    # Progress adds up to the number of points.
+    seen = []
+    morphkit.ffd(np.random.default_rng(2).random((100_000, 3)), lifted, progress=seen.append)
+    assert sum(seen) == 100_000 and len(seen) > 1
+    # The CLI's lattice file is read the same.
+    text = (DATA / "grace_hopper_lattice.json").read_text()
+    flat = morphkit.Lattice.from_json(text)
+    assert flat.dim == 2 and flat.divisions == (3, 3, 0)
+    with pytest.raises(morphkit.InputError, match="selection"):
+        lat.move("9,*,*", [0, 0, 1])
+    with pytest.raises(morphkit.InputError, match="basis 'x'"):
+        morphkit.Lattice([0, 0], [1, 1], basis="x")
+
+
+def test_ffd_of_a_mesh_equals_the_cli(cli, tmp_path):
+    mesh = morphkit.read_mesh(DATA / "peanut.obj")
+    v = mesh["vertices"]
+    lat = morphkit.Lattice(v.min(axis=0), v.max(axis=0), divisions=[2, 2, 2], margin=0.1)
+    lat = lat.move("2,*,*", [0.4, 0, 0.2])
+    (tmp_path / "lat.json").write_text(lat.to_json())
+    cli("ffd", "apply", DATA / "peanut.obj", "--lattice", tmp_path / "lat.json", "-o", tmp_path / "out.ply")
+    want = morphkit.read_mesh(tmp_path / "out.ply")["vertices"]
+    got = morphkit.ffd(mesh["vertices"], lat)
+    assert np.abs(got - want).max() < 1e-4
+    assert np.abs(got - mesh["vertices"]).max() > 0.1
+
+
+def test_cage_binding_equals_the_cli(cli, tmp_path):
+    mesh = morphkit.read_mesh(DATA / "peanut.obj")
+    cage = morphkit.read_mesh(DATA / "peanut_cage.obj")
+    bent = morphkit.read_mesh(DATA / "peanut_cage_bent.obj")
+    seen = []
+    b = morphkit.bind(mesh["vertices"], cage["vertices"], cage["triangles"], progress=seen.append)
+    assert b.points == len(mesh["vertices"]) and sum(seen) == b.points
+    assert np.allclose(b.deform(cage["vertices"]), mesh["vertices"], atol=1e-5)
+    got = b.deform(bent["vertices"])
+    cli("cage", "deform", DATA / "peanut.obj", "--cage", DATA / "peanut_cage.obj",
+        "--deformed", DATA / "peanut_cage_bent.obj", "-o", tmp_path / "bent.ply")
+    want = morphkit.read_mesh(tmp_path / "bent.ply")["vertices"]
+    assert np.abs(got - want).max() < 1e-5
+    with pytest.raises(morphkit.InputError, match="coords 'x'"):
+        morphkit.bind(mesh["vertices"], cage["vertices"], cage["triangles"], coords="x")
+    with pytest.raises(morphkit.InputError):
+        b.deform(bent["vertices"][:-1])
+
+
+def test_render_buffers():
+    v = np.array([[-1.0, -1, 0], [1, -1, 0], [0, 1, 0]])
+    r = morphkit.render(v, [[0, 1, 2]], width=64, height=64)
+    assert r["image"].shape == (64, 64, 4) and r["image"].dtype == np.uint8
+    tri, depth, bary = r["triangle"], r["depth"], r["barycentric"]
+    covered = tri == 0
+    assert 500 < covered.sum() < 64 * 64
+    assert np.all(tri[~covered] == 2**32 - 1) and np.all(np.isinf(depth[~covered]))
+    assert np.allclose(bary[covered].sum(axis=1), 1, atol=1e-5)
+    assert np.all(r["image"][32, 32] == [204, 204, 204, 255])
+    red = morphkit.render(v, [[0, 1, 2]], colors=[[1, 0, 0]] * 3, width=64, height=64)
+    assert red["image"][32, 32, 0] == 255 and red["image"][32, 32, 1] == 0
+    with pytest.raises(morphkit.InputError, match="vertex 5"):
+        morphkit.render(v, [[0, 1, 5]])

@@ -1,0 +1,314 @@
+//! Batch warps from a manifest: one job a line — an image, its source and destination point
+//! files, an output — parsed and run here so that every front end (`morphkit batch`, the
+//! Python binding, a Dask script) reads the same manifest and reports the same failures.
+//!
+//! The manifest is JSON lines: one object a line,
+//! `{"image": "a.jpg", "from": "a.pts", "to": "b.pts", "output": "out/a.png"}`, with an
+//! optional `"method"` (`affine`, the default, `tps`, `mls-affine`, `mls-similarity`,
+//! `mls-rigid`). Blank lines and lines starting with `#` are skipped. Relative input paths
+//! are relative to the manifest's folder; relative outputs too, or to an output folder
+//! given with the manifest (so that one manifest can be run into several places, or kept
+//! in a read-only folder). A line that cannot be parsed is that job's failure, not the
+//! whole manifest's.
+//!
+//! [`run_job`] skips a job whose output already exists (re-running a batch after a failure
+//! or an interruption does only what is left), writes its output atomically (a temporary
+//! file beside it, renamed when complete) and never over one of the job's inputs.
+//!
+//! ```
+//! use morphkit::batch::parse_manifest;
+//! let text = "# a comment\n{\"image\": \"a.png\", \"from\": \"a.pts\", \"to\": \"b.pts\", \"output\": \"o.png\"}\n{\"image\": 3}\n";
+//! let jobs = parse_manifest(text, "jobs.jsonl", std::path::Path::new("/data"), None);
+//! assert_eq!(jobs.len(), 2);
+//! let first = jobs[0].as_ref().unwrap();
+//! assert_eq!((first.line, first.image.to_str().unwrap()), (2, "/data/a.png"));
+//! assert!(jobs[1].as_ref().unwrap_err().to_string().starts_with("jobs.jsonl line 3: "));
+//! ```
+
+use crate::points::read_points;
+use crate::raster::image_warp::{Warp, WarpSettings};
+use crate::raster::io::{encode_image, output_format, read_image};
+use crate::warp::{ControlPoints, Method};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// One warp job of a manifest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Job {
+    /// The manifest line it came from (1-based).
+    pub line: usize,
+    pub image: PathBuf,
+    /// Source control points: where content is in the image.
+    pub from: PathBuf,
+    /// Destination control points: where that content goes.
+    pub to: PathBuf,
+    pub output: PathBuf,
+    /// The warp method (its default outside: the frame anchored for affine, extended for
+    /// the smooth warps).
+    pub method: Method,
+}
+
+/// Why a job (or its manifest line) failed: the manifest, its line and the message
+/// ("MANIFEST line N: message"; line 0, "MANIFEST: message", is the manifest as a whole).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{manifest}{}: {message}", if *.line > 0 { format!(" line {}", .line) } else { String::new() })]
+pub struct BatchError {
+    pub manifest: String,
+    pub line: usize,
+    pub message: String,
+}
+
+/// What [`run_job`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// The output was written.
+    Done,
+    /// The output existed already; nothing was done.
+    Skipped,
+}
+
+/// The jobs of manifest text `text` (named `file` in errors), relative paths relative to
+/// `base` (outputs to `outputs` if given), in line order; a line that is not a valid job is
+/// an error in its place.
+pub fn parse_manifest(
+    text: &str,
+    file: &str,
+    base: &Path,
+    outputs: Option<&Path>,
+) -> Vec<Result<Job, BatchError>> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .map(|(i, l)| parse_line(l, i + 1, file, base, outputs.unwrap_or(base)))
+        .collect()
+}
+
+/// Reads the manifest at `path` (relative paths in it are relative to its folder; outputs
+/// to `outputs` if given).
+pub fn read_manifest(
+    path: &Path,
+    outputs: Option<&Path>,
+) -> Result<Vec<Result<Job, BatchError>>, BatchError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| BatchError {
+        manifest: file.clone(),
+        line: 0,
+        message: format!("cannot read the manifest: {e}"),
+    })?;
+    // A manifest in the current folder has the empty parent: its paths stay as written.
+    let base = path.parent().unwrap_or(Path::new(""));
+    Ok(parse_manifest(&text, &file, base, outputs))
+}
+
+fn parse_line(
+    text: &str,
+    line: usize,
+    file: &str,
+    base: &Path,
+    outputs: &Path,
+) -> Result<Job, BatchError> {
+    let err = |message: String| BatchError {
+        manifest: file.to_string(),
+        line,
+        message,
+    };
+    let value: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| err(format!("not JSON: {e}")))?;
+    let obj = value.as_object().ok_or_else(|| {
+        err(r#"expected an object {"image": …, "from": …, "to": …, "output": …}"#.into())
+    })?;
+    for key in obj.keys() {
+        if !["image", "from", "to", "output", "method"].contains(&key.as_str()) {
+            return Err(err(format!(
+                "unknown key \"{}\"; expected image, from, to, output and optionally method",
+                crate::number_text::shorten(key)
+            )));
+        }
+    }
+    let path = |key: &str| -> Result<PathBuf, BatchError> {
+        let base = if key == "output" { outputs } else { base };
+        match obj.get(key) {
+            Some(serde_json::Value::String(s)) if !s.is_empty() => Ok(base.join(s)),
+            Some(other) => Err(err(format!(
+                "\"{key}\" must be a file name (a non-empty string), not {other}"
+            ))),
+            None => Err(err(format!("\"{key}\" is missing"))),
+        }
+    };
+    let method = match obj.get("method") {
+        None => Method::PiecewiseAffine,
+        Some(serde_json::Value::String(name)) => Method::from_name(name, 0.0).ok_or_else(|| {
+            err(format!(
+                "method \"{}\": expected affine, tps, mls-affine, mls-similarity or mls-rigid",
+                crate::number_text::shorten(name)
+            ))
+        })?,
+        Some(other) => return Err(err(format!("\"method\" must be a string, not {other}"))),
+    };
+    Ok(Job {
+        line,
+        image: path("image")?,
+        from: path("from")?,
+        to: path("to")?,
+        output: path("output")?,
+        method,
+    })
+}
+
+/// Runs one job (see the module docs): skipped if its output exists, else the image warped
+/// from its source to its destination points with default settings and written atomically.
+/// `manifest` names the manifest in the error.
+pub fn run_job(job: &Job, manifest: &str) -> Result<Outcome, BatchError> {
+    let err = |message: String| BatchError {
+        manifest: manifest.to_string(),
+        line: job.line,
+        message,
+    };
+    if job.output.exists() {
+        let inputs = [&job.image, &job.from, &job.to];
+        let out = job.output.canonicalize().ok();
+        if inputs.iter().any(|i| i.canonicalize().ok() == out) {
+            return Err(err(format!(
+                "output '{}' is one of the job's inputs; choose another output name",
+                job.output.display()
+            )));
+        }
+        return Ok(Outcome::Skipped);
+    }
+    output_format(&job.output).map_err(|e| err(format!("output: {e}")))?;
+    let image = read_image(&job.image).map_err(|e| err(e.to_string()))?;
+    let src = read_points(&job.from).map_err(|e| err(e.to_string()))?;
+    let dst = read_points(&job.to).map_err(|e| err(e.to_string()))?;
+    let (w, h) = image.size();
+    let names = format!("{} → {}", job.from.display(), job.to.display());
+    let points = ControlPoints::new(&src, &dst, w, h, job.method.default_outside(), 3)
+        .map_err(|e| err(format!("{names}: {e}")))?;
+    let warp = job
+        .method
+        .prepare(&points)
+        .map_err(|e| err(format!("{names}: {e}")))?;
+    let (out, _) = warp.warp_any(&image, &WarpSettings::default());
+    let bytes = encode_image(&out, &job.output).map_err(|e| err(e.to_string()))?;
+    write_atomic(&job.output, &bytes).map_err(err)?;
+    Ok(Outcome::Done)
+}
+
+/// Writes `bytes` into a temporary file beside `path` and renames it over `path`: readers
+/// (and a re-run's skip test) never see a half-written output.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    static COUNTER: AtomicUsize = AtomicUsize::new(0);
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(
+        ".{name}.{}.{}.tmp",
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let cannot = |e: std::io::Error| format!("cannot write '{}': {e}", path.display());
+    let result = std::fs::write(&tmp, bytes)
+        .map_err(cannot)
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(cannot));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// The tally of a batch: outputs written, skipped, and the failures in manifest order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Summary {
+    pub done: usize,
+    pub skipped: usize,
+    pub failures: Vec<BatchError>,
+}
+
+impl Summary {
+    /// The summary of each job's result, in any order (failures are sorted by line).
+    pub fn of<'a>(results: impl IntoIterator<Item = &'a Result<Outcome, BatchError>>) -> Self {
+        let mut s = Summary::default();
+        for r in results {
+            match r {
+                Ok(Outcome::Done) => s.done += 1,
+                Ok(Outcome::Skipped) => s.skipped += 1,
+                Err(e) => s.failures.push(e.clone()),
+            }
+        }
+        s.failures.sort_by_key(|e| e.line);
+        s
+    }
+
+    /// The one-line tally: "3 written, 1 skipped (output exists), 2 failed".
+    pub fn line(&self) -> String {
+        format!(
+            "{} written, {} skipped (output exists), {} failed",
+            self.done,
+            self.skipped,
+            self.failures.len()
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::raster::{AnyImage, Image};
+
+    #[test]
+    fn bad_lines_fail_in_place_and_jobs_run_skip_and_fail() {
+        let dir = std::env::temp_dir().join(format!("morphkit-batch-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut img = Image::<u8>::new(32, 24, 3);
+        for (i, v) in img.data.iter_mut().enumerate() {
+            *v = (i * 7 % 251) as u8;
+        }
+        let png = encode_image(&AnyImage::U8(img), Path::new("a.png")).unwrap();
+        std::fs::write(dir.join("a.png"), png).unwrap();
+        std::fs::write(dir.join("a.txt"), "5 5\n20 6\n12 18\n").unwrap();
+        std::fs::write(dir.join("b.txt"), "6 5\n21 7\n12 17\n").unwrap();
+        std::fs::write(dir.join("two.txt"), "6 5\n21 7\n").unwrap();
+        let text = [
+            r#"{"image": "a.png", "from": "a.txt", "to": "b.txt", "output": "o1.png"}"#,
+            "",
+            r#"{"image": "a.png", "from": "a.txt", "to": "two.txt", "output": "o2.png"}"#,
+            r#"{"image": "a.png", "from": "a.txt", "to": "b.txt", "output": "o3.png", "method": "bogus"}"#,
+            r#"{"image": "a.png", "from": "a.txt", "to": "b.txt", "output": "o4.png", "method": "tps"}"#,
+            "[1, 2]",
+        ]
+        .join("\n");
+        let jobs = parse_manifest(&text, "m.jsonl", &dir, None);
+        assert_eq!(jobs.len(), 5);
+        assert!(jobs[2].as_ref().unwrap_err().message.contains("bogus"));
+        assert_eq!(jobs[4].as_ref().unwrap_err().line, 6);
+        let run = |j: &Result<Job, BatchError>| match j {
+            Ok(j) => run_job(j, "m.jsonl"),
+            Err(e) => Err(e.clone()),
+        };
+        let first: Vec<_> = jobs.iter().map(run).collect();
+        assert_eq!(first[0], Ok(Outcome::Done));
+        let e = first[1].as_ref().unwrap_err();
+        assert_eq!(e.line, 3);
+        assert!(
+            e.message.contains("3 source points but 2 destination"),
+            "{e}"
+        );
+        assert_eq!(first[3], Ok(Outcome::Done));
+        let s = Summary::of(&first);
+        assert_eq!((s.done, s.skipped, s.failures.len()), (2, 0, 3));
+        assert!(read_image(&dir.join("o1.png")).is_ok());
+        let again = Summary::of(&jobs.iter().map(run).collect::<Vec<_>>());
+        assert_eq!((again.done, again.skipped, again.failures.len()), (0, 2, 3));
+        assert_eq!(
+            again.line(),
+            "0 written, 2 skipped (output exists), 3 failed"
+        );
+        let leftovers = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().path().extension() == Some("tmp".as_ref()))
+            .count();
+        assert_eq!(leftovers, 0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
