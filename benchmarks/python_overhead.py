@@ -6,7 +6,8 @@ up and drawing, without reading or writing files).
 
 Both sides must be the same build profile: `maturin develop` (dev profile) against
 target/debug/morphkit, or `maturin develop --release` against target/release/morphkit.
-Prints each side's best of --runs (after a warm-up) and the ratio python / rust.
+Runs the two sides in turn, --runs times each after a warm-up; prints each side's best and
+median and the ratio python / rust of the bests.
 """
 
 import argparse
@@ -45,28 +46,28 @@ def main() -> None:
         morphkit.write_image(d / "in.png", img)
         for name, pts in [("src.txt", src), ("dst.txt", dst)]:
             (d / name).write_text("".join(f"{float(u)!r} {float(v)!r}\n" for u, v in pts))
-        rust = []
+        # Interleaved (Rust, Python, Rust, …) so that a change of the machine's load hits
+        # both sides alike; the first round is a warm-up.
+        rust, py = [], []
         for k in range(a.runs + 1):
             out = subprocess.run(
                 [a.bin, "warp", "in.png", "--from", "src.txt", "--to", "dst.txt", "--method", a.method, "--stats", "-o", "out.png"],
                 cwd=d, capture_output=True, text=True, check=True,
             ).stdout
             ms = float(re.search(r"([0-9.]+) ms", out).group(1))
+            t = time.perf_counter()
+            got = morphkit.warp(img, src, dst, method=a.method)
+            py_ms = (time.perf_counter() - t) * 1e3
             if k:
                 rust.append(ms)
+                py.append(py_ms)
         want = morphkit.read_image(d / "out.png")
 
-    py = []
-    for k in range(a.runs + 1):
-        t = time.perf_counter()
-        got = morphkit.warp(img, src, dst, method=a.method)
-        ms = (time.perf_counter() - t) * 1e3
-        if k:
-            py.append(ms)
     assert np.array_equal(got, want), "the binding and the CLI disagree"
     best_rust, best_py = min(rust), min(py)
+    med = lambda v: sorted(v)[len(v) // 2]
     print(f"machine: {platform.processor() or platform.machine()}, {platform.system()} {platform.release()}, python {platform.python_version()}")
-    print(f"{n}x{n} RGB uint8, {a.method}, best of {a.runs}: rust {best_rust:.1f} ms, python {best_py:.1f} ms")
+    print(f"{n}x{n} RGB uint8, {a.method}, best of {a.runs}: rust {best_rust:.1f} ms, python {best_py:.1f} ms (medians {med(rust):.1f}, {med(py):.1f} ms)")
     print(f"ratio python / rust: {best_py / best_rust:.3f} (overhead {100 * (best_py / best_rust - 1):+.1f} %)")
 
 

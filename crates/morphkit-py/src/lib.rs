@@ -170,7 +170,7 @@ fn image_of<T: Sample + Element>(
     // One copy into the library's buffer; any other layout (strided, Fortran order) is read
     // in logical (row-major) order.
     let data = match a.as_slice() {
-        Ok(s) if a.is_c_contiguous() => s.to_vec(),
+        Ok(s) if a.is_c_contiguous() => copy_of(s),
         _ => a.as_array().iter().copied().collect(),
     };
     Ok((
@@ -182,6 +182,30 @@ fn image_of<T: Sample + Element>(
         },
         flat,
     ))
+}
+
+/// A copy of `src` in a new Vec. On Linux, a big buffer is first marked for transparent huge
+/// pages (as numpy marks its arrays): writing 48 MiB into fresh 4 KiB pages costs about 4× the
+/// copy itself in page faults (30 ms against 7 ms on the 2-core development machine).
+fn copy_of<T: Copy>(src: &[T]) -> Vec<T> {
+    let mut v: Vec<T> = Vec::with_capacity(src.len());
+    let bytes = std::mem::size_of_val(src);
+    #[cfg(target_os = "linux")]
+    if bytes >= 1 << 22 {
+        const PAGE: usize = 4096;
+        let start = (v.as_mut_ptr() as usize).next_multiple_of(PAGE);
+        let end = (v.as_mut_ptr() as usize + bytes) / PAGE * PAGE;
+        if end > start {
+            // SAFETY: [start, end) lies within the Vec's allocation; madvise only advises the
+            // kernel about those pages and changes no memory contents.
+            unsafe {
+                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+    let _ = bytes;
+    v.extend_from_slice(src);
+    v
 }
 
 fn image_in(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<InImage> {
