@@ -46,9 +46,13 @@ fn check(format: MeshFormat, bytes: &[u8]) {
     }
 }
 
+/// Every parsed mesh writes back in every format — or, where a format cannot hold a value
+/// the text formats read (binary STL's f32 and a coordinate of 1e158), says so.
 fn write_back(mesh: &Mesh) {
     for f in FORMATS {
-        encode_mesh(mesh, f, &WriteOptions::default()).unwrap();
+        if let Err(e) = encode_mesh(mesh, f, &WriteOptions::default()) {
+            assert!(e.to_string().contains("does not fit"), "{f:?}: {e}");
+        }
     }
 }
 
