@@ -5,6 +5,7 @@ use crate::failure::bad_input;
 use crate::limits::{image_bytes, read_image, threads};
 use crate::output::{
     check_not_input, check_output, check_writable_folder, remove_stale, write_atomic,
+    write_atomic_file,
 };
 use crate::progress;
 use anyhow::{Context, Result};
@@ -12,7 +13,8 @@ use morphkit::morph::fit::to_size_fit;
 use morphkit::morph::{frame_times, sequence};
 use morphkit::number_text::shown_number;
 use morphkit::points::read_points;
-use morphkit::raster::io::{encode_gif, encode_image, output_format};
+use morphkit::raster::io::{encode_image, output_format};
+use morphkit::raster::video::{FrameSink, GifWriter, Mp4Writer, WebpWriter};
 use morphkit::raster::AnyImage;
 use morphkit::warp::WarpSettings;
 use std::path::{Path, PathBuf};
@@ -26,13 +28,22 @@ use std::path::{Path, PathBuf};
       --points-a examples/data/grace_hopper.pts --points-b examples/data/astronaut.pts --t 0.5 -o middle.png
   morphkit morph examples/data/grace_hopper.jpg examples/data/astronaut.jpg --size 256x256 \\
       --points-a examples/data/grace_hopper.pts --points-b examples/data/astronaut.pts --method tps --frames 4 -o frames/
+  morphkit morph examples/data/grace_hopper.jpg examples/data/astronaut.jpg --size 320x400 \\
+      --points-a examples/data/grace_hopper.pts --points-b examples/data/astronaut.pts --frames 25 --delay 40 -o morph.mp4
+  morphkit morph examples/data/grace_hopper.jpg examples/data/astronaut.jpg --size 256x256 \\
+      --points-a examples/data/grace_hopper.pts --points-b examples/data/astronaut.pts --frames 12 -o morph.webp
 
 The frame at t warps A so that its points move to (1 − t)·PA + t·PB, warps B to the same
 points, and blends (1 − t)·A′ + t·B′. Images of different sizes need --size WxH (or
 --align). Without --points-a/--points-b both images must show a face: its 468 landmarks
 (MediaPipe's face mesh, found by morphkit::landmarks) are the points, and the frame corners
 and edge midpoints stay fixed; two such faces in images of different sizes are aligned by
-their eyes to A's size, as with --align.")]
+their eyes to A's size, as with --align.
+
+Animations are written while the frames are made, in bounded memory: OUT.gif (256 colours
+per frame), OUT.mp4 (H.264, 4:2:0, plays in browsers; an odd width or height is padded to
+even by repeating the last column or row) or OUT.webp (lossy, quality 90; with --frames, or
+when neither --t nor --frames is given).")]
 pub struct Args {
     /// First image (t = 0).
     a: PathBuf,
@@ -51,8 +62,8 @@ pub struct Args {
     /// One frame at this t in [0, 1] (0: A, 1: B).
     #[arg(long, conflicts_with = "frames")]
     t: Option<f64>,
-    /// N ≥ 2 frames from t = 0 to 1, as an animated GIF (OUT.gif) or PNGs in a folder (OUT/)
-    /// [default: 30 for a GIF output].
+    /// N ≥ 2 frames from t = 0 to 1: an animation (OUT.gif, OUT.mp4, OUT.webp) or PNGs in a
+    /// folder (OUT/) [default: 30 for an animation].
     #[arg(long)]
     frames: Option<usize>,
     /// Warp method for both images [default: affine; with it a frame is one fused pass].
@@ -66,17 +77,17 @@ pub struct Args {
     /// inside on a transparent or black canvas (contain), or distort it (stretch).
     #[arg(long, value_enum, default_value_t = crate::method_arg::FitArg::Cover)]
     fit: crate::method_arg::FitArg,
-    /// Milliseconds per GIF frame.
+    /// Milliseconds per frame of an animation (GIF: rounded to 10 ms).
     #[arg(long, default_value_t = 80, value_name = "MS")]
     delay: u32,
-    /// Output image (--t), GIF or folder of PNG frames (--frames). A folder is a path that
-    /// ends in /, is a folder already or has no extension; other extensions (.mp4 …) are
-    /// refused.
+    /// Output image (--t), animation (.gif, .mp4, .webp) or folder of PNG frames
+    /// (--frames). A folder is a path that ends in /, is a folder already or has no
+    /// extension; other extensions (.mov, .webm …) are refused.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
 }
 
-/// Frames of a GIF when neither --t nor --frames is given.
+/// Frames of an animation when neither --t nor --frames is given.
 const DEFAULT_FRAMES: usize = 30;
 
 /// What `-o` names.
@@ -86,29 +97,41 @@ enum Out {
     Image,
     /// An animated GIF.
     Gif,
+    /// H.264 video in an MP4 file.
+    Mp4,
+    /// An animated WebP (`.webp` without `--t`).
+    Webp,
     /// A folder of PNG frames: the path ends in `/`, is a folder, or has no extension.
     Folder,
 }
 
 /// Classifies `-o`: a directory only when the path ends in `/`, exists as a folder or has no
-/// extension; `.gif` an animation; an image extension one frame; anything else (`.mp4`,
-/// `.webp` …) is refused rather than made a folder of that name.
-fn out_kind(path: &Path) -> Result<Out> {
+/// extension; `.gif`, `.mp4` an animation, `.webp` one too unless `one_frame` (`--t`); an
+/// image extension one frame; anything else (`.mov`, `.webm` …) is refused rather than made
+/// a folder of that name.
+fn out_kind(path: &Path, one_frame: bool) -> Result<Out> {
     let text = path.as_os_str().to_string_lossy();
     if text.ends_with('/') || path.is_dir() || path.extension().is_none() {
         return Ok(Out::Folder);
     }
-    if is_gif(path) {
-        return Ok(Out::Gif);
-    }
-    let animated = path
+    let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
-        .is_some_and(|e| matches!(e.as_str(), "mp4" | "webm" | "mov" | "mkv" | "avi" | "apng"));
+        .unwrap_or_default();
+    match ext.as_str() {
+        "gif" => return Ok(Out::Gif),
+        "mp4" => return Ok(Out::Mp4),
+        "webp" if !one_frame => return Ok(Out::Webp),
+        _ => {}
+    }
+    let animated = matches!(
+        ext.as_str(),
+        "webm" | "mov" | "mkv" | "avi" | "apng" | "m4v" | "ogv"
+    );
     if animated || output_format(path).is_err() {
         return Err(bad_input(format!(
-            "output '{}': morphkit writes no {} here; expected OUT.gif (animated), a folder (OUT/, or a name without extension) for PNG frames, or an image (.png, .jpg, .tif, .webp, .bmp, .tga …) with --t",
+            "output '{}': morphkit writes no {} here; expected an animation (OUT.gif, OUT.mp4, OUT.webp), a folder (OUT/, or a name without extension) for PNG frames, or an image (.png, .jpg, .tif, .webp, .bmp, .tga …) with --t",
             path.display(),
             path.extension()
                 .map(|e| format!(".{} files", e.to_string_lossy()))
@@ -119,7 +142,8 @@ fn out_kind(path: &Path) -> Result<Out> {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let out = out_kind(&args.output)?;
+    let out = out_kind(&args.output, args.t.is_some())?;
+    let animation = matches!(out, Out::Gif | Out::Mp4 | Out::Webp);
     let times: Vec<f64> = match (args.t, args.frames, out) {
         (Some(t), None, Out::Image) if (0.0..=1.0).contains(&t) => vec![t],
         (Some(t), None, Out::Image) => {
@@ -132,12 +156,12 @@ pub fn run(args: Args) -> Result<()> {
             return Err(bad_input(format!(
                 "--t gives one frame, but '{}' is {}; expected an image file name (OUT.png), or --frames N",
                 args.output.display(),
-                if out == Out::Gif { "an animation" } else { "a folder" }
+                if animation { "an animation" } else { "a folder" }
             )))
         }
         (None, Some(_), Out::Image) => {
             return Err(bad_input(format!(
-                "--frames: '{}' is one image; expected OUT.gif or a folder (OUT/) for a sequence, or --t T for one frame",
+                "--frames: '{}' is one image; expected an animation (OUT.gif, OUT.mp4, OUT.webp) or a folder (OUT/) for a sequence, or --t T for one frame",
                 args.output.display()
             )))
         }
@@ -147,8 +171,8 @@ pub fn run(args: Args) -> Result<()> {
                 "--frames {n}: expected at least 2 frames"
             )))
         }
-        // Neither: a GIF gets DEFAULT_FRAMES frames; an image or a folder needs a choice.
-        (None, None, Out::Gif) => frame_times(DEFAULT_FRAMES),
+        // Neither: an animation gets DEFAULT_FRAMES frames; an image or a folder needs a choice.
+        (None, None, _) if animation => frame_times(DEFAULT_FRAMES),
         _ => {
             return Err(bad_input(
                 "give --t T for one frame or --frames N for a sequence",
@@ -166,12 +190,11 @@ pub fn run(args: Args) -> Result<()> {
         check_output(&args.output, &inputs)?;
     }
     let (mut a, mut b) = (read_image(&args.a)?, read_image(&args.b)?);
-    let held = if folder {
-        0
-    } else if is_gif(&args.output) {
-        times.len()
-    } else {
-        1
+    // An animation holds at most a batch of frames (two per thread) until they are coded.
+    let held = match out {
+        Out::Folder => 0,
+        Out::Image => 1,
+        _ => 2 * threads() as usize + 1,
     };
     check_memory(&a, &b, args.size.unwrap_or(a.size()), held)?;
     let read = |p: &Option<PathBuf>| p.as_deref().map(read_points).transpose();
@@ -211,53 +234,88 @@ pub fn run(args: Args) -> Result<()> {
     }
     let method = crate::method_arg::method(args.method.as_deref(), 0.0);
     let names = format!("{} → {}", args.a.display(), args.b.display());
-    let mut frames = Vec::new();
-    let bar = progress::bar(times.len(), 2, "frames");
-    if folder {
-        std::fs::create_dir_all(&args.output)
-            .with_context(|| format!("cannot create '{}'", args.output.display()))?;
-    }
-    let mut sink = |k: usize, frame: AnyImage| -> Result<()> {
-        if folder {
-            let path = args.output.join(frame_name(k));
-            write_atomic(&path, &encode_image(&frame, &path)?)?;
-        } else {
-            frames.push(frame);
-        }
-        Ok(())
+    let settings = WarpSettings::default();
+    let run_sequence = |sink: &mut dyn FnMut(usize, AnyImage) -> Result<()>,
+                        progress: &(dyn Fn(usize) + Sync)| {
+        sequence(&a, &b, &pa, &pb, &times, method, &settings, sink, progress)
+            .with_context(|| names.clone())
     };
-    sequence(
-        &a,
-        &b,
-        &pa,
-        &pb,
-        &times,
-        method,
-        &WarpSettings::default(),
-        &mut sink,
-        &|n| bar.inc(n as u64),
-    )
-    .with_context(|| names.clone())?;
-    bar.finish_and_clear();
-    if folder {
-        let stale = remove_stale(&args.output, times.len(), ("frame_", ".png"), frame_name)?;
-        say!(
-            "wrote {} frames into {}{}",
-            times.len(),
-            args.output.display(),
-            match stale {
-                0 => String::new(),
-                n => format!(" (and removed {n} frames of an earlier, longer run)"),
-            }
-        );
-    } else if is_gif(&args.output) {
-        write_atomic(
-            &args.output,
-            &encode_gif(&frames, args.delay, &args.output.display().to_string())?,
-        )?;
-        say!("wrote {} ({} frames)", args.output.display(), frames.len());
-    } else {
-        write_atomic(&args.output, &encode_image(&frames[0], &args.output)?)?;
+    let shown = args.output.display().to_string();
+    match out {
+        Out::Folder => {
+            std::fs::create_dir_all(&args.output)
+                .with_context(|| format!("cannot create '{}'", args.output.display()))?;
+            let bar = progress::bar(times.len(), 2, "frames");
+            run_sequence(
+                &mut |k, frame| {
+                    let path = args.output.join(frame_name(k));
+                    write_atomic(&path, &encode_image(&frame, &path)?)
+                },
+                &|n| bar.inc(n as u64),
+            )?;
+            bar.finish_and_clear();
+            let stale = remove_stale(&args.output, times.len(), ("frame_", ".png"), frame_name)?;
+            say!(
+                "wrote {} frames into {}{}",
+                times.len(),
+                args.output.display(),
+                match stale {
+                    0 => String::new(),
+                    n => format!(" (and removed {n} frames of an earlier, longer run)"),
+                }
+            );
+        }
+        Out::Image => {
+            let mut frames = Vec::new();
+            run_sequence(
+                &mut |_, frame| {
+                    frames.push(frame);
+                    Ok(())
+                },
+                &|_| {},
+            )?;
+            write_atomic(&args.output, &encode_image(&frames[0], &args.output)?)?;
+        }
+        Out::Gif | Out::Mp4 | Out::Webp => {
+            // The bar counts frames written into the file: made, then coded.
+            let bar = progress::bar(times.len(), 2, "frames made and coded");
+            let (delay, total) = (args.delay, times.len());
+            write_atomic_file(&args.output, |file| {
+                let mut sink: Box<dyn FrameSink + '_> = match out {
+                    Out::Gif => Box::new(GifWriter::new(file, delay, &shown)),
+                    Out::Mp4 => Box::new(Mp4Writer::new(file, delay, &shown)),
+                    _ => Box::new(WebpWriter::new(file, delay, &shown)),
+                };
+                run_sequence(
+                    &mut |_, frame| {
+                        bar.set_position(sink.push(frame)? as u64);
+                        Ok(())
+                    },
+                    &|_| {},
+                )?;
+                let written = sink.finish()?;
+                bar.set_position(written as u64);
+                anyhow::ensure!(
+                    written == total,
+                    "{shown}: wrote {written} of {total} frames"
+                );
+                Ok(())
+            })?;
+            bar.finish_and_clear();
+            let (w, h) = a.size();
+            let padded = match Mp4Writer::<std::io::Cursor<Vec<u8>>>::video_size((w, h)) {
+                (vw, vh) if out == Out::Mp4 && (vw, vh) != (w, h) => {
+                    format!(", padded from {w}x{h} to an even {vw}x{vh}")
+                }
+                _ => String::new(),
+            };
+            let kind = match out {
+                Out::Gif => "GIF",
+                Out::Mp4 => "H.264",
+                _ => "WebP",
+            };
+            say!("wrote {shown} ({total} frames, {w}x{h} {kind}{padded})");
+        }
     }
     Ok(())
 }
@@ -269,7 +327,8 @@ fn frame_name(k: usize) -> String {
 
 /// Fails before the work when the morph would need more memory than the budget
 /// ([`crate::limits`]): the inputs, both resized to `size`, three frame buffers (two warped
-/// images and their blend) per thread, and the `held` frames a GIF keeps until it is encoded.
+/// images and their blend) per thread, and the `held` frames an animation keeps until they
+/// are coded.
 fn check_memory(a: &AnyImage, b: &AnyImage, size: (usize, usize), held: usize) -> Result<()> {
     let frame = image_bytes(size, a.bytes_per_pixel().max(b.bytes_per_pixel()));
     let inputs =
@@ -277,7 +336,7 @@ fn check_memory(a: &AnyImage, b: &AnyImage, size: (usize, usize), held: usize) -
     let held_text = match held {
         0 => String::new(),
         1 => " (one frame)".to_string(),
-        n => format!(" ({n} frames held for the GIF)"),
+        n => format!(" ({n} frames held for the animation)"),
     };
     crate::limits::check_memory(
         &format!("the morph at {}x{}{held_text}", size.0, size.1),
@@ -295,9 +354,4 @@ pub fn parse_size(text: &str) -> Result<(usize, usize), String> {
             "'{text}' is not a size; expected WIDTHxHEIGHT, e.g. 512x512"
         )),
     }
-}
-
-fn is_gif(path: &Path) -> bool {
-    path.extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("gif"))
 }

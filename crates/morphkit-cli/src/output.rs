@@ -164,6 +164,15 @@ pub fn write_atomic_with(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> Result<()>,
 ) -> Result<()> {
+    write_atomic_file(path, |out| write(out))
+}
+
+/// [`write_atomic_with`] for writers that also seek (an MP4's or WebP's header is completed
+/// at the end): `write` gets the buffered temporary file.
+pub fn write_atomic_file(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<()>,
+) -> Result<()> {
     let tmp = temporary_beside(path)?;
     temporaries().push(tmp.clone());
     let result = (|| -> Result<()> {

@@ -43,10 +43,14 @@ fn names(dir: &Path) -> Vec<String> {
 #[test]
 fn morph_output_is_a_folder_only_when_its_name_says_so() {
     let dir = setup("morph-out-names");
-    for name in ["out.mp4", "out.webm", "out.xyz"] {
+    for name in ["out.mov", "out.webm", "out.xyz"] {
         let o = morph(&dir, &["--frames", "3", "-o", name]);
         assert_input_error(&o, &format!("output '{name}': morphkit writes no"));
-        assert!(stderr(&o).contains("expected OUT.gif"), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("expected an animation (OUT.gif, OUT.mp4, OUT.webp)"),
+            "{}",
+            stderr(&o)
+        );
         assert!(!dir.join(name).exists(), "{name} was created");
     }
     let o = morph(&dir, &["--frames", "3", "-o", "x.png"]);

@@ -262,33 +262,7 @@ pub fn encode_image(img: &AnyImage, path: &Path) -> Result<Vec<u8>, ImageIoError
     Ok(bytes)
 }
 
-/// Encodes frames as a looping animated GIF, `delay_ms` per frame. Each frame is quantised to
-/// its own 256-colour palette (NeuQuant, the `image` crate's GIF encoder).
-pub fn encode_gif(frames: &[AnyImage], delay_ms: u32, file: &str) -> Result<Vec<u8>, ImageIoError> {
-    use ::image::codecs::gif::{GifEncoder, Repeat};
-    use ::image::{Delay, Frame};
-    let err = |e: ::image::ImageError| ImageIoError::Encode {
-        file: file.to_string(),
-        message: e.to_string(),
-    };
-    let mut bytes = Vec::new();
-    {
-        let mut encoder = GifEncoder::new_with_speed(&mut bytes, 10);
-        encoder.set_repeat(Repeat::Infinite).map_err(err)?;
-        for f in frames {
-            let rgba = to_dynamic(f).into_rgba8();
-            encoder
-                .encode_frame(Frame::from_parts(
-                    rgba,
-                    0,
-                    0,
-                    Delay::from_numer_denom_ms(delay_ms, 1),
-                ))
-                .map_err(err)?;
-        }
-    }
-    Ok(bytes)
-}
+pub use super::video::encode_gif;
 
 #[cfg(test)]
 mod tests {

@@ -17,6 +17,7 @@
 //! | [`resize`] | resizing with a box filter when shrinking |
 //! | [`sample`] | nearest, bilinear and bicubic interpolation, alpha-weighted (premultiplied) |
 //! | [`span`] | the inner loop of every warp: sample the input along a run of output pixels |
+//! | [`video`] | animations written frame by frame, in bounded memory: GIF (parallel quantisation), H.264 in MP4, animated WebP |
 //! | [`triangle_scan`] | which pixel centres a triangle covers: exact fixed-point edge functions with a top-left fill rule |
 //!
 //! Pixel convention: pixel (i, j) is the unit square centred at (i, j); the image covers
@@ -39,6 +40,7 @@ pub mod resize;
 pub mod sample;
 pub mod span;
 pub mod triangle_scan;
+pub mod video;
 
 pub use self::image::{AnyImage, Image, Sample};
 pub use sample::Interpolation;
