@@ -90,6 +90,9 @@ pub struct Args {
 /// Frames of an animation when neither --t nor --frames is given.
 const DEFAULT_FRAMES: usize = 30;
 
+/// Frames made and waiting for an animation's coder (see `run`).
+const CODER_QUEUE: usize = 2;
+
 /// What `-o` names.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Out {
@@ -190,11 +193,12 @@ pub fn run(args: Args) -> Result<()> {
         check_output(&args.output, &inputs)?;
     }
     let (mut a, mut b) = (read_image(&args.a)?, read_image(&args.b)?);
-    // An animation holds at most a batch of frames (two per thread) until they are coded.
+    // An animation holds at most a batch of frames (two per thread) being coded, and the
+    // frames queued for the coder.
     let held = match out {
         Out::Folder => 0,
         Out::Image => 1,
-        _ => 2 * threads() as usize + 1,
+        _ => 2 * threads() as usize + CODER_QUEUE + 1,
     };
     check_memory(&a, &b, args.size.unwrap_or(a.size()), held)?;
     let read = |p: &Option<PathBuf>| p.as_deref().map(read_points).transpose();
@@ -281,25 +285,43 @@ pub fn run(args: Args) -> Result<()> {
             let bar = progress::bar(times.len(), 2, "frames made and coded");
             let (delay, total) = (args.delay, times.len());
             write_atomic_file(&args.output, |file| {
-                let mut sink: Box<dyn FrameSink + '_> = match out {
+                let mut sink: Box<dyn FrameSink + Send + '_> = match out {
                     Out::Gif => Box::new(GifWriter::new(file, delay, &shown)),
                     Out::Mp4 => Box::new(Mp4Writer::new(file, delay, &shown)),
                     _ => Box::new(WebpWriter::new(file, delay, &shown)),
                 };
-                run_sequence(
-                    &mut |_, frame| {
-                        bar.set_position(sink.push(frame)? as u64);
-                        Ok(())
-                    },
-                    &|_| {},
-                )?;
-                let written = sink.finish()?;
-                bar.set_position(written as u64);
-                anyhow::ensure!(
-                    written == total,
-                    "{shown}: wrote {written} of {total} frames"
-                );
-                Ok(())
+                // The frames are coded on a thread of their own while the next ones are made,
+                // with at most CODER_QUEUE frames waiting between the two.
+                let (send, receive) = std::sync::mpsc::sync_channel::<AnyImage>(CODER_QUEUE);
+                let bar = &bar;
+                std::thread::scope(|scope| {
+                    let coder = scope.spawn(move || -> Result<usize> {
+                        for frame in receive {
+                            bar.set_position(sink.push(frame)? as u64);
+                        }
+                        Ok(sink.finish()?)
+                    });
+                    let made = run_sequence(
+                        &mut |_, frame| {
+                            // Fails only when the coder stopped: its error is the one to tell.
+                            send.send(frame)
+                                .map_err(|_| anyhow::anyhow!("{shown}: the coder stopped"))
+                        },
+                        &|_| {},
+                    );
+                    drop(send);
+                    let written = match coder.join() {
+                        Ok(written) => written?,
+                        Err(panic) => std::panic::resume_unwind(panic),
+                    };
+                    made?;
+                    bar.set_position(written as u64);
+                    anyhow::ensure!(
+                        written == total,
+                        "{shown}: wrote {written} of {total} frames"
+                    );
+                    Ok(())
+                })
             })?;
             bar.finish_and_clear();
             let (w, h) = a.size();

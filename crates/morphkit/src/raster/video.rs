@@ -400,8 +400,8 @@ impl<W: Write + Seek> Mp4Writer<W> {
             UsageType, VuiConfig,
         };
         let fps = 1000.0 / self.delay_ms as f32;
-        // About 0.15 bits per pixel per frame: near-transparent quality for morphs.
-        let bps = (w as f64 * h as f64 * f64::from(fps) * 0.15).clamp(200_000.0, 400e6) as u32;
+        // About 0.2 bits per pixel per frame (at least 1 Mbit/s): close to the frames.
+        let bps = (w as f64 * h as f64 * f64::from(fps) * 0.2).clamp(1e6, 400e6) as u32;
         let config = EncoderConfig::new()
             .usage_type(UsageType::CameraVideoRealTime)
             .rate_control_mode(RateControlMode::Quality)
