@@ -301,20 +301,27 @@ pub fn run(args: Args) -> Result<()> {
                         }
                         Ok(sink.finish()?)
                     });
+                    let mut coder_stopped = false;
                     let made = run_sequence(
                         &mut |_, frame| {
-                            // Fails only when the coder stopped: its error is the one to tell.
-                            send.send(frame)
-                                .map_err(|_| anyhow::anyhow!("{shown}: the coder stopped"))
+                            send.send(frame).map_err(|_| {
+                                coder_stopped = true;
+                                anyhow::anyhow!("{shown}: the coder stopped")
+                            })
                         },
                         &|_| {},
                     );
                     drop(send);
-                    let written = match coder.join() {
-                        Ok(written) => written?,
+                    let coded = match coder.join() {
+                        Ok(coded) => coded,
                         Err(panic) => std::panic::resume_unwind(panic),
                     };
-                    made?;
+                    // A failed frame is the error to tell, unless the coder failed first (then
+                    // the send failed, and the coder's error says why).
+                    if !coder_stopped {
+                        made?;
+                    }
+                    let written = coded?;
                     bar.set_position(written as u64);
                     anyhow::ensure!(
                         written == total,

@@ -216,33 +216,38 @@ fn sizes_and_counts_are_capped_by_the_memory_they_need() {
     };
     for size in ["65536x65536", "100000x100000"] {
         let o = morph(size);
-        assert_input_error(
-            &o,
-            &format!("the morph at {size} (30 frames held for the GIF) needs about"),
-        );
+        assert_input_error(&o, &format!("the morph at {size} ("));
+        assert_input_error(&o, "frames held for the animation) needs about");
         assert!(stderr(&o).contains("MORPHKIT_MAX_MEMORY"), "{}", stderr(&o));
     }
-    // 1000 GIF frames of 4000 × 4000 are 45 GiB too.
-    let o = bounded(
-        &[
-            "morph",
-            "a.png",
-            "b.png",
-            "--points-a",
-            "p.txt",
-            "--points-b",
-            "p.txt",
-            "--frames",
-            "1000",
-            "--size",
-            "4000x4000",
-            "-o",
-            "m.gif",
-        ],
-        &dir,
-        &[],
-    );
-    assert_input_error(&o, "1000 frames held for the GIF");
+    // An animation is coded while it is made: what it needs does not grow with --frames.
+    let needs: Vec<String> = ["2", "100000"]
+        .iter()
+        .map(|n| {
+            let o = bounded(
+                &[
+                    "morph",
+                    "a.png",
+                    "b.png",
+                    "--points-a",
+                    "p.txt",
+                    "--points-b",
+                    "p.txt",
+                    "--frames",
+                    n,
+                    "--size",
+                    "4000x4000",
+                    "-o",
+                    "m.mp4",
+                ],
+                &dir,
+                &[("MORPHKIT_MAX_MEMORY", "100000000")],
+            );
+            assert_input_error(&o, "frames held for the animation) needs about");
+            stderr(&o)
+        })
+        .collect();
+    assert_eq!(needs[0], needs[1]);
     // The budget is what decides: a small one refuses a small morph.
     let o = bounded(
         &[
