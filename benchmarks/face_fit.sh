@@ -7,7 +7,8 @@
 #   benchmarks/face_fit.sh
 #
 # Then the same for two public-domain portraits (real photos) with MediaPipe's landmarks.
-# Not measured yet: eos (pip eos-py) on the same faces and landmarks.
+# eos (pip eos-py) on the same faces and landmarks, beside morphkit's landmark stage:
+# benchmarks/face_fit_eos.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 echo "== $(date -u +%Y-%m-%d) on $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
