@@ -42,11 +42,12 @@ if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
   "$venv/bin/pip" install -q eos-py==1.5.0 numpy==2.4.6 safetensors==0.8.0
 fi
+# The model is built anew by the morphkit under test (2 s; its faces change with `face synth`).
 model="$out/synth_s${subdivisions}.safetensors"
-if [ ! -f "$model" ]; then
-  "$morphkit" face synth --count 80 --seed 1 --subdivisions "$subdivisions" -o "$out/faces_s${subdivisions}" >/dev/null
-  "$morphkit" face build "$out/faces_s${subdivisions}" -o "$model" >/dev/null
-fi
+rm -rf "$out/faces_s${subdivisions}"
+"$morphkit" face synth --count 80 --seed 1 --subdivisions "$subdivisions" -o "$out/faces_s${subdivisions}" >/dev/null
+"$morphkit" face build "$out/faces_s${subdivisions}" -o "$model" >/dev/null
+rm -rf "$out/faces_s${subdivisions}"
 echo "== $(date -u '+%Y-%m-%d %H:%M UTC') on $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "== morphkit: $morphkit ($("$morphkit" --version)); eos-py $("$venv/bin/python" -c 'import importlib.metadata as m; print(m.version("eos-py"))')"
 "$venv/bin/python" benchmarks/face_fit_eos.py "$out" "$morphkit" "$model" examples/data/face_model.safetensors
