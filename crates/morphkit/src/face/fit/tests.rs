@@ -471,6 +471,28 @@ fn image_fit_gradients_match_finite_differences() {
     }
 }
 
+/// The fit of `photo` with the landmark stage only, and in full.
+fn both_fits(
+    m: &FaceModel,
+    photo: &Photo,
+    points: &[Point2],
+    corr: &[crate::face::fit::landmark_map::Correspondence],
+) -> (FaceFit, FaceFit) {
+    let input = FitInput {
+        photo,
+        points,
+        correspondences: corr,
+    };
+    let landmarks_only = FitOptions {
+        image: None,
+        ..FitOptions::default()
+    };
+    (
+        fit_face(m, &[input], &landmarks_only).unwrap(),
+        fit_face(m, &[input], &FitOptions::default()).unwrap(),
+    )
+}
+
 /// Mean distance between the fit's vertices and the truth's after a similarity alignment.
 fn vertex_error(m: &FaceModel, fit: &FaceFit, truth: &crate::mesh::Mesh) -> f64 {
     let mesh = m.instance(&fit.coefficients).unwrap();
@@ -532,17 +554,7 @@ fn analysis_by_synthesis_improves_on_the_landmark_fit() {
     );
     let (photo, points) = photo_of(m, &truth, camera, light, 1.5);
     let corr = LandmarkMap::MediaPipe468.resolve(m, 468).unwrap();
-    let input = FitInput {
-        photo: &photo,
-        points: &points,
-        correspondences: &corr,
-    };
-    let landmarks_only = FitOptions {
-        image: None,
-        ..FitOptions::default()
-    };
-    let stage1 = fit_face(m, &[input], &landmarks_only).unwrap();
-    let full = fit_face(m, &[input], &FitOptions::default()).unwrap();
+    let (stage1, full) = both_fits(m, &photo, &points, &corr);
     assert_eq!(full.stages.len(), 3);
     assert_eq!(full.stages[2].name, "analysis-by-synthesis");
     let truth_mesh = m.instance(&truth).unwrap();
@@ -639,17 +651,7 @@ fn analysis_by_synthesis_recovers_ten_faces_in_different_poses_and_lights() {
             crate::geom::vec3::normalize([-0.4 + 0.1 * f, 0.3, 1.0]),
         );
         let (photo, points) = photo_of(m, &truth, camera, light, 1.5);
-        let input = FitInput {
-            photo: &photo,
-            points: &points,
-            correspondences: &corr,
-        };
-        let landmarks_only = FitOptions {
-            image: None,
-            ..FitOptions::default()
-        };
-        let stage1 = fit_face(m, &[input], &landmarks_only).unwrap();
-        let full = fit_face(m, &[input], &FitOptions::default()).unwrap();
+        let (stage1, full) = both_fits(m, &photo, &points, &corr);
         let truth_mesh = m.instance(&truth).unwrap();
         let (e1, e2) = (
             vertex_error(m, &stage1, &truth_mesh),
