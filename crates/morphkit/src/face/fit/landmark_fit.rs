@@ -284,18 +284,8 @@ impl Gathered {
             cols,
             data: vec![0.0; ids.len() * 3 * (cols + 1)],
         };
-        // Component by component: each component's rows of the landmark vertices lie close
-        // together in the model's basis (vertex by vertex they are 3V floats apart, a cache
-        // and TLB miss each).
-        let block = 3 * (cols + 1);
         for (l, &id) in ids.iter().enumerate() {
-            g.data[l * block..l * block + 3].copy_from_slice(&basis.position(id, &[]));
-        }
-        for i in 0..cols {
-            for (l, &id) in ids.iter().enumerate() {
-                let at = l * block + 3 * (i + 1);
-                g.data[at..at + 3].copy_from_slice(&basis.column(id as usize, i));
-            }
+            g.set(basis, l, id);
         }
         g
     }
