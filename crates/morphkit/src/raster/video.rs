@@ -54,6 +54,30 @@ fn write_error(file: &str, source: std::io::Error) -> ImageIoError {
     encode_error(file, format!("cannot write: {source}"))
 }
 
+/// Checks a frame pushed to a sink: not after `finish`, the first frame's size (`size`, set
+/// by the first call), and sides of at most `max_side` pixels (what `format` holds).
+fn check_frame(
+    finished: bool,
+    size: &mut Option<(usize, usize)>,
+    frame: &AnyImage,
+    file: &str,
+    max_side: usize,
+    format: &str,
+) -> Result<(), ImageIoError> {
+    if finished {
+        return Err(encode_error(file, "a frame after the end"));
+    }
+    check_size(size, frame, file)?;
+    let (w, h) = frame.size();
+    if w > max_side || h > max_side {
+        return Err(encode_error(
+            file,
+            format!("{w}x{h} frames; {format} holds at most {max_side}x{max_side} pixels"),
+        ));
+    }
+    Ok(())
+}
+
 /// Checks that `frame` has the size of the first frame (`size`, set by the first call).
 fn check_size(
     size: &mut Option<(usize, usize)>,
@@ -303,17 +327,15 @@ impl<W: Write> GifWriter<W> {
 
 impl<W: Write> FrameSink for GifWriter<W> {
     fn push(&mut self, frame: AnyImage) -> Result<usize, ImageIoError> {
-        if self.finished {
-            return Err(encode_error(&self.file, "a frame after the end"));
-        }
-        check_size(&mut self.size, &frame, &self.file)?;
-        let (w, h) = frame.size();
-        if w > usize::from(u16::MAX) || h > usize::from(u16::MAX) {
-            return Err(encode_error(
-                &self.file,
-                format!("{w}x{h} frames; a GIF holds at most 65535x65535 pixels"),
-            ));
-        }
+        let max = usize::from(u16::MAX);
+        check_frame(
+            self.finished,
+            &mut self.size,
+            &frame,
+            &self.file,
+            max,
+            "a GIF",
+        )?;
         self.held.push(frame);
         if self.held.len() >= batch_len() {
             self.flush()?;
@@ -470,10 +492,14 @@ fn nal_units(stream: &[u8]) -> Vec<&[u8]> {
 
 impl<W: Write + Seek> FrameSink for Mp4Writer<W> {
     fn push(&mut self, frame: AnyImage) -> Result<usize, ImageIoError> {
-        if self.finished {
-            return Err(encode_error(&self.file, "a frame after the end"));
-        }
-        check_size(&mut self.size, &frame, &self.file)?;
+        check_frame(
+            self.finished,
+            &mut self.size,
+            &frame,
+            &self.file,
+            usize::MAX,
+            "",
+        )?;
         let (vw, vh) = Self::video_size(frame.size());
         if vw > usize::from(u16::MAX) || vh > usize::from(u16::MAX) {
             return Err(encode_error(
@@ -738,17 +764,14 @@ impl<W: Write + Seek> WebpWriter<W> {
 
 impl<W: Write + Seek> FrameSink for WebpWriter<W> {
     fn push(&mut self, frame: AnyImage) -> Result<usize, ImageIoError> {
-        if self.finished {
-            return Err(encode_error(&self.file, "a frame after the end"));
-        }
-        check_size(&mut self.size, &frame, &self.file)?;
-        let (w, h) = frame.size();
-        if w > 16383 || h > 16383 {
-            return Err(encode_error(
-                &self.file,
-                format!("{w}x{h} frames; a WebP frame holds at most 16383x16383 pixels"),
-            ));
-        }
+        check_frame(
+            self.finished,
+            &mut self.size,
+            &frame,
+            &self.file,
+            16383,
+            "a WebP frame",
+        )?;
         self.held.push(frame);
         if self.held.len() >= batch_len() {
             self.flush()?;
