@@ -57,25 +57,10 @@ fn cube(n: u32) -> Cage3 {
 }
 
 fn octahedron() -> Cage3 {
+    let m = morphkit::mesh::primitives::octahedron([0.0; 3], 1.0).unwrap();
     Cage3 {
-        vertices: vec![
-            [1.0, 0.0, 0.0],
-            [-1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, -1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [0.0, 0.0, -1.0],
-        ],
-        triangles: vec![
-            [0, 2, 4],
-            [2, 1, 4],
-            [1, 3, 4],
-            [3, 0, 4],
-            [2, 0, 5],
-            [1, 2, 5],
-            [3, 1, 5],
-            [0, 3, 5],
-        ],
+        triangles: m.triangles().collect(),
+        vertices: m.positions,
     }
 }
 

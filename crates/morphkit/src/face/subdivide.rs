@@ -174,24 +174,9 @@ mod tests {
     /// surface: every vertex's normal agrees with its neighbours' ever more closely.
     #[test]
     fn smooth_subdivision_smooths_an_octahedron() {
-        let mut p = vec![
-            [1.0, 0.0, 0.0],
-            [-1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, -1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [0.0, 0.0, -1.0],
-        ];
-        let mut t: Vec<[u32; 3]> = vec![
-            [0, 2, 4],
-            [2, 1, 4],
-            [1, 3, 4],
-            [3, 0, 4],
-            [2, 0, 5],
-            [1, 2, 5],
-            [3, 1, 5],
-            [0, 3, 5],
-        ];
+        let o = crate::mesh::primitives::octahedron([0.0; 3], 1.0).unwrap();
+        let mut t: Vec<[u32; 3]> = o.triangles().collect();
+        let mut p = o.positions;
         let mut worst = Vec::new();
         for _ in 0..4 {
             (p, t) = subdivide_smooth(&p, &t);

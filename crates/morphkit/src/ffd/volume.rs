@@ -116,25 +116,9 @@ mod tests {
 
     /// An octahedron-based closed mesh (outward, counter-clockwise).
     fn octahedron() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-        let p = vec![
-            [1.5, 1.0, 1.0],
-            [0.5, 1.0, 1.0],
-            [1.0, 1.5, 1.0],
-            [1.0, 0.5, 1.0],
-            [1.0, 1.0, 1.5],
-            [1.0, 1.0, 0.5],
-        ];
-        let t = vec![
-            [0, 2, 4],
-            [2, 1, 4],
-            [1, 3, 4],
-            [3, 0, 4],
-            [2, 0, 5],
-            [1, 2, 5],
-            [3, 1, 5],
-            [0, 3, 5],
-        ];
-        (p, t)
+        let m = crate::mesh::primitives::octahedron([1.0; 3], 0.5).unwrap();
+        let t = m.triangles().collect();
+        (m.positions, t)
     }
 
     #[test]

@@ -13,7 +13,7 @@
 //! | [`volume`] | enclosed signed volume (divergence theorem) and the closedness check |
 //! | [`vertex_normals`] | area-weighted per-vertex normals |
 //! | [`edges`](mod@edges) | the polygon edges, each once (wireframes) |
-//! | [`primitives`] | icosphere, torus and box meshes for demos and tests |
+//! | [`primitives`] | icosphere, torus, box and octahedron meshes for demos and tests |
 //!
 //! A [`Mesh`] is plain data: positions, polygon faces in CSR form (offsets into one index
 //! array), optional normals and per-vertex colours. Everything else a file held — OBJ `vt`,

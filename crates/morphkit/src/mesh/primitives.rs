@@ -172,6 +172,24 @@ pub fn cuboid(min: [f64; 3], max: [f64; 3]) -> Result<Mesh, MeshError> {
     Ok(Mesh::new(positions, (0..=24).step_by(4).collect(), indices))
 }
 
+/// The regular octahedron with vertices at `center` ± `radius` along each axis (in the order
+/// +x, −x, +y, −y, +z, −z), eight outward triangles: the smallest closed convex mesh with
+/// vertices of valence 4.
+pub fn octahedron(center: [f64; 3], radius: f64) -> Result<Mesh, MeshError> {
+    check_size("the octahedron's radius", radius)?;
+    let positions = (0..6)
+        .map(|i| {
+            let mut p = center;
+            p[i / 2] += if i % 2 == 0 { radius } else { -radius };
+            p
+        })
+        .collect();
+    let indices = vec![
+        0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5,
+    ];
+    Ok(Mesh::new(positions, (0..=24).step_by(3).collect(), indices))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,5 +230,22 @@ mod tests {
         closedness(&b).unwrap();
         assert!((signed_volume(&b) - 3.0).abs() < 1e-12);
         assert!(cuboid([0.0; 3], [1.0, 0.0, 1.0]).is_err());
+    }
+
+    #[test]
+    fn octahedron_is_closed_and_outward() {
+        let m = octahedron([1.0, 2.0, 3.0], 2.0).unwrap();
+        let t: Vec<[u32; 3]> = m.triangles().collect();
+        assert_eq!((m.positions.len(), t.len()), (6, 8));
+        // Signed volume about the centre, Σ a·(b × c)/6: (4/3)·r³ when every face is outward.
+        let rel = |v: u32| crate::geom::vec3::sub(m.positions[v as usize], [1.0, 2.0, 3.0]);
+        let volume: f64 = (t.iter())
+            .map(|f| {
+                crate::geom::vec3::dot(rel(f[0]), crate::geom::vec3::cross(rel(f[1]), rel(f[2])))
+            })
+            .sum::<f64>()
+            / 6.0;
+        assert!((volume - 4.0 / 3.0 * 8.0).abs() < 1e-12, "{volume}");
+        assert!(octahedron([0.0; 3], 0.0).is_err());
     }
 }
