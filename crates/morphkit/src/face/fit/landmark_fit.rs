@@ -19,10 +19,13 @@
 //! 3. **Joint Levenberg–Marquardt** over cameras and coefficients, the second half of the
 //!    rounds, so that scale and shape size, which trade off, converge together.
 //!
-//! Cost per round: O(L·(6V + k)²) for L landmarks and k coefficients (468 landmarks and
-//! 80 components: about a millisecond), plus O(k·n) for the silhouette when there are
-//! contour landmarks. Noise-free landmarks of a model face under a scaled orthographic camera
-//! are fitted to rounding error with W → 0.
+//! Cost: each Gauss–Newton step solves the normal equations over 6 pose parameters per view
+//! and k coefficients, O((6V + k)³), after forming them
+//! (`landmark_system`): for a scaled orthographic camera in
+//! O(L·k + k²) per step from Gram blocks of the landmarks' basis rows built once in
+//! O(L·k²); for a perspective camera in O(L·(6V + k)²) per step. Contour landmarks add
+//! O(k·n) per round for the silhouette. Noise-free landmarks of a model face under a scaled
+//! orthographic camera are fitted to rounding error with W → 0.
 //!
 //! Failure modes: fewer than 6 landmarks, points that are not finite or lie outside the
 //! image, landmarks on one line (no camera) — errors; a poor initial camera (landmarks of a
@@ -32,6 +35,7 @@
 use super::camera::{rotation_from_rows, CameraModel, FitCamera, POSE_PARAMS};
 use super::contour::{nearest, Outline};
 use super::landmark_map::Correspondence;
+use super::landmark_system::{normal_equations, Gathered, ViewTerms};
 use crate::face::{FaceError, FaceModel};
 use crate::geom::Point2;
 use faer::linalg::solvers::Solve;
@@ -150,7 +154,10 @@ pub fn fit_landmarks(
     fit.gathered = fit
         .vertices
         .iter()
-        .map(|ids| Gathered::new(&fit.basis, ids, k + ke))
+        .map(|ids| {
+            let ortho = options.camera == CameraKind::Orthographic;
+            Gathered::new(&fit.basis, ids, k + ke, ortho)
+        })
         .collect();
     fit.cameras = (0..views.len())
         .map(|i| fit.initial_camera(i, options.camera))
@@ -268,59 +275,6 @@ impl Basis<'_> {
     }
 }
 
-/// The mean and the columns σᵢbᵢ at the landmark vertices, gathered into one block: the
-/// basis is 3n × k with n ≫ the landmarks, and reading it at scattered vertices every step
-/// is mostly cache misses.
-struct Gathered {
-    /// Coefficients (α, γ).
-    cols: usize,
-    /// Per landmark: the mean (3), then σᵢbᵢ (3 each).
-    data: Vec<f64>,
-}
-
-impl Gathered {
-    fn new(basis: &Basis, ids: &[u32], cols: usize) -> Self {
-        let mut g = Gathered {
-            cols,
-            data: vec![0.0; ids.len() * 3 * (cols + 1)],
-        };
-        for (l, &id) in ids.iter().enumerate() {
-            g.set(basis, l, id);
-        }
-        g
-    }
-
-    fn set(&mut self, basis: &Basis, l: usize, id: u32) {
-        let at = l * 3 * (self.cols + 1);
-        let block = &mut self.data[at..at + 3 * (self.cols + 1)];
-        block[..3].copy_from_slice(&basis.position(id, &[]));
-        for i in 0..self.cols {
-            block[3 * (i + 1)..3 * (i + 2)].copy_from_slice(&basis.column(id as usize, i));
-        }
-    }
-
-    fn block(&self, l: usize) -> &[f64] {
-        let at = l * 3 * (self.cols + 1);
-        &self.data[at..at + 3 * (self.cols + 1)]
-    }
-
-    fn position(&self, l: usize, c: &[f64]) -> [f64; 3] {
-        let b = self.block(l);
-        let mut p = [b[0], b[1], b[2]];
-        for (i, &a) in c.iter().enumerate() {
-            for d in 0..3 {
-                p[d] += a * b[3 * (i + 1) + d];
-            }
-        }
-        p
-    }
-
-    fn column(&self, l: usize, i: usize) -> [f64; 3] {
-        let b = self.block(l);
-        [b[3 * (i + 1)], b[3 * (i + 1) + 1], b[3 * (i + 1) + 2]]
-    }
-}
-
 struct Fit<'a, 'm> {
     basis: Basis<'m>,
     /// Per view, the basis at its landmark vertices.
@@ -409,6 +363,20 @@ impl Fit<'_, '_> {
         })
     }
 
+    /// The views as the normal equations take them.
+    fn view_terms(&self) -> Vec<ViewTerms<'_>> {
+        (0..self.views.len())
+            .map(|v| ViewTerms {
+                camera: &self.cameras[v],
+                sigma: self.sigma[v],
+                gathered: &self.gathered[v],
+                points: (0..self.vertices[v].len())
+                    .map(|l| self.point(v, l))
+                    .collect(),
+            })
+            .collect()
+    }
+
     fn loss(&self) -> f64 {
         self.loss_of(&self.cameras, &self.coefficients)
     }
@@ -436,41 +404,12 @@ impl Fit<'_, '_> {
         if cols == 0 {
             return;
         }
-        let rows: usize = self.vertices.iter().map(|v| 2 * v.len()).sum();
-        let mut j = Mat::<f64>::zeros(rows, cols);
-        let mut r = Mat::<f64>::zeros(rows, 1);
-        let mut row = 0;
-        for view in 0..nv {
-            let cam = &self.cameras[view];
-            let inv = 1.0 / self.sigma[view];
-            let gathered = &self.gathered[view];
-            for l in 0..self.vertices[view].len() {
-                let x = gathered.position(l, &self.coefficients);
-                let (uv, jp, dx) = cam.project_with_jacobian(x);
-                let y = self.point(view, l);
-                let res = [uv[0] - y.x, uv[1] - y.y];
-                for d in 0..2 {
-                    r[(row + d, 0)] = res[d] * inv;
-                    if free_pose {
-                        for p in 0..POSE_PARAMS {
-                            j[(row + d, POSE_PARAMS * view + p)] = jp[d][p] * inv;
-                        }
-                    }
-                }
-                if free_shape {
-                    for i in 0..kc {
-                        let col = gathered.column(l, i);
-                        for d in 0..2 {
-                            j[(row + d, pose_cols + i)] =
-                                (dx[d][0] * col[0] + dx[d][1] * col[1] + dx[d][2] * col[2]) * inv;
-                        }
-                    }
-                }
-                row += 2;
-            }
-        }
-        let mut h: Mat<f64> = j.transpose() * &j;
-        let mut g: Mat<f64> = j.transpose() * &r;
+        let (mut h, mut g) = normal_equations(
+            &self.view_terms(),
+            &self.coefficients,
+            free_pose,
+            free_shape,
+        );
         if free_shape {
             for i in 0..kc {
                 h[(pose_cols + i, pose_cols + i)] += self.prior;

@@ -8,6 +8,7 @@
 //! | [`camera`] | the fitted camera: projection to pixels, its Jacobian, the 3×4 matrix P, the renderer's camera |
 //! | [`contour`] | silhouettes, for contour landmarks that slide along the outline |
 //! | [`landmark_fit`] | stage 1: camera and shape from landmarks (Gold Standard camera, regularised least squares, Levenberg–Marquardt) |
+//! | `landmark_system` | the normal equations of stage 1 (Gram blocks for an orthographic camera) |
 //! | [`photo`] | the photo as linear RGB, sampled bilinearly |
 //! | [`visibility`] | which vertices the photo shows (z-buffer, facing) |
 //! | [`light_fit`] | light and colour coefficients from the photo by linear least squares |
@@ -29,6 +30,7 @@ pub mod fit_file;
 pub mod image_fit;
 pub mod landmark_fit;
 pub mod landmark_map;
+mod landmark_system;
 pub mod light_fit;
 pub mod loss_chart;
 pub mod photo;

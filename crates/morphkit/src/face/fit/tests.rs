@@ -702,3 +702,68 @@ fn vertex_areas_add_up_to_the_pixels_the_face_covers() {
             .all(|(&a, &v)| v || a == 0.0));
     }
 }
+
+/// The structured normal equations of an orthographic view (Gram blocks, with a contour
+/// landmark moved to another vertex by rank-one updates) equal JᵀJ and Jᵀr formed densely.
+#[test]
+fn landmark_normal_equations_equal_the_dense_ones() {
+    use super::landmark_fit::Basis;
+    use super::landmark_system::{dense_normal_equations, normal_equations, Gathered, ViewTerms};
+    let m = model();
+    let k = m.shape.num_components();
+    let basis = Basis { model: m, k };
+    let mut ids: Vec<u32> = (0..468).collect();
+    let mut gathered = Gathered::new(&basis, &ids, k, true);
+    // A contour landmark re-assigned twice, as the silhouette moves.
+    for id in [900, 1200] {
+        ids[10] = id;
+        gathered.set(&basis, 10, id);
+    }
+    let fresh = Gathered::new(&basis, &ids, k, true);
+    let coefficients: Vec<f64> = m.sample(3, 1.0).shape;
+    let cameras = [
+        true_camera(CameraModel::Orthographic { scale: 25.0 }),
+        FitCamera {
+            rotation: Pose::from_euler_deg(-30.0, 12.0, -5.0).rotation,
+            ..true_camera(CameraModel::Orthographic { scale: 19.0 })
+        },
+    ];
+    let points: Vec<Point2> = (0..468)
+        .map(|l| Point2::new(200.0 + (l % 23) as f64 * 3.1, 180.0 + (l % 17) as f64 * 4.3))
+        .collect();
+    for g in [&gathered, &fresh] {
+        let views: Vec<ViewTerms> = cameras
+            .iter()
+            .enumerate()
+            .map(|(v, camera)| ViewTerms {
+                camera,
+                sigma: 1.5 + v as f64,
+                gathered: g,
+                points: points.clone(),
+            })
+            .collect();
+        for (pose, shape) in [(true, false), (false, true), (true, true)] {
+            let (h, g) = normal_equations(&views, &coefficients, pose, shape);
+            let (hd, gd) = dense_normal_equations(&views, &coefficients, pose, shape);
+            let scale = (0..hd.nrows())
+                .map(|i| hd[(i, i)].abs())
+                .fold(0.0, f64::max);
+            let gscale = (0..gd.nrows())
+                .map(|i| gd[(i, 0)].abs())
+                .fold(0.0, f64::max);
+            for i in 0..hd.nrows() {
+                assert!(
+                    (g[(i, 0)] - gd[(i, 0)]).abs() <= 1e-10 * gscale,
+                    "g[{i}] {pose} {shape}"
+                );
+                for j in 0..hd.ncols() {
+                    let d = (h[(i, j)] - hd[(i, j)]).abs();
+                    assert!(
+                        d <= 1e-10 * scale,
+                        "H[{i},{j}] {pose} {shape}: {d:e} of {scale:e}"
+                    );
+                }
+            }
+        }
+    }
+}
