@@ -287,7 +287,7 @@ pub fn run(args: Args) -> Result<()> {
             write_atomic_file(&args.output, |file| {
                 let mut sink: Box<dyn FrameSink + Send + '_> = match out {
                     Out::Gif => Box::new(GifWriter::new(file, delay, &shown)),
-                    Out::Mp4 => Box::new(Mp4Writer::new(file, delay, &shown)),
+                    Out::Mp4 => Box::new(Mp4Writer::new(file.get_mut(), delay, &shown)),
                     _ => Box::new(WebpWriter::new(file, delay, &shown)),
                 };
                 // The frames are coded on a thread of their own while the next ones are made,

@@ -168,7 +168,8 @@ pub fn write_atomic_with(
 }
 
 /// [`write_atomic_with`] for writers that also seek (an MP4's or WebP's header is completed
-/// at the end): `write` gets the buffered temporary file.
+/// at the end): `write` gets the buffered temporary file, opened for reading as well
+/// (`get_mut` gives the file itself, for a writer that reads back and buffers itself).
 pub fn write_atomic_file(
     path: &Path,
     write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<()>,
@@ -176,7 +177,13 @@ pub fn write_atomic_file(
     let tmp = temporary_beside(path)?;
     temporaries().push(tmp.clone());
     let result = (|| -> Result<()> {
-        let file = std::fs::File::create(&tmp)
+        // Readable too: an MP4 writer reads its media data back to move it.
+        let file = std::fs::File::options()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&tmp)
             .with_context(|| format!("cannot write '{}'", path.display()))?;
         let mut out = std::io::BufWriter::with_capacity(1 << 20, file);
         write(&mut out)?;

@@ -40,6 +40,8 @@ fn morph(dir: &Path, size: &str, frames: usize, out: &str, extra: &[&str]) {
     args.extend_from_slice(extra);
     let o = morphkit(&args, dir);
     assert!(o.status.success(), "{out}: {}", stderr(&o));
+    // Nothing from the coders' own logging (OpenH264 warns about rate control by default).
+    assert!(!stderr(&o).contains("OpenH264"), "{out}: {}", stderr(&o));
 }
 
 /// The PNG frames of the same morph, as RGB.
@@ -72,9 +74,17 @@ fn psnr(a: &[u8], b: &[u8]) -> f64 {
 fn decode_mp4(path: &Path) -> (usize, usize, Vec<Vec<u8>>, Vec<u32>) {
     use openh264::formats::YUVSource;
     let bytes = std::fs::read(path).unwrap();
-    // A proper MP4: ftyp first, a moov box with the sample tables.
+    // A proper MP4 that starts playing at once: ftyp, then the moov box with the sample
+    // tables, then the media data.
     assert_eq!(&bytes[4..8], b"ftyp");
-    assert!(bytes.windows(4).any(|w| w == b"moov"), "no moov box");
+    let ftyp = u32::from_be_bytes(bytes[..4].try_into().unwrap()) as usize;
+    assert_eq!(&bytes[ftyp + 4..ftyp + 8], b"moov", "moov right after ftyp");
+    let moov = u32::from_be_bytes(bytes[ftyp..ftyp + 4].try_into().unwrap()) as usize;
+    assert_eq!(
+        &bytes[ftyp + moov + 4..ftyp + moov + 8],
+        b"mdat",
+        "then mdat"
+    );
     let size = bytes.len() as u64;
     let mut mp4 = mp4::Mp4Reader::read_header(std::io::Cursor::new(bytes), size).unwrap();
     assert_eq!(mp4.tracks().len(), 1);
