@@ -5,19 +5,19 @@ use crate::failure::bad_input;
 use crate::output::{check_output, write_atomic};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
-use morphkit::face::fit::face_fit::FaceFit;
+use morphkit::face::fit::landmark_fit::landmark_diagonal;
 use morphkit::face::fit::loss_chart::loss_chart;
-use morphkit::face::fit::rerender::{residual_image, with_opacity};
+use morphkit::face::fit::overlay::fit_overlay;
+use morphkit::face::fit::rerender::residual_image;
 use morphkit::face::fit::{
-    composite, fit_face_with_progress, fit_to_json, rerender, CameraKind, Correspondence, FitInput,
+    fit_face_with_progress, fit_to_json, rerender, CameraKind, Correspondence, FitInput,
     FitOptions, FitProvenance, ImageFitOptions, LandmarkMap, Photo, Rerender,
 };
-use morphkit::face::FaceModel;
 use morphkit::geom::Point2;
 use morphkit::landmarks::models::sha256_hex;
+use morphkit::landmarks::Rgb8;
 use morphkit::points::read_points;
-use morphkit::raster::draw::draw_line;
-use morphkit::raster::image::{AnyImage, Image};
+use morphkit::raster::image::AnyImage;
 use morphkit::raster::io::{encode_image, output_format, read_image};
 use std::path::{Path, PathBuf};
 
@@ -317,7 +317,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
     // Converged? The landmark error against the face's size in each photo.
     let mut worst: Option<String> = None;
     for (k, (v, i)) in fit.views.iter().zip(&inputs).enumerate() {
-        let limit = a.max_error * diagonal(&i.points, &i.correspondences);
+        let limit = a.max_error * landmark_diagonal(&i.points, &i.correspondences);
         if v.landmark_error.rms_px.is_nan() || v.landmark_error.rms_px > limit {
             worst = Some(format!(
                 "photo {} ({}): landmark error {:.2} px RMS exceeds --max-error {} ({limit:.2} px)",
@@ -366,11 +366,19 @@ pub fn fit(a: FitArgs) -> Result<()> {
         let first = &inputs[0];
         let drawn = rerender(&face, &fit.views[0], &Rerender::default())?;
         if let Some(p) = &a.overlay {
-            let img = overlay(&first.image, &drawn.image, first, &fit, &model)?;
+            let photo = Rgb8::from_image(&first.image).into_image();
+            let img = fit_overlay(
+                &photo,
+                &drawn.image,
+                &fit.views[0],
+                &face,
+                &first.points,
+                &first.correspondences,
+            )?;
             write_atomic(p, &encode_image(&AnyImage::U8(img), p)?)?;
         }
         if let Some(p) = &a.residual {
-            let img = residual_image(&rgb8(&first.image), &drawn.image);
+            let img = residual_image(&Rgb8::from_image(&first.image).into_image(), &drawn.image);
             write_atomic(p, &encode_image(&AnyImage::U8(img), p)?)?;
         }
     }
@@ -405,62 +413,4 @@ fn inputs_map_name(map: &Option<LandmarkMap>, inputs: &[Input]) -> String {
             _ => "mediapipe468".into(),
         },
     }
-}
-
-fn diagonal(points: &[Point2], corr: &[Correspondence]) -> f64 {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for c in corr {
-        let p = points[c.point];
-        lo = [lo[0].min(p.x), lo[1].min(p.y)];
-        hi = [hi[0].max(p.x), hi[1].max(p.y)];
-    }
-    ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt()
-}
-
-fn rgb8(img: &AnyImage) -> Image<u8> {
-    let rgb = morphkit::landmarks::Rgb8::from_image(img);
-    Image {
-        width: rgb.width,
-        height: rgb.height,
-        channels: 3,
-        data: rgb.data,
-    }
-}
-
-/// The photo, the fitted face at 60 % over it, the given landmarks (green) and the fitted
-/// ones (red) as small crosses.
-fn overlay(
-    photo: &AnyImage,
-    drawn: &Image<u8>,
-    input: &Input,
-    fit: &FaceFit,
-    model: &FaceModel,
-) -> Result<Image<u8>> {
-    let mut img = composite(&rgb8(photo), &with_opacity(drawn, 0.6), 0.0)?;
-    let shape = model.instance(&fit.coefficients)?;
-    let cross = |img: &mut Image<u8>, p: Point2, colour: &[f32]| {
-        let r = (img.width.max(img.height) as f64 / 400.0).max(1.5);
-        draw_line(
-            img,
-            Point2::new(p.x - r, p.y),
-            Point2::new(p.x + r, p.y),
-            colour,
-        );
-        draw_line(
-            img,
-            Point2::new(p.x, p.y - r),
-            Point2::new(p.x, p.y + r),
-            colour,
-        );
-    };
-    for (c, &v) in input
-        .correspondences
-        .iter()
-        .zip(&fit.views[0].landmark_vertices)
-    {
-        cross(&mut img, input.points[c.point], &[0.0, 255.0, 0.0]);
-        let [u, w] = fit.views[0].camera.project(shape.positions[v as usize]);
-        cross(&mut img, Point2::new(u, w), &[255.0, 0.0, 0.0]);
-    }
-    Ok(img)
 }

@@ -185,6 +185,16 @@ pub struct Rgb8 {
 }
 
 impl Rgb8 {
+    /// The same pixels as a 3-channel [`Image`](crate::raster::Image).
+    pub fn into_image(self) -> crate::raster::Image<u8> {
+        crate::raster::Image {
+            width: self.width,
+            height: self.height,
+            channels: 3,
+            data: self.data,
+        }
+    }
+
     /// Grey and grey + alpha become three equal channels, alpha is dropped, 16-bit samples
     /// are rounded to 8 bits (v / 257).
     pub fn from_image(img: &AnyImage) -> Rgb8 {

@@ -206,7 +206,6 @@ fn check_view(v: &LandmarkView, i: usize, options: &LandmarkFitOptions) -> Resul
         ));
     }
     let (w, h) = (v.width as f64, v.height as f64);
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for c in v.correspondences {
         let Some(p) = v.points.get(c.point) else {
             return bad(format!("landmark {} is missing", c.point));
@@ -223,10 +222,8 @@ fn check_view(v: &LandmarkView, i: usize, options: &LandmarkFitOptions) -> Resul
                 c.point, p.x, p.y, v.width, v.height
             ));
         }
-        lo = [lo[0].min(p.x), lo[1].min(p.y)];
-        hi = [hi[0].max(p.x), hi[1].max(p.y)];
     }
-    let diagonal = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt();
+    let diagonal = landmark_diagonal(v.points, v.correspondences);
     if diagonal < 2.0 {
         return bad(format!(
             "the landmarks span {diagonal:.1} px; a face needs more than that"
@@ -237,6 +234,19 @@ fn check_view(v: &LandmarkView, i: usize, options: &LandmarkFitOptions) -> Resul
         Some(s) if s.is_finite() && s > 0.0 => Ok(s),
         Some(s) => bad(format!("landmark noise {s} px must be finite and > 0")),
     }
+}
+
+/// The diagonal of the bounding box of the landmarks `points` that `correspondences` use,
+/// pixels: the size of the face in the photo (σ defaults to 1 % of it; a fit is judged
+/// against it).
+pub fn landmark_diagonal(points: &[Point2], correspondences: &[Correspondence]) -> f64 {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for c in correspondences {
+        let p = points[c.point];
+        lo = [lo[0].min(p.x), lo[1].min(p.y)];
+        hi = [hi[0].max(p.x), hi[1].max(p.y)];
+    }
+    ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt()
 }
 
 /// The model's shape and expression columns used by a fit.

@@ -18,6 +18,7 @@
 //! | [`face_fit`] | the whole fit of one face to one or more photos |
 //! | [`loss_chart`] | the chart (SVG) of the losses per iteration |
 //! | [`fit_file`] | the fit file (FIT.json) |
+//! | [`overlay`] | the photo with the fitted face and both sets of landmarks drawn over it |
 //! | [`rerender`] | the fitted face drawn anew (turned, relit) and pasted into the photo |
 //!
 //! Units: pixels in the photo (x right, y down, pixel centres at integers, as in point
@@ -33,6 +34,7 @@ pub mod landmark_map;
 mod landmark_system;
 pub mod light_fit;
 pub mod loss_chart;
+pub mod overlay;
 pub mod photo;
 pub mod rerender;
 pub mod texture;
