@@ -18,12 +18,13 @@ use morphkit::warp::{
     ControlPoints, MlsKind, MovingLeastSquares, Outside, PiecewiseAffine, ThinPlateSpline,
 };
 use morphkit::warp::{Method, WarpSettings};
-use std::fmt::Write;
 use std::path::PathBuf;
 
 mod cages;
 mod faces;
 mod ffd;
+mod gallery;
+use gallery::{index_html, Gallery};
 mod fitting;
 mod portraits;
 mod strips;
@@ -43,35 +44,6 @@ pub struct Args {
 
 /// The 468 face-mesh landmarks, projected to pixels (see the file's notice).
 const FACE_LANDMARKS: &str = include_str!("../../data/face_landmarks_2d.txt");
-
-struct Entry {
-    file: String,
-    caption: String,
-}
-
-/// The pictures written so far.
-struct Gallery {
-    dir: PathBuf,
-    entries: Vec<Entry>,
-}
-
-impl Gallery {
-    /// Writes `bytes` to `file` in the gallery folder and lists it with its caption.
-    fn add(&mut self, file: &str, caption: String, bytes: &[u8]) -> Result<()> {
-        let path = self.dir.join(file);
-        write_atomic(&path, bytes)?;
-        say!(
-            "wrote {}  ({})",
-            path.display(),
-            caption.replace('\n', ": ")
-        );
-        self.entries.push(Entry {
-            file: file.to_string(),
-            caption,
-        });
-        Ok(())
-    }
-}
 
 pub fn run(args: Args) -> Result<()> {
     let dir = &args.output;
@@ -435,24 +407,4 @@ fn picture(points: &[Point2], t: &Triangulation, title: &str) -> String {
             title: Some(title.into()),
         },
     )
-}
-
-fn index_html(entries: &[Entry]) -> String {
-    let mut s = String::from(
-        "<!doctype html>\n<meta charset=\"utf-8\">\n<title>morphkit demo</title>\n\
-         <style>body{font-family:sans-serif;max-width:1400px;margin:auto}figure{display:inline-block;margin:8px}\
-         img{max-width:100%;border:1px solid #ccc}</style>\n<h1>morphkit demo</h1>\n\
-         <p>Triangulations coloured by each triangle's smallest angle (red 0°, green 60°). \
-         The Delaunay triangulation maximises the smallest angle. Then control-point warps of a \
-         grid image.</p>\n",
-    );
-    for e in entries {
-        let caption = e.caption.replace('\n', ": ");
-        let _ = writeln!(
-            s,
-            "<figure><img src=\"{0}\" alt=\"{1}\"><figcaption>{1}</figcaption></figure>",
-            e.file, caption
-        );
-    }
-    s
 }
