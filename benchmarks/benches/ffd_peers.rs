@@ -234,12 +234,8 @@ fn main() {
              blocks of 8 wholly outside (skipped by the kernel)",
             100.0 * drifted as f64 / n as f64
         );
-        // morphkit f32 into a new Vec, like the peers' APIs: copy + deform.
-        let (t32_new, out32) = best_of(RUNS, || {
-            let mut out = pts.to_vec();
-            ffd.deform_points_f32(&mut out);
-            out
-        });
+        // morphkit f32 into a new Vec, like the peers' APIs (Ffd::deformed_points).
+        let (t32_new, out32) = best_of(RUNS, || ffd.deformed_points(pts));
         let d32 = max_diff(pts, &out32, exact);
         drop(out32);
         // morphkit f64: in place on the same buffer, and the result of one pass checked.
@@ -252,11 +248,7 @@ fn main() {
         let (t64, _) = best_of(RUNS, || ffd.deform_points(&mut work64));
         drop(work64);
         // morphkit f64 into a new Vec: what gmac_rs's API does (f64 in, a new Vec out).
-        let (t64_new, _) = best_of(RUNS, || {
-            let mut out = pts64.clone();
-            ffd.deform_points(&mut out);
-            out
-        });
+        let (t64_new, _) = best_of(RUNS, || ffd.deformed_points(&pts64));
         println!(
             "morphkit f32 in place {:.2} ms ({:.0} Mvert/s), into a new Vec {:.2} ms, \
              f64 in place {:.2} ms, f64 into a new Vec {:.2} ms; max |Δ| vs Ffd::deform: \

@@ -170,7 +170,7 @@ fn image_of<T: Sample + Element>(
     // One copy into the library's buffer; any other layout (strided, Fortran order) is read
     // in logical (row-major) order.
     let data = match a.as_slice() {
-        Ok(s) if a.is_c_contiguous() => copy_of(s),
+        Ok(s) if a.is_c_contiguous() => morphkit::buffer::copy_of(s),
         _ => a.as_array().iter().copied().collect(),
     };
     Ok((
@@ -182,30 +182,6 @@ fn image_of<T: Sample + Element>(
         },
         flat,
     ))
-}
-
-/// A copy of `src` in a new Vec. On Linux, a big buffer is first marked for transparent huge
-/// pages (as numpy marks its arrays): writing 48 MiB into fresh 4 KiB pages costs about 4× the
-/// copy itself in page faults (30 ms against 7 ms on the 2-core development machine).
-fn copy_of<T: Copy>(src: &[T]) -> Vec<T> {
-    let mut v: Vec<T> = Vec::with_capacity(src.len());
-    let bytes = std::mem::size_of_val(src);
-    #[cfg(target_os = "linux")]
-    if bytes >= 1 << 22 {
-        const PAGE: usize = 4096;
-        let start = (v.as_mut_ptr() as usize).next_multiple_of(PAGE);
-        let end = (v.as_mut_ptr() as usize + bytes) / PAGE * PAGE;
-        if end > start {
-            // SAFETY: [start, end) lies within the Vec's allocation; madvise only advises the
-            // kernel about those pages and changes no memory contents.
-            unsafe {
-                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
-            }
-        }
-    }
-    let _ = bytes;
-    v.extend_from_slice(src);
-    v
 }
 
 fn image_in(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<InImage> {
@@ -1528,11 +1504,20 @@ fn landmarks<'py>(py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<Bound<
 /// Fits the face model to a photo: landmarks [468, 2] (MediaPipe) or [68, 2] (ibug) in
 /// pixels, found automatically (the largest face) when None; stage "landmarks" (camera and
 /// shape from the landmarks, then the light) or "full" (then analysis by synthesis on the
-/// photo, `iterations` steps, each reported to progress(1)). Returns "shape", "color",
-/// "expression" coefficients, "landmark_rms_px", "photometric_rms" and "vertices"
-/// (the fitted face [n, 3] in model units). As `morphkit face fit`.
+/// photo, `iterations` steps, each reported to progress(1)). Returns a dict: "shape",
+/// "color", "expression" coefficients (σ units); "vertices" (the fitted face [n, 3] in model
+/// units); "landmark_rms_px", "photometric_rms"; "camera" (a dict: "rotation" [3, 3],
+/// "translation" [3], "model" "orthographic" with "scale" px per model unit, or
+/// "perspective" with "focal_px" and "principal"; "euler_deg" yaw, pitch, roll; "matrix"
+/// the 3 × 4 projection to pixels); "illumination" (a dict: "ambient" RGB, "lights" a list
+/// of {"direction", "intensity"}, "contrast", "gains", "offsets"); "landmark_vertices" (the
+/// model vertex of each landmark at the end); "texture" [n, 3] float32 (colours read from
+/// the photo, illumination divided out; model colours where hidden) and
+/// "texture_from_photo" [n] (the weight of the photo in each); with texture_map_size,
+/// "texture_map" [size, size, 3] float32 over the model's texture coordinates; "stages" (a
+/// list of {"name", "iterations", "seconds", "losses"}). As `morphkit face fit`.
 #[pyfunction]
-#[pyo3(signature = (model, image, landmarks = None, stage = "full", iterations = None, prior = None, progress = None))]
+#[pyo3(signature = (model, image, landmarks = None, stage = "full", iterations = None, prior = None, progress = None, texture_map_size = None))]
 #[allow(clippy::too_many_arguments)]
 fn fit<'py>(
     py: Python<'py>,
@@ -1543,13 +1528,17 @@ fn fit<'py>(
     iterations: Option<usize>,
     prior: Option<f64>,
     progress: Option<Py<PyAny>>,
+    texture_map_size: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use morphkit::face::fit::{
         fit_face_with_progress, FitInput, FitOptions, ImageFitOptions, LandmarkMap, Photo,
     };
     let img = photo_in(image)?;
     let given = landmarks.map(|l| points2(l, "landmarks")).transpose()?;
-    let mut options = FitOptions::default();
+    let mut options = FitOptions {
+        texture_map: texture_map_size,
+        ..FitOptions::default()
+    };
     match stage {
         "full" => {
             let mut o = ImageFitOptions::default();
@@ -1616,6 +1605,99 @@ fn fit<'py>(
     d.set_item("landmark_rms_px", v.landmark_error.rms_px)?;
     d.set_item("photometric_rms", v.photometric_rms)?;
     d.set_item("vertices", rows_out(py, &mesh.positions)?)?;
+    d.set_item("camera", camera_out(py, &v.camera)?)?;
+    d.set_item("illumination", illumination_out(py, &v.illumination)?)?;
+    d.set_item(
+        "landmark_vertices",
+        array_out(
+            py,
+            v.landmark_vertices.clone(),
+            &[v.landmark_vertices.len()],
+        )?,
+    )?;
+    let colors = &fit.texture.colors;
+    d.set_item(
+        "texture",
+        array_out(
+            py,
+            colors.iter().flatten().copied().collect(),
+            &[colors.len(), 3],
+        )?,
+    )?;
+    let from = &fit.texture.from_photo;
+    d.set_item(
+        "texture_from_photo",
+        array_out(py, from.clone(), &[from.len()])?,
+    )?;
+    if let Some(map) = &fit.texture_map {
+        d.set_item(
+            "texture_map",
+            array_out(
+                py,
+                map.rgb.iter().flatten().copied().collect(),
+                &[map.size, map.size, 3],
+            )?,
+        )?;
+    }
+    let stages = PyList::empty(py);
+    for st in &fit.stages {
+        let sd = PyDict::new(py);
+        sd.set_item("name", st.name)?;
+        sd.set_item("iterations", st.iterations)?;
+        sd.set_item("seconds", st.seconds)?;
+        sd.set_item("losses", st.losses.clone())?;
+        stages.append(sd)?;
+    }
+    d.set_item("stages", stages)?;
+    Ok(d)
+}
+
+/// A fitted camera as a dict (see `fit`).
+fn camera_out<'py>(
+    py: Python<'py>,
+    c: &morphkit::face::fit::FitCamera,
+) -> PyResult<Bound<'py, PyDict>> {
+    use morphkit::face::fit::CameraModel;
+    let d = PyDict::new(py);
+    d.set_item("rotation", rows_out(py, &c.rotation)?)?;
+    d.set_item("translation", c.translation.to_vec())?;
+    match c.model {
+        CameraModel::Orthographic { scale } => {
+            d.set_item("model", "orthographic")?;
+            d.set_item("scale", scale)?;
+        }
+        CameraModel::Perspective {
+            focal_px,
+            principal,
+        } => {
+            d.set_item("model", "perspective")?;
+            d.set_item("focal_px", focal_px)?;
+            d.set_item("principal", principal.to_vec())?;
+        }
+    }
+    d.set_item("euler_deg", c.euler_deg().to_vec())?;
+    d.set_item("matrix", rows_out(py, &c.matrix())?)?;
+    Ok(d)
+}
+
+/// Light and colour parameters as a dict (see `fit`).
+fn illumination_out<'py>(
+    py: Python<'py>,
+    l: &morphkit::render::Illumination,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("ambient", l.ambient.to_vec())?;
+    let lights = PyList::empty(py);
+    for light in &l.lights {
+        let ld = PyDict::new(py);
+        ld.set_item("direction", light.direction.to_vec())?;
+        ld.set_item("intensity", light.intensity.to_vec())?;
+        lights.append(ld)?;
+    }
+    d.set_item("lights", lights)?;
+    d.set_item("contrast", l.contrast)?;
+    d.set_item("gains", l.gains.to_vec())?;
+    d.set_item("offsets", l.offsets.to_vec())?;
     Ok(d)
 }
 

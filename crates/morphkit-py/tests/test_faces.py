@@ -74,6 +74,25 @@ def test_fit_to_a_photo(model):
     full = morphkit.fit(model, img, landmarks=pts, iterations=2, progress=steps.append)
     assert sum(steps) == 2
     assert np.isfinite(full["photometric_rms"])
+    # The camera projects the fitted face's landmark vertices to the error the fit reports.
+    cam = full["camera"]
+    assert cam["model"] == "orthographic" and cam["scale"] > 0
+    r = cam["rotation"]
+    assert np.allclose(r @ r.T, np.eye(3), atol=1e-9)
+    x = full["vertices"][full["landmark_vertices"]]
+    h = np.c_[x, np.ones(len(x))] @ cam["matrix"].T
+    uv = h[:, :2] / h[:, 2:]
+    rms = np.sqrt(np.mean(np.sum((uv - pts) ** 2, axis=1)))
+    assert abs(rms - full["landmark_rms_px"]) < 1e-6 * max(1.0, rms), (rms, full["landmark_rms_px"])
+    light = full["illumination"]
+    assert len(light["ambient"]) == 3 and len(light["lights"]) >= 1
+    assert full["texture"].shape == (468, 3) and full["texture"].dtype == np.float32
+    assert full["texture_from_photo"].shape == (468,)
+    assert [s["name"] for s in full["stages"]][0] == "landmarks"
+    assert "texture_map" not in full
+    mapped = morphkit.fit(model, img, landmarks=pts, stage="landmarks", texture_map_size=64)
+    assert mapped["texture_map"].shape == (64, 64, 3)
+    assert 0.0 <= mapped["texture_map"].min() and mapped["texture_map"].max() <= 1.5
     # Without landmarks they are found in the photo: the same fit as with the found points.
     auto = morphkit.fit(model, img, stage="landmarks")
     given = morphkit.fit(model, img, landmarks=morphkit.landmarks(img)[0]["points"], stage="landmarks")

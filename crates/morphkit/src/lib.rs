@@ -10,7 +10,8 @@
 //! `tests/floors.rs` checks it on the source):
 //! - floor 0: [`geom`] — points, exact predicates (Shewchuk's, via `robust`), barycentric
 //!   coordinates, 3D vectors, segment tests.
-//! - floor 1: [`number_text`] — numbers in text files; [`progress`] — the progress callback;
+//! - floor 1: [`buffer`] — large fresh buffers on transparent huge pages; [`number_text`] —
+//!   numbers in text files; [`progress`] — the progress callback;
 //!   [`random`] — reproducible random numbers and point sets; [`safetensors`] — the container
 //!   of our data files.
 //! - floor 2: [`points`] — point-set files; [`triangulation`] — Delaunay, the naive O(n³)
@@ -47,6 +48,7 @@
 //! ```
 
 pub mod batch;
+pub mod buffer;
 pub mod cage;
 pub mod face;
 pub mod ffd;

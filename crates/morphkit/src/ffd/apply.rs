@@ -107,6 +107,30 @@ impl Ffd {
         self.deform_points_with_progress(points, &|_| {});
     }
 
+    /// The deformed copy of `points` in a new Vec, in one parallel pass: each chunk is copied
+    /// into the output and deformed there while it is in cache, and the output's pages are
+    /// first touched by the threads that fill them (a copy followed by
+    /// [`deform_points`](Self::deform_points) reads and writes the points twice, and faults
+    /// every page from one thread). Equals that copy-then-deform exactly.
+    pub fn deformed_points<T: Coord>(&self, points: &[[T; 3]]) -> Vec<[T; 3]> {
+        let mut out = crate::buffer::zeroed([T::ZERO; 3], points.len());
+        let kernel = matches!(self.basis, Basis::Bernstein).then(|| self.kernel::<T>());
+        out.par_chunks_mut(CHUNK)
+            .zip(points.par_chunks(CHUNK))
+            .for_each(|(o, i)| {
+                o.copy_from_slice(i);
+                match &kernel {
+                    Some(k) => k.run(o),
+                    None => {
+                        for p in o.iter_mut() {
+                            *p = self.deform(p.map(T::to_f64)).map(T::from_f64);
+                        }
+                    }
+                }
+            });
+        out
+    }
+
     /// Deforms `points` in place, calling `progress(points done so far)` after each chunk
     /// (from worker threads, in no particular order).
     pub fn deform_points_with_progress<T: Coord>(
@@ -587,6 +611,21 @@ mod tests {
                 inside > 5_000,
                 "the test must exercise the inside: {inside}"
             );
+        }
+    }
+
+    #[test]
+    fn a_deformed_copy_equals_copying_then_deforming() {
+        for basis in [Basis::Bernstein, Basis::BSpline] {
+            let ffd = Ffd::new(&moved(basis, [3, 2, 4], 9)).unwrap();
+            let pts = random_points(40_001, 4);
+            let mut copied = pts.clone();
+            ffd.deform_points(&mut copied);
+            assert_eq!(ffd.deformed_points(&pts), copied, "{basis:?}");
+            let pts32: Vec<[f32; 3]> = pts.iter().map(|p| p.map(|v| v as f32)).collect();
+            let mut copied32 = pts32.clone();
+            ffd.deform_points_f32(&mut copied32);
+            assert_eq!(ffd.deformed_points(&pts32), copied32, "{basis:?} f32");
         }
     }
 

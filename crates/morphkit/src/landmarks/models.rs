@@ -110,7 +110,7 @@ impl Network {
             message: format!("{e:#}"),
         };
         let tensor = Tensor::from_shape(&[1, n, n, 3], &input).map_err(fail)?;
-        let outputs = self.plan.run(tvec!(tensor.into())).map_err(fail)?;
+        let outputs = on_rayon(|| self.plan.run(tvec!(tensor.into()))).map_err(fail)?;
         outputs
             .iter()
             .map(|t| {
@@ -138,15 +138,16 @@ impl Network {
         let mut times: HashMap<String, f64> = HashMap::new();
         for _ in 0..runs.max(1) {
             let input = Tensor::from_shape(&[1, n, n, 3], &vec![0f32; n * n * 3]).map_err(fail)?;
-            state
-                .run_plan_with_eval(tvec!(input.into()), |ctx, op_state, node, inputs| {
+            on_rayon(|| {
+                state.run_plan_with_eval(tvec!(input.into()), |ctx, op_state, node, inputs| {
                     let t = Instant::now();
                     let r = tract_onnx::tract_core::plan::eval(ctx, op_state, node, inputs);
                     *times.entry(node.op().name().to_string()).or_default() +=
                         t.elapsed().as_secs_f64() * 1e3;
                     r
                 })
-                .map_err(fail)?;
+            })
+            .map_err(fail)?;
         }
         let mut out: Vec<(String, f64)> = times
             .into_iter()
@@ -155,6 +156,13 @@ impl Network {
         out.sort_by(|a, b| b.1.total_cmp(&a.1));
         Ok(out)
     }
+}
+
+/// Runs `f` with tract's matrix products split over rayon's pool (the one morphkit's other
+/// parallel work uses; tract stays single-threaded for products too small to gain).
+fn on_rayon<R>(f: impl FnOnce() -> R) -> R {
+    use tract_linalg::multithread::{multithread_tract_scope, Executor};
+    multithread_tract_scope(Executor::RayonGlobal, f)
 }
 
 #[cfg(test)]

@@ -125,7 +125,7 @@ impl<T: Sample> Image<T> {
             width,
             height,
             channels,
-            data: vec![T::default(); width * height * channels],
+            data: crate::buffer::zeroed(T::default(), width * height * channels),
         }
     }
 
