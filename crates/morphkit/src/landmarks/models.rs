@@ -88,7 +88,9 @@ impl Network {
             model: model.name.to_string(),
             message: format!("{e:#}"),
         };
-        let plan = tract_onnx::onnx()
+        let mut onnx = tract_onnx::onnx();
+        onnx.op_register.insert("PRelu", prelu_by_min_max);
+        let plan = onnx
             .model_for_read(&mut std::io::Cursor::new(model.bytes))
             .and_then(|m| m.with_input_fact(0, f32::fact([1, n, n, 3]).into()))
             .and_then(|m| m.into_optimized())
@@ -110,7 +112,7 @@ impl Network {
             message: format!("{e:#}"),
         };
         let tensor = Tensor::from_shape(&[1, n, n, 3], &input).map_err(fail)?;
-        let outputs = on_rayon(|| self.plan.run(tvec!(tensor.into()))).map_err(fail)?;
+        let outputs = self.plan.run(tvec!(tensor.into())).map_err(fail)?;
         outputs
             .iter()
             .map(|t| {
@@ -138,16 +140,15 @@ impl Network {
         let mut times: HashMap<String, f64> = HashMap::new();
         for _ in 0..runs.max(1) {
             let input = Tensor::from_shape(&[1, n, n, 3], &vec![0f32; n * n * 3]).map_err(fail)?;
-            on_rayon(|| {
-                state.run_plan_with_eval(tvec!(input.into()), |ctx, op_state, node, inputs| {
+            state
+                .run_plan_with_eval(tvec!(input.into()), |ctx, op_state, node, inputs| {
                     let t = Instant::now();
                     let r = tract_onnx::tract_core::plan::eval(ctx, op_state, node, inputs);
                     *times.entry(node.op().name().to_string()).or_default() +=
                         t.elapsed().as_secs_f64() * 1e3;
                     r
                 })
-            })
-            .map_err(fail)?;
+                .map_err(fail)?;
         }
         let mut out: Vec<(String, f64)> = times
             .into_iter()
@@ -158,11 +159,73 @@ impl Network {
     }
 }
 
-/// Runs `f` with tract's matrix products split over rayon's pool (the one morphkit's other
-/// parallel work uses; tract stays single-threaded for products too small to gain).
-fn on_rayon<R>(f: impl FnOnce() -> R) -> R {
-    use tract_linalg::multithread::{multithread_tract_scope, Executor};
-    multithread_tract_scope(Executor::RayonGlobal, f)
+/// ONNX `PRelu` (x for x > 0, slope · x otherwise; a slope per channel) as
+/// max(x, 0) + slope · min(x, 0): the same values, by four element-wise operations that tract
+/// runs with its vector kernels (by scalar, and broadcast along the channels), where its own
+/// expansion compares, selects and multiplies through generic loops — 37 % of the face mesh
+/// network's time.
+fn prelu_by_min_max(
+    _: &tract_onnx::model::ParsingContext,
+    _: &tract_onnx::pb::NodeProto,
+) -> TractResult<(
+    Box<dyn tract_onnx::tract_hir::internal::InferenceOp>,
+    Vec<String>,
+)> {
+    Ok((
+        tract_onnx::tract_hir::internal::expand(PreluByMinMax),
+        vec![],
+    ))
+}
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq)]
+struct PreluByMinMax;
+
+impl tract_onnx::tract_hir::internal::Expansion for PreluByMinMax {
+    fn name(&self) -> tract_onnx::tract_hir::internal::StaticName {
+        "PreluByMinMax".into()
+    }
+
+    fn rules<'r, 'p: 'r, 's: 'r>(
+        &'s self,
+        s: &mut tract_onnx::tract_hir::internal::Solver<'r>,
+        inputs: &'p [tract_onnx::tract_hir::internal::TensorProxy],
+        outputs: &'p [tract_onnx::tract_hir::internal::TensorProxy],
+    ) -> tract_onnx::tract_hir::internal::InferenceResult {
+        tract_onnx::tract_hir::internal::check_input_arity(inputs, 2)?;
+        tract_onnx::tract_hir::internal::check_output_arity(outputs, 1)?;
+        s.equals(&inputs[0].datum_type, &outputs[0].datum_type)?;
+        s.equals(&inputs[0].shape, &outputs[0].shape)?;
+        Ok(())
+    }
+
+    fn wire(
+        &self,
+        name: &str,
+        model: &mut TypedModel,
+        inputs: &[OutletId],
+    ) -> TractResult<TVec<OutletId>> {
+        use tract_onnx::tract_core::ops::math;
+        let x = inputs[0];
+        let mut slope = inputs[1];
+        let rank = model.outlet_fact(x)?.rank();
+        while model.outlet_fact(slope)?.rank() < rank {
+            let r = model.outlet_fact(slope)?.rank();
+            slope = model.wire_node(
+                format!("{name}.add-axis-{r}"),
+                tract_onnx::tract_core::ops::change_axes::AxisOp::Add(0),
+                &[slope],
+            )?[0];
+        }
+        let zero = tensor0(0.0f32)
+            .cast_to_dt(model.outlet_fact(x)?.datum_type)?
+            .into_owned()
+            .broadcast_into_rank(rank)?;
+        let zero = model.add_const(format!("{name}.zero"), zero)?;
+        let pos = model.wire_node(format!("{name}.max"), math::max(), &[x, zero])?[0];
+        let neg = model.wire_node(format!("{name}.min"), math::min(), &[x, zero])?[0];
+        let scaled = model.wire_node(format!("{name}.mul"), math::mul(), &[neg, slope])?[0];
+        model.wire_node(format!("{name}.add"), math::add(), &[pos, scaled])
+    }
 }
 
 #[cfg(test)]
