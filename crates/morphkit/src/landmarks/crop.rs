@@ -9,10 +9,11 @@
 //! integers, by bilinear interpolation of the 8-bit image with sub-pixel positions rounded to
 //! 1/32 pixel (OpenCV's `INTER_LINEAR` table) and the result rounded to 8 bits, as
 //! `warpPerspective` on a `CV_8UC3` image does. Points found in tensor coordinates map back
-//! through [`Roi::to_image`], the same map. Cost: O(W·H), 3 channels.
+//! through [`Roi::to_image`], the same map. Cost: O(W·H), 3 channels, rows in parallel.
 
 use super::Rgb8;
 use crate::geom::Point2;
+use rayon::prelude::*;
 
 /// A rotated rectangle in image pixels.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,7 +80,9 @@ pub fn crop_tensor(
         let k = ((y * w + x) * 3) as usize;
         [0, 1, 2].map(|c| f32::from(data[k + c]))
     };
-    for (j, out_row) in out.chunks_exact_mut(out_w * 3).enumerate() {
+    // Rows in parallel (each pixel is computed on its own, so the result does not depend on
+    // the split).
+    out.par_chunks_exact_mut(out_w * 3).enumerate().for_each(|(j, out_row)| {
         for (i, o) in out_row.chunks_exact_mut(3).enumerate() {
             let x = origin.x + i as f64 * step_i.0 + j as f64 * step_j.0;
             let y = origin.y + i as f64 * step_i.1 + j as f64 * step_j.1;
@@ -96,8 +99,9 @@ pub fn crop_tensor(
             ];
             let [p00, p01, p10, p11] = if x0 >= 0 && y0 >= 0 && x0 + 1 < w && y0 + 1 < h {
                 let k = ((y0 * w + x0) * 3) as usize;
-                let at = |k: usize| [0, 1, 2].map(|c| f32::from(data[k + c]));
-                [at(k), at(k + 3), at(k + row), at(k + row + 3)]
+                let (top, bottom) = (&data[k..k + 6], &data[k + row..k + row + 6]);
+                let at = |p: &[u8], k: usize| [0, 1, 2].map(|c| f32::from(p[k + c]));
+                [at(top, 0), at(top, 3), at(bottom, 0), at(bottom, 3)]
             } else {
                 [
                     tap(x0, y0),
@@ -113,7 +117,7 @@ pub fn crop_tensor(
                 o[c] = v * scale + offset;
             }
         }
-    }
+    });
     out
 }
 
