@@ -82,42 +82,44 @@ pub fn crop_tensor(
     };
     // Rows in parallel (each pixel is computed on its own, so the result does not depend on
     // the split).
-    out.par_chunks_exact_mut(out_w * 3).enumerate().for_each(|(j, out_row)| {
-        for (i, o) in out_row.chunks_exact_mut(3).enumerate() {
-            let x = origin.x + i as f64 * step_i.0 + j as f64 * step_j.0;
-            let y = origin.y + i as f64 * step_i.1 + j as f64 * step_j.1;
-            // OpenCV: positions in 1/32 pixel, rounded (without `f64::round`, a libm call
-            // on baseline x86-64).
-            let (fx, fy) = (round_i64(x * 32.0), round_i64(y * 32.0));
-            let (x0, y0) = (fx >> 5, fy >> 5);
-            let (ax, ay) = ((fx & 31) as f32 / 32.0, (fy & 31) as f32 / 32.0);
-            let w4 = [
-                (1.0 - ax) * (1.0 - ay),
-                ax * (1.0 - ay),
-                (1.0 - ax) * ay,
-                ax * ay,
-            ];
-            let [p00, p01, p10, p11] = if x0 >= 0 && y0 >= 0 && x0 + 1 < w && y0 + 1 < h {
-                let k = ((y0 * w + x0) * 3) as usize;
-                let (top, bottom) = (&data[k..k + 6], &data[k + row..k + row + 6]);
-                let at = |p: &[u8], k: usize| [0, 1, 2].map(|c| f32::from(p[k + c]));
-                [at(top, 0), at(top, 3), at(bottom, 0), at(bottom, 3)]
-            } else {
-                [
-                    tap(x0, y0),
-                    tap(x0 + 1, y0),
-                    tap(x0, y0 + 1),
-                    tap(x0 + 1, y0 + 1),
-                ]
-            };
-            for c in 0..3 {
-                let a = w4[0] * p00[c] + w4[1] * p01[c] + w4[2] * p10[c] + w4[3] * p11[c];
-                // a ≥ 0: truncation of a + ½ rounds it.
-                let v = ((a + 0.5) as i32).min(255) as f32;
-                o[c] = v * scale + offset;
+    out.par_chunks_exact_mut(out_w * 3)
+        .enumerate()
+        .for_each(|(j, out_row)| {
+            for (i, o) in out_row.chunks_exact_mut(3).enumerate() {
+                let x = origin.x + i as f64 * step_i.0 + j as f64 * step_j.0;
+                let y = origin.y + i as f64 * step_i.1 + j as f64 * step_j.1;
+                // OpenCV: positions in 1/32 pixel, rounded (without `f64::round`, a libm call
+                // on baseline x86-64).
+                let (fx, fy) = (round_i64(x * 32.0), round_i64(y * 32.0));
+                let (x0, y0) = (fx >> 5, fy >> 5);
+                let (ax, ay) = ((fx & 31) as f32 / 32.0, (fy & 31) as f32 / 32.0);
+                let w4 = [
+                    (1.0 - ax) * (1.0 - ay),
+                    ax * (1.0 - ay),
+                    (1.0 - ax) * ay,
+                    ax * ay,
+                ];
+                let [p00, p01, p10, p11] = if x0 >= 0 && y0 >= 0 && x0 + 1 < w && y0 + 1 < h {
+                    let k = ((y0 * w + x0) * 3) as usize;
+                    let (top, bottom) = (&data[k..k + 6], &data[k + row..k + row + 6]);
+                    let at = |p: &[u8], k: usize| [0, 1, 2].map(|c| f32::from(p[k + c]));
+                    [at(top, 0), at(top, 3), at(bottom, 0), at(bottom, 3)]
+                } else {
+                    [
+                        tap(x0, y0),
+                        tap(x0 + 1, y0),
+                        tap(x0, y0 + 1),
+                        tap(x0 + 1, y0 + 1),
+                    ]
+                };
+                for c in 0..3 {
+                    let a = w4[0] * p00[c] + w4[1] * p01[c] + w4[2] * p10[c] + w4[3] * p11[c];
+                    // a ≥ 0: truncation of a + ½ rounds it.
+                    let v = ((a + 0.5) as i32).min(255) as f32;
+                    o[c] = v * scale + offset;
+                }
             }
-        }
-    });
+        });
     out
 }
 

@@ -257,3 +257,116 @@ impl Warp for PiecewiseAffine {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::warp::Outside;
+
+    /// An affine map of the plane.
+    fn affine(p: Point2) -> Point2 {
+        Point2::new(0.9 * p.x + 0.2 * p.y + 3.0, -0.1 * p.x + 1.1 * p.y - 2.0)
+    }
+
+    fn dst_points() -> Vec<Point2> {
+        [
+            (8.0, 6.0),
+            (56.0, 5.0),
+            (58.0, 42.0),
+            (6.0, 40.0),
+            (30.0, 22.0),
+            (41.0, 30.0),
+        ]
+        .map(|(x, y)| Point2::new(x, y))
+        .to_vec()
+    }
+
+    #[test]
+    fn source_of_is_the_exact_map_inside_the_hull_and_none_outside() {
+        let dst = dst_points();
+        let src: Vec<Point2> = dst.iter().map(|&p| affine(p)).collect();
+        let warp = PiecewiseAffine::new(
+            ControlPoints::new(&src, &dst, 64, 48, Outside::Extend, 3).unwrap(),
+        )
+        .unwrap();
+        // Points of one global affine map: every triangle's map is that map.
+        for p in [(20.0, 15.0), (45.0, 35.0), (30.0, 22.0), (50.0, 10.0)] {
+            let p = Point2::new(p.0, p.1);
+            let s = warp.source_of(p).expect("inside the hull");
+            let want = affine(p);
+            assert!(
+                (s.x - want.x).abs() < 1e-9 && (s.y - want.y).abs() < 1e-9,
+                "{p:?}: {s:?}"
+            );
+        }
+        assert_eq!(warp.source_of(Point2::new(1.0, 1.0)), None);
+        assert_eq!(warp.source_of(Point2::new(63.0, 47.0)), None);
+    }
+
+    #[test]
+    fn folded_triangles_are_reported_and_unfolded_ones_are_not() {
+        let dst = dst_points();
+        let src: Vec<Point2> = dst.iter().map(|&p| affine(p)).collect();
+        let cp =
+            |src: &[Point2]| ControlPoints::new(src, &dst, 64, 48, Outside::Extend, 3).unwrap();
+        let fold_overs = |w: &PiecewiseAffine| {
+            w.warnings()
+                .iter()
+                .filter(|w| matches!(w, WarpWarning::FoldOver { .. }))
+                .count()
+        };
+        assert_eq!(fold_overs(&PiecewiseAffine::new(cp(&src)).unwrap()), 0);
+        // The inner point pushed far past a corner: its triangles turn over.
+        let mut folded = src.clone();
+        folded[4] = Point2::new(90.0, 80.0);
+        let w = PiecewiseAffine::new(cp(&folded)).unwrap();
+        assert!(fold_overs(&w) >= 1, "{:?}", w.warnings());
+    }
+
+    #[test]
+    fn warp_uses_its_interpolation_alpha_and_antialiasing() {
+        // A 1-pixel checkerboard shrunk 3× and shifted by a fraction of a pixel: nearest,
+        // bilinear and anti-aliased sampling all differ.
+        let mut img = Image::<u8>::new(64, 48, 3);
+        for (k, px) in img.data.chunks_exact_mut(3).enumerate() {
+            let (x, y) = (k % 64, k / 64);
+            px.fill(if (x + y) % 2 == 0 { 250 } else { 5 });
+        }
+        let dst = dst_points();
+        let src: Vec<Point2> = dst
+            .iter()
+            .map(|p| Point2::new(3.0 * (p.x - 30.0) + 30.3, 3.0 * (p.y - 22.0) + 22.4))
+            .collect();
+        let mut warp = PiecewiseAffine::new(
+            ControlPoints::new(&src, &dst, 64, 48, Outside::Extend, 3).unwrap(),
+        )
+        .unwrap();
+        let by_settings = |w: &PiecewiseAffine, interpolation, antialias, add_alpha| {
+            let settings = WarpSettings {
+                interpolation,
+                antialias,
+                add_alpha,
+                ..WarpSettings::default()
+            };
+            w.warp_image(&img, &settings).image
+        };
+        for antialias in [false, true] {
+            warp.antialias = antialias;
+            for (interp, alpha) in [
+                (Interpolation::Nearest, true),
+                (Interpolation::Bilinear, false),
+                (Interpolation::Bicubic, true),
+            ] {
+                let out = warp.warp(&img, interp, alpha);
+                assert_eq!(out.channels, if alpha { 4 } else { 3 });
+                assert_eq!(out, by_settings(&warp, interp, antialias, alpha));
+            }
+        }
+        // The settings change the picture, so the comparison above tells them apart.
+        warp.antialias = false;
+        let nearest = warp.warp(&img, Interpolation::Nearest, false);
+        assert_ne!(nearest, warp.warp(&img, Interpolation::Bilinear, false));
+        warp.antialias = true;
+        assert_ne!(nearest, warp.warp(&img, Interpolation::Nearest, false));
+    }
+}
