@@ -1,0 +1,74 @@
+//! Cage bindings.
+
+use super::*;
+
+/// Points bound to a 3D cage: `deform(new_cage_vertices)` moves them with the cage.
+#[pyclass(module = "morphkit")]
+pub(crate) struct Binding {
+    pub(crate) inner: morphkit::cage::binding::Binding,
+}
+
+#[pymethods]
+impl Binding {
+    /// deform(cage_vertices) -> points: the bound points moved by the deformed cage's
+    /// vertices [k, 3] (same count and order as the rest cage's).
+    pub(crate) fn deform<'py>(
+        &self,
+        py: Python<'py>,
+        cage_vertices: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let v = rows::<3>(cage_vertices, "cage_vertices")?;
+        let d = py
+            .allow_threads(|| self.inner.deform_cage(&v))
+            .map_err(input)?;
+        rows_out(py, &d.positions)
+    }
+
+    /// "mvc" or "green".
+    #[getter]
+    pub(crate) fn coords(&self) -> String {
+        self.inner.coordinates.clone()
+    }
+
+    /// Number of points bound.
+    #[getter]
+    pub(crate) fn points(&self) -> usize {
+        self.inner.points
+    }
+}
+
+/// Binds points [n, 3] to a closed, consistently oriented triangle cage (vertices [k, 3],
+/// triangles [t, 3]) by mean value ("mvc") or Green ("green") coordinates. As
+/// `morphkit cage bind`.
+///
+/// >>> b = morphkit.bind(mesh["vertices"], cage["vertices"], cage["triangles"])  # doctest: +SKIP
+/// >>> moved = b.deform(bent["vertices"])  # doctest: +SKIP
+#[pyfunction]
+#[pyo3(signature = (points, cage_vertices, cage_triangles, coords = "mvc", progress = None))]
+pub(crate) fn bind(
+    py: Python<'_>,
+    points: &Bound<'_, PyAny>,
+    cage_vertices: &Bound<'_, PyAny>,
+    cage_triangles: &Bound<'_, PyAny>,
+    coords: &str,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Binding> {
+    use morphkit::cage::binding::Coords;
+    let c = Coords::from_name(coords)
+        .ok_or_else(|| input(format!("coords '{coords}': expected mvc or green")))?;
+    let cage = morphkit::cage::Cage3 {
+        vertices: rows::<3>(cage_vertices, "cage_vertices")?,
+        triangles: triangles(cage_triangles, "cage_triangles")?,
+    };
+    let pts = rows::<3>(points, "points")?;
+    let cb = Callback::new(progress);
+    let b = py.allow_threads(|| -> Result<_, String> {
+        morphkit::cage::validate::validate(&cage).map_err(|e| format!("cage: {e}"))?;
+        morphkit::cage::binding::Binding::with_coords(c, &cage, &pts, &|d| cb.total(d))
+            .map_err(|e| e.to_string())
+    });
+    cb.finish()?;
+    Ok(Binding {
+        inner: b.map_err(input)?,
+    })
+}

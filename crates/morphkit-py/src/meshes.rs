@@ -1,0 +1,73 @@
+//! Mesh files in and out.
+
+use super::*;
+
+/// Reads a mesh file (OBJ, PLY, STL, OFF, glTF/GLB by extension): a dict with "vertices"
+/// [n, 3] float64, "triangles" [m, 3] uint32 (polygons fanned), "face_offsets" and
+/// "face_indices" (the polygon faces, CSR: face f is face_indices[face_offsets[f]:
+/// face_offsets[f+1]]), "colors" [n, 3] float32 or None, "normals" [n, 3] float64 or None
+/// (per vertex only).
+#[pyfunction]
+pub(crate) fn read_mesh<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mesh = py
+        .allow_threads(|| morphkit::mesh::read_mesh(&path))
+        .map_err(input)?;
+    let d = PyDict::new(py);
+    d.set_item("vertices", rows_out(py, &mesh.positions)?)?;
+    let tris: Vec<[u32; 3]> = mesh.triangles().collect();
+    d.set_item("triangles", triangles_out(py, &tris)?)?;
+    d.set_item(
+        "face_offsets",
+        array_out(py, mesh.face_offsets.clone(), &[mesh.face_offsets.len()])?,
+    )?;
+    d.set_item(
+        "face_indices",
+        array_out(py, mesh.face_indices.clone(), &[mesh.face_indices.len()])?,
+    )?;
+    if mesh.colors.is_empty() {
+        d.set_item("colors", py.None())?;
+    } else {
+        let c: Vec<f32> = mesh.colors.iter().flatten().copied().collect();
+        d.set_item("colors", array_out(py, c, &[mesh.colors.len(), 3])?)?;
+    }
+    if mesh.has_per_vertex_normals() {
+        d.set_item("normals", rows_out(py, &mesh.normals)?)?;
+    } else {
+        d.set_item("normals", py.None())?;
+    }
+    Ok(d)
+}
+
+pub(crate) fn colors_in(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f32; 3]>> {
+    Ok(rows::<3>(obj, name)?
+        .into_iter()
+        .map(|c| c.map(|v| v as f32))
+        .collect())
+}
+
+/// Writes a triangle mesh (format by extension: .obj, .ply, .stl, .off, .gltf, .glb), with
+/// optional per-vertex colours [n, 3] in [0, 1]. Returns the library's warnings (e.g.
+/// colours a format cannot hold).
+#[pyfunction]
+#[pyo3(signature = (path, vertices, triangles, colors = None))]
+pub(crate) fn write_mesh(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    vertices: &Bound<'_, PyAny>,
+    triangles: &Bound<'_, PyAny>,
+    colors: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<String>> {
+    let mut mesh = morphkit::mesh::Mesh::from_triangles(
+        rows::<3>(vertices, "vertices")?,
+        &self::triangles(triangles, "triangles")?,
+    );
+    if let Some(c) = colors {
+        mesh.colors = colors_in(c, "colors")?;
+    }
+    mesh.validate().map_err(input)?;
+    py.allow_threads(|| morphkit::mesh::write_mesh(&mesh, &path))
+        .map_err(input)
+}
