@@ -369,4 +369,118 @@ mod tests {
         warp.antialias = true;
         assert_ne!(nearest, warp.warp(&img, Interpolation::Nearest, false));
     }
+
+    #[test]
+    fn warp_into_writes_the_hull_and_leaves_the_rest() {
+        let mut img = Image::<u8>::new(64, 48, 3);
+        for (k, v) in img.data.iter_mut().enumerate() {
+            *v = (k * 7 % 251) as u8;
+        }
+        let dst = dst_points();
+        let src: Vec<Point2> = dst.iter().map(|&p| affine(p)).collect();
+        let warp = PiecewiseAffine::new(
+            ControlPoints::new(&src, &dst, 64, 48, Outside::Extend, 3).unwrap(),
+        )
+        .unwrap();
+        let plain = warp.warp(&img, Interpolation::Bilinear, false);
+        let mut out = Image::<u8>::new(64, 48, 3);
+        out.data.fill(77);
+        warp.warp_into(&img, &mut out, Interpolation::Bilinear);
+        // Every pixel is the plain warp's (written) or still 77 where the plain warp left 0
+        // (outside the hull).
+        let (mut inside, mut outside) = (0, 0);
+        for (o, w) in out.data.chunks_exact(3).zip(plain.data.chunks_exact(3)) {
+            if o == w {
+                inside += 1;
+            } else {
+                assert!(o == [77; 3] && w == [0; 3], "{o:?} {w:?}");
+                outside += 1;
+            }
+        }
+        assert!(inside > 1000 && outside > 100, "{inside} {outside}");
+    }
+
+    #[test]
+    fn a_blended_frame_at_its_ends_is_either_warp_for_any_channel_count() {
+        // 600 px wide: spans longer than the blend's scratch chunks, for every channel count.
+        let (w, h) = (600, 40);
+        let dst: Vec<Point2> = [
+            (10.0, 3.0),
+            (590.0, 4.0),
+            (585.0, 36.0),
+            (12.0, 37.0),
+            (300.0, 20.0),
+            (420.0, 28.0),
+        ]
+        .map(|(x, y)| Point2::new(x, y))
+        .to_vec();
+        let src_a: Vec<Point2> = dst
+            .iter()
+            .map(|p| Point2::new(0.97 * p.x + 4.0, p.y + 0.02 * p.x - 3.0))
+            .collect();
+        let src_b: Vec<Point2> = dst
+            .iter()
+            .map(|p| Point2::new(p.x + 3.0 * (p.y / 7.0).sin(), p.y - 1.5))
+            .collect();
+        let cp = |src: &[Point2]| ControlPoints::new(src, &dst, w, h, Outside::Extend, 3).unwrap();
+        let (warp_a, warp_b) = (
+            PiecewiseAffine::new(cp(&src_a)).unwrap(),
+            PiecewiseAffine::new(cp(&src_b)).unwrap(),
+        );
+        for c in 1..=4 {
+            let image = |seed: usize| {
+                let mut img = Image::<u8>::new(w, h, c);
+                for (k, v) in img.data.iter_mut().enumerate() {
+                    *v = ((k * 13 + seed) % 253) as u8;
+                }
+                img
+            };
+            let (a, b) = (image(0), image(99));
+            for interp in [Interpolation::Nearest, Interpolation::Bilinear] {
+                let at = |t| warp_a.warp_blend(&a, &b, &warp_b.points.src, t, interp);
+                // Exact but for the fused 8-bit blend's rounding (bilinear RGB: ±1 level).
+                let tolerance = u8::from(interp == Interpolation::Bilinear);
+                let near = |x: &Image<u8>, y: &Image<u8>| {
+                    x.data
+                        .iter()
+                        .zip(&y.data)
+                        .map(|(p, q)| p.abs_diff(*q))
+                        .max()
+                };
+                let (a0, a1) = (at(0.0), at(1.0));
+                let (wa, wb) = (
+                    warp_a.warp(&a, interp, false),
+                    warp_b.warp(&b, interp, false),
+                );
+                assert!(near(&a0, &wa) <= Some(tolerance), "{c} {interp:?} t = 0");
+                assert!(near(&a1, &wb) <= Some(tolerance), "{c} {interp:?} t = 1");
+            }
+        }
+    }
+
+    #[test]
+    fn the_triangulation_is_drawn_along_its_edges() {
+        let dst = dst_points();
+        let warp = PiecewiseAffine::new(
+            ControlPoints::new(&dst, &dst, 64, 48, Outside::Extend, 3).unwrap(),
+        )
+        .unwrap();
+        let mut img = Image::<u8>::new(64, 48, 3);
+        warp.draw_triangulation(&mut img);
+        let lit = |p: Point2| {
+            img.data[3 * (p.y.round() as usize * 64 + p.x.round() as usize)..][..3] != [0; 3]
+        };
+        let mut edges = 0;
+        for (a, b) in warp.triangulation.edges() {
+            let (a, b) = (dst[a as usize], dst[b as usize]);
+            assert!(
+                lit(Point2::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0)),
+                "{a:?}–{b:?}"
+            );
+            edges += 1;
+        }
+        assert!(edges >= 9, "{edges}");
+        // Far from every edge the picture is untouched.
+        assert!(!lit(Point2::new(1.0, 46.0)));
+    }
 }
