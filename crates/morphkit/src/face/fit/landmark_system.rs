@@ -180,34 +180,7 @@ pub(super) fn normal_equations(
     free_pose: bool,
     free_shape: bool,
 ) -> (Mat<f64>, Mat<f64>) {
-    let (pose_cols, cols) = columns(views.len(), coefficients.len(), free_pose, free_shape);
-    let mut h = Mat::<f64>::zeros(cols, cols);
-    let mut g = Mat::<f64>::zeros(cols, 1);
-    for (v, view) in views.iter().enumerate() {
-        let ortho = matches!(view.camera.model, CameraModel::Orthographic { .. });
-        match &view.gathered.gram {
-            Some(gram) if ortho => structured_view(
-                view,
-                v,
-                gram,
-                coefficients,
-                (free_pose, free_shape),
-                pose_cols,
-                &mut h,
-                &mut g,
-            ),
-            _ => dense_view(
-                view,
-                v,
-                coefficients,
-                (free_pose, free_shape),
-                pose_cols,
-                &mut h,
-                &mut g,
-            ),
-        }
-    }
-    (h, g)
+    assemble(views, coefficients, (free_pose, free_shape), true)
 }
 
 /// H and g by forming J (every view dense): the reference for [`normal_equations`].
@@ -218,19 +191,27 @@ pub(super) fn dense_normal_equations(
     free_pose: bool,
     free_shape: bool,
 ) -> (Mat<f64>, Mat<f64>) {
-    let (pose_cols, cols) = columns(views.len(), coefficients.len(), free_pose, free_shape);
+    assemble(views, coefficients, (free_pose, free_shape), false)
+}
+
+/// H and g view by view; with `structured`, from the Gram blocks where a view has them.
+fn assemble(
+    views: &[ViewTerms],
+    coefficients: &[f64],
+    free: (bool, bool),
+    structured: bool,
+) -> (Mat<f64>, Mat<f64>) {
+    let (pose_cols, cols) = columns(views.len(), coefficients.len(), free.0, free.1);
     let mut h = Mat::<f64>::zeros(cols, cols);
     let mut g = Mat::<f64>::zeros(cols, 1);
     for (v, view) in views.iter().enumerate() {
-        dense_view(
-            view,
-            v,
-            coefficients,
-            (free_pose, free_shape),
-            pose_cols,
-            &mut h,
-            &mut g,
-        );
+        let ortho = matches!(view.camera.model, CameraModel::Orthographic { .. });
+        match &view.gathered.gram {
+            Some(gram) if ortho && structured => {
+                structured_view(view, v, gram, coefficients, free, pose_cols, &mut h, &mut g)
+            }
+            _ => dense_view(view, v, coefficients, free, pose_cols, &mut h, &mut g),
+        }
     }
     (h, g)
 }
