@@ -93,6 +93,8 @@ def test_fit_to_a_photo(model):
     mapped = morphkit.fit(model, img, landmarks=pts, stage="landmarks", texture_map_size=64)
     assert mapped["texture_map"].shape == (64, 64, 3)
     assert 0.0 <= mapped["texture_map"].min() and mapped["texture_map"].max() <= 1.5
+    with pytest.raises(morphkit.InputError, match=r"texture map size 0: expected 1 to 8192"):
+        morphkit.fit(model, img, landmarks=pts, stage="landmarks", texture_map_size=0)
     # Without landmarks they are found in the photo: the same fit as with the found points.
     auto = morphkit.fit(model, img, stage="landmarks")
     given = morphkit.fit(model, img, landmarks=morphkit.landmarks(img)[0]["points"], stage="landmarks")

@@ -111,13 +111,9 @@ pub fn fit_face_with_progress(
             "the model has no texture coordinates, so no texture map can be made (models built from faces on the canonical topology have them)".into(),
         ));
     }
-    if options
-        .texture_map
-        .is_some_and(|s| !(1..=8192).contains(&s))
-    {
+    if let Some(size) = options.texture_map.filter(|s| !(1..=8192).contains(s)) {
         return Err(FaceError::Invalid(format!(
-            "texture map size {:?}: expected 1 to 8192 texels",
-            options.texture_map
+            "texture map size {size}: expected 1 to 8192 texels"
         )));
     }
     let t = Instant::now();
