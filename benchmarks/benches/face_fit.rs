@@ -326,17 +326,15 @@ fn one_face(
                 .unwrap()
                 .image;
             let (mut se, mut n) = (0.0, 0usize);
-            for i in 0..SIZE * SIZE {
-                if covered[i] {
-                    for ch in 0..3 {
-                        let d = if img.data[4 * i + 3] > 0 {
-                            img.data[4 * i + ch] as f64 - photo8.data[3 * i + ch] as f64
-                        } else {
-                            255.0
-                        };
-                        se += d * d;
-                        n += 1;
-                    }
+            for (i, _) in covered.iter().enumerate().filter(|(_, &c)| c) {
+                for ch in 0..3 {
+                    let d = if img.data[4 * i + 3] > 0 {
+                        img.data[4 * i + ch] as f64 - photo8.data[3 * i + ch] as f64
+                    } else {
+                        255.0
+                    };
+                    se += d * d;
+                    n += 1;
                 }
             }
             10.0 * (255.0f64.powi(2) / (se / n as f64)).log10()

@@ -95,21 +95,21 @@ pub(crate) fn triangles_out<'py>(py: Python<'py>, t: &[[u32; 3]]) -> PyResult<Bo
     array_out(py, t.iter().flatten().copied().collect(), &[t.len(), 3])
 }
 
-/// An image of any of the three sample types, and whether it came as [h, w].
+/// An owned image of any of the three sample types.
 pub(crate) enum AnyImg {
     U8(Image<u8>),
     U16(Image<u16>),
     F32(Image<f32>),
 }
 
-/// Calls `$body` with `$img` bound to the image inside an [`AnyImg`], wrapping its result
-/// back in the same variant (`map`) or not (`any`).
-macro_rules! with_img {
+/// Evaluates `$body` with `$img` bound to the [`ImageView`] inside an [`AnyView`], wrapping
+/// its result in the [`AnyImg`] variant of the same sample type.
+macro_rules! with_view {
     ($any:expr, $img:ident => $body:expr) => {
         match $any {
-            AnyImg::U8($img) => AnyImg::U8($body),
-            AnyImg::U16($img) => AnyImg::U16($body),
-            AnyImg::F32($img) => AnyImg::F32($body),
+            AnyView::U8($img) => AnyImg::U8($body),
+            AnyView::U16($img) => AnyImg::U16($body),
+            AnyView::F32($img) => AnyImg::F32($body),
         }
     };
 }
@@ -119,61 +119,143 @@ pub(crate) struct InImage {
     pub(crate) flat: bool,
 }
 
-pub(crate) fn image_of<T: Sample + Element>(
-    a: PyReadonlyArrayDyn<'_, T>,
-    name: &str,
-) -> PyResult<(Image<T>, bool)> {
-    let shape = a.shape().to_vec();
-    let (h, w, c, flat) = match shape[..] {
-        [h, w] => (h, w, 1, true),
-        [h, w, c] if (1..=4).contains(&c) => (h, w, c, false),
-        _ => {
-            return Err(input(format!(
-                "{name}: shape {shape:?}; expected [height, width] or [height, width, channels] with 1 to 4 channels"
-            )))
-        }
-    };
-    if h == 0 || w == 0 {
-        return Err(input(format!("{name}: the image is empty ({w} × {h})")));
-    }
-    // One copy into the library's buffer; any other layout (strided, Fortran order) is read
-    // in logical (row-major) order.
-    let data = match a.as_slice() {
-        Ok(s) if a.is_c_contiguous() => morphkit::buffer::copy_of(s),
-        _ => a.as_array().iter().copied().collect(),
-    };
-    Ok((
-        Image {
-            width: w,
-            height: h,
-            channels: c,
-            data,
-        },
-        flat,
-    ))
+/// The pixels of a numpy image: the array itself when it is C-contiguous (read in place,
+/// no copy), else a copy in logical (row-major) order (strided views, Fortran order).
+///
+/// Read in place, the array must not be written by other Python threads during the call
+/// (the GIL is released): numpy does not lock it, as for any extension reading its buffer.
+enum Pixels<'py, T: Element> {
+    InPlace(PyReadonlyArrayDyn<'py, T>),
+    Copied(Vec<T>),
 }
 
-pub(crate) fn image_in(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<InImage> {
+/// A numpy image of one sample type, with its size.
+pub(crate) struct ArrayImage<'py, T: Element> {
+    pixels: Pixels<'py, T>,
+    width: usize,
+    height: usize,
+    channels: usize,
+}
+
+impl<'py, T: Sample + Element> ArrayImage<'py, T> {
+    fn of(a: PyReadonlyArrayDyn<'py, T>, name: &str) -> PyResult<(Self, bool)> {
+        let shape = a.shape().to_vec();
+        let (height, width, channels, flat) = match shape[..] {
+            [h, w] => (h, w, 1, true),
+            [h, w, c] if (1..=4).contains(&c) => (h, w, c, false),
+            _ => {
+                return Err(input(format!(
+                    "{name}: shape {shape:?}; expected [height, width] or [height, width, channels] with 1 to 4 channels"
+                )))
+            }
+        };
+        if height == 0 || width == 0 {
+            return Err(input(format!(
+                "{name}: the image is empty ({width} × {height})"
+            )));
+        }
+        let pixels = if a.is_c_contiguous() && a.as_slice().is_ok() {
+            Pixels::InPlace(a)
+        } else {
+            Pixels::Copied(a.as_array().iter().copied().collect())
+        };
+        let img = ArrayImage {
+            pixels,
+            width,
+            height,
+            channels,
+        };
+        Ok((img, flat))
+    }
+
+    fn data(&self) -> &[T] {
+        match &self.pixels {
+            Pixels::InPlace(a) => a
+                .as_slice()
+                .expect("C-contiguous: checked in ArrayImage::of"),
+            Pixels::Copied(v) => v,
+        }
+    }
+
+    pub(crate) fn view(&self) -> ImageView<'_, T> {
+        ImageView {
+            width: self.width,
+            height: self.height,
+            channels: self.channels,
+            data: self.data(),
+        }
+    }
+
+    /// The pixels in an owned [`Image`]: one copy of an array read in place (into the
+    /// library's buffer, on huge pages), none of one already copied.
+    fn into_image(self) -> Image<T> {
+        let (width, height, channels) = (self.width, self.height, self.channels);
+        let data = match self.pixels {
+            Pixels::InPlace(a) => morphkit::buffer::copy_of(
+                a.as_slice()
+                    .expect("C-contiguous: checked in ArrayImage::of"),
+            ),
+            Pixels::Copied(v) => v,
+        };
+        Image {
+            width,
+            height,
+            channels,
+            data,
+        }
+    }
+}
+
+/// A numpy image of any of the three sample types.
+pub(crate) enum AnyArray<'py> {
+    U8(ArrayImage<'py, u8>),
+    U16(ArrayImage<'py, u16>),
+    F32(ArrayImage<'py, f32>),
+}
+
+/// The borrowed pixels of an [`AnyArray`]: what a call with the GIL released reads.
+#[derive(Clone, Copy)]
+pub(crate) enum AnyView<'a> {
+    U8(ImageView<'a, u8>),
+    U16(ImageView<'a, u16>),
+    F32(ImageView<'a, f32>),
+}
+
+impl AnyArray<'_> {
+    pub(crate) fn view(&self) -> AnyView<'_> {
+        match self {
+            AnyArray::U8(i) => AnyView::U8(i.view()),
+            AnyArray::U16(i) => AnyView::U16(i.view()),
+            AnyArray::F32(i) => AnyView::F32(i.view()),
+        }
+    }
+
+    /// (width, height).
+    pub(crate) fn size(&self) -> (usize, usize) {
+        match self {
+            AnyArray::U8(i) => (i.width, i.height),
+            AnyArray::U16(i) => (i.width, i.height),
+            AnyArray::F32(i) => (i.width, i.height),
+        }
+    }
+}
+
+/// `obj` as an image read in place where its layout allows, and whether it came as [h, w].
+pub(crate) fn array_in<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<(AnyArray<'py>, bool)> {
     if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<u8>>() {
-        let (i, flat) = image_of(a, name)?;
-        return Ok(InImage {
-            image: AnyImg::U8(i),
-            flat,
-        });
+        let (i, flat) = ArrayImage::of(a, name)?;
+        return Ok((AnyArray::U8(i), flat));
     }
     if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<u16>>() {
-        let (i, flat) = image_of(a, name)?;
-        return Ok(InImage {
-            image: AnyImg::U16(i),
-            flat,
-        });
+        let (i, flat) = ArrayImage::of(a, name)?;
+        return Ok((AnyArray::U16(i), flat));
     }
     if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<f32>>() {
-        let (i, flat) = image_of(a, name)?;
-        return Ok(InImage {
-            image: AnyImg::F32(i),
-            flat,
-        });
+        let (i, flat) = ArrayImage::of(a, name)?;
+        return Ok((AnyArray::F32(i), flat));
     }
     let what = obj
         .getattr("dtype")
@@ -182,6 +264,17 @@ pub(crate) fn image_in(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<InImage> 
     Err(input(format!(
         "{name}: {what}; expected a numpy array of uint8, uint16 or float32"
     )))
+}
+
+/// `obj` as an owned image (for calls that keep it beyond this one, e.g. frame iterators).
+pub(crate) fn image_in(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<InImage> {
+    let (array, flat) = array_in(obj, name)?;
+    let image = match array {
+        AnyArray::U8(i) => AnyImg::U8(i.into_image()),
+        AnyArray::U16(i) => AnyImg::U16(i.into_image()),
+        AnyArray::F32(i) => AnyImg::F32(i.into_image()),
+    };
+    Ok(InImage { image, flat })
 }
 
 pub(crate) fn image_out_t<'py, T: Sample + Element>(

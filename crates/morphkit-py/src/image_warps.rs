@@ -36,14 +36,6 @@ pub(crate) fn check_tolerance(tolerance: f64) -> PyResult<()> {
     }
 }
 
-pub(crate) fn size_of(img: &AnyImg) -> (usize, usize) {
-    match img {
-        AnyImg::U8(i) => (i.width, i.height),
-        AnyImg::U16(i) => (i.width, i.height),
-        AnyImg::F32(i) => (i.width, i.height),
-    }
-}
-
 /// Warps image ([h, w] or [h, w, c], uint8, uint16 or float32) so that the content at each
 /// source point src[i] (pixels: x right, y down, the top-left pixel's centre at (0, 0))
 /// ends up at dst[i]. Returns an image of the same size and dtype, exactly as
@@ -96,14 +88,14 @@ pub(crate) fn warp<'py>(
         add_alpha: outside == Outside::Transparent,
     };
     let (src, dst) = (points2(src, "src")?, points2(dst, "dst")?);
-    let img = image_in(image, "image")?;
-    let (w, h) = size_of(&img.image);
+    let (img, flat) = array_in(image, "image")?;
+    let ((w, h), view) = (img.size(), img.view());
     let out = py.allow_threads(|| -> Result<AnyImg, String> {
         let points = ControlPoints::new(&src, &dst, w, h, outside, 3).map_err(|e| e.to_string())?;
         let warp = m.prepare(&points).map_err(|e| e.to_string())?;
-        Ok(with_img!(&img.image, i => warp.warp_image(i, &settings).image))
+        Ok(with_view!(view, i => warp.warp_image(i, &settings).image))
     });
-    image_out(py, out.map_err(input)?, img.flat)
+    image_out(py, out.map_err(input)?, flat)
 }
 
 /// Deforms image by moving a polygon cage: cage[k, 2] the vertices of a simple polygon in
@@ -158,8 +150,8 @@ pub(crate) fn cage_warp<'py>(
         vertices: points2(cage, "cage")?,
     };
     let moved = points2(moved, "moved")?;
-    let img = image_in(image, "image")?;
-    let (w, h) = size_of(&img.image);
+    let (img, flat) = array_in(image, "image")?;
+    let ((w, h), view) = (img.size(), img.view());
     let out = py.allow_threads(|| -> Result<AnyImg, String> {
         let c: Box<dyn Coordinates2> = if green {
             Box::new(Green2::new(&rest).map_err(|e| format!("cage: {e}"))?)
@@ -168,7 +160,7 @@ pub(crate) fn cage_warp<'py>(
         };
         let warp = CageWarp::new(c.as_ref(), &moved, w, h, outside, tolerance)
             .map_err(|e| e.to_string())?;
-        Ok(with_img!(&img.image, i => warp.warp_image(i, &settings).image))
+        Ok(with_view!(view, i => warp.warp_image(i, &settings).image))
     });
-    image_out(py, out.map_err(input)?, img.flat)
+    image_out(py, out.map_err(input)?, flat)
 }

@@ -10,7 +10,7 @@
 use morphkit::cage::{Cage2, CageOutside, CageWarp, Coordinates2, Green2, MeanValue2};
 use morphkit::geom::Point2;
 use morphkit::raster::image_warp::{Warp, WarpSettings};
-use morphkit::raster::{Image, Interpolation, Sample};
+use morphkit::raster::{Image, ImageView, Interpolation, Sample};
 use morphkit::warp::{ControlPoints, Method, Outside};
 use numpy::{
     Element, IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods,

@@ -78,7 +78,7 @@ use super::{check_deformed, CageError, Coordinates2};
 use crate::geom::{barycentric, from_barycentric, orient2d, Point2};
 use crate::raster::affine_triangles::AffineTriangles;
 use crate::raster::image_warp::{Warp, WarpSettings, Warped};
-use crate::raster::{Image, Interpolation, Sample};
+use crate::raster::{Image, ImageView, Interpolation, Sample};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicIsize, Ordering};
 
@@ -422,12 +422,13 @@ impl CageWarp {
     /// ([`CageOutside::Keep`]) or 0 in every channel; with `add_alpha` and
     /// [`CageOutside::Extend`] or [`CageOutside::Transparent`] an image without alpha gets an
     /// alpha channel, opaque where the mesh is drawn.
-    pub fn warp<T: Sample>(
+    pub fn warp<'v, T: Sample>(
         &self,
-        img: &Image<T>,
+        img: impl Into<ImageView<'v, T>>,
         interpolation: Interpolation,
         add_alpha: bool,
     ) -> Image<T> {
+        let img = img.into();
         let settings = WarpSettings {
             interpolation,
             antialias: self.antialias,
@@ -476,14 +477,15 @@ fn frame_grid(width: usize, height: usize) -> Vec<[Point2; 3]> {
 /// Warps `img` by moving the cage of `coords` to `deformed`: [`CageWarp::new`] then
 /// [`CageWarp::warp`]. Returns the image and the prepared warp (its fold-over count and
 /// measured deviation).
-pub fn warp_image_by_cage<T: Sample>(
+pub fn warp_image_by_cage<'v, T: Sample>(
     coords: &dyn Coordinates2,
     deformed: &[Point2],
-    img: &Image<T>,
+    img: impl Into<ImageView<'v, T>>,
     outside: CageOutside,
     interpolation: Interpolation,
     tolerance: f64,
 ) -> Result<(Image<T>, CageWarp), CageError> {
+    let img = img.into();
     let warp = CageWarp::new(coords, deformed, img.width, img.height, outside, tolerance)?;
     let out = warp.warp(img, interpolation, true);
     Ok((out, warp))
@@ -493,9 +495,9 @@ impl Warp for CageWarp {
     /// [`CageWarp::warp`] with `settings`' interpolation, anti-aliasing and alpha; the mesh
     /// was refined to the tolerance given to [`CageWarp::new`], and
     /// [`max_deviation`](Warped::max_deviation) is the one measured then.
-    fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T> {
+    fn warp_view<T: Sample>(&self, img: ImageView<'_, T>, settings: &WarpSettings) -> Warped<T> {
         let mut out = if self.outside == CageOutside::Keep {
-            img.clone()
+            img.to_image()
         } else {
             let alpha = settings.add_alpha && !img.has_alpha();
             Image::new(img.width, img.height, img.channels + usize::from(alpha))

@@ -17,7 +17,7 @@
 
 use super::{FfdError, Sequence};
 use crate::raster::refined_grid::warp_by_map;
-use crate::raster::{Image, Interpolation, Sample};
+use crate::raster::{Image, ImageView, Interpolation, Sample};
 
 /// Newton iterations before giving up on a pixel (the best iterate is used).
 const MAX_ITERATIONS: usize = 40;
@@ -78,13 +78,14 @@ pub fn inverse(seq: &Sequence, p: [f64; 2]) -> [f64; 2] {
 ///
 /// # Errors
 /// A 3D lattice in the sequence, or an empty image.
-pub fn warp_image<T: Sample>(
+pub fn warp_image<'v, T: Sample>(
     seq: &Sequence,
-    img: &Image<T>,
+    img: impl Into<ImageView<'v, T>>,
     interpolation: Interpolation,
     tolerance: f64,
     antialias: bool,
 ) -> Result<(Image<T>, f64), FfdError> {
+    let img = img.into();
     if let Some(i) = seq.stages.iter().position(|f| f.dim() != 2) {
         return Err(FfdError::Invalid(format!(
             "lattice {} is 3D; an image needs 2D lattices",

@@ -24,7 +24,7 @@
 //! ```
 
 use crate::geom::Point2;
-use crate::raster::{Image, Sample};
+use crate::raster::{Image, ImageView, Sample};
 use crate::warp::{ControlPoints, Method, Outside, PiecewiseAffine, Warp, WarpError, WarpSettings};
 use rayon::prelude::*;
 
@@ -55,16 +55,18 @@ pub fn intermediate_points(pa: &[Point2], pb: &[Point2], t: f64) -> Vec<Point2> 
 }
 
 /// The morph frame at time `t` (see the module docs).
-pub fn morph_frame<T: Sample>(
-    a: &Image<T>,
-    b: &Image<T>,
+pub fn morph_frame<'v, T: Sample>(
+    a: impl Into<ImageView<'v, T>>,
+    b: impl Into<ImageView<'v, T>>,
     pa: &[Point2],
     pb: &[Point2],
     t: f64,
     method: Method,
     settings: &WarpSettings,
 ) -> Result<Image<T>, MorphError> {
-    let shape = |i: &Image<T>| (i.width, i.height, i.channels);
+    let a = a.into();
+    let b = b.into();
+    let shape = |i: ImageView<T>| (i.width, i.height, i.channels);
     if shape(a) != shape(b) {
         return Err(MorphError::DifferentImages {
             a: shape(a),
@@ -94,24 +96,31 @@ pub fn morph_frame<T: Sample>(
 }
 
 /// Warps `img` so that its points `from` move to `to` (frame anchors fixed), by `method`.
-pub fn warp_to<T: Sample>(
-    img: &Image<T>,
+pub fn warp_to<'v, T: Sample>(
+    img: impl Into<ImageView<'v, T>>,
     from: &[Point2],
     to: &[Point2],
     method: Method,
     settings: &WarpSettings,
 ) -> Result<Image<T>, WarpError> {
+    let img = img.into();
     let cp = ControlPoints::new(from, to, img.width, img.height, Outside::Anchor, 3)?;
     Ok(method.prepare(&cp)?.warp_image(img, settings).image)
 }
 
 /// (1 − t)·A + t·B, per sample.
-pub fn dissolve<T: Sample>(a: &Image<T>, b: &Image<T>, t: f64) -> Image<T> {
+pub fn dissolve<'v, T: Sample>(
+    a: impl Into<ImageView<'v, T>>,
+    b: impl Into<ImageView<'v, T>>,
+    t: f64,
+) -> Image<T> {
+    let a = a.into();
+    let b = b.into();
     let t = t as f32;
     let data = a
         .data
         .par_iter()
-        .zip(&b.data)
+        .zip(b.data)
         .map(|(x, y)| T::from_f32((1.0 - t) * x.to_f32() + t * y.to_f32()))
         .collect();
     Image {

@@ -25,7 +25,7 @@
 
 use super::span::{affine_span, supersampled_span, Span};
 use super::triangle_scan::ScanTriangle;
-use super::{Image, Interpolation, Sample};
+use super::{Image, ImageView, Interpolation, Sample};
 use crate::geom::Point2;
 use rayon::prelude::*;
 
@@ -131,13 +131,14 @@ impl AffineTriangles {
     ///
     /// # Panics
     /// When `out.channels` is neither `img.channels` nor `img.channels + 1`.
-    pub fn draw_into<T: Sample>(
+    pub fn draw_into<'v, T: Sample>(
         &self,
-        img: &Image<T>,
+        img: impl Into<ImageView<'v, T>>,
         out: &mut Image<T>,
         interpolation: Interpolation,
         antialias: bool,
     ) {
+        let img = img.into();
         assert!(
             out.channels == img.channels || out.channels == img.channels + 1,
             "output channels"

@@ -14,15 +14,8 @@
 use super::{bilinear_avx2, bilinear_avx512};
 use std::ops::Range;
 
-/// An 8-bit interleaved image borrowed as plain data: all the kernels need of
-/// [`Image`](super::Image).
-#[derive(Clone, Copy)]
-pub(crate) struct Plane<'a> {
-    pub data: &'a [u8],
-    pub width: usize,
-    pub height: usize,
-    pub channels: usize,
-}
+/// An 8-bit image, borrowed: all the kernels need.
+type Plane<'a> = super::ImageView<'a, u8>;
 
 /// Bilinear interpolation of an 8-bit image without alpha along an affine span, in fixed
 /// point: positions advance by integer steps with 24 fractional bits (drift below 1e-4 px
@@ -318,7 +311,7 @@ mod tests {
         let t = 77.0 / 256.0;
         let check = |spans: [([f64; 2], [f64; 2]); 2], n: usize| {
             let mut out = vec![0u8; n * 3];
-            let run = bilinear_blend_span_u8(a.plane(), b.plane(), &mut out, spans, 77);
+            let run = bilinear_blend_span_u8(a.view(), b.view(), &mut out, spans, 77);
             let (mut va, mut vb) = ([0.0f32; 4], [0.0f32; 4]);
             for k in run.clone() {
                 let at = |(s, d): ([f64; 2], [f64; 2])| {

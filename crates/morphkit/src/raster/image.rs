@@ -1,4 +1,18 @@
-//! [`Image`]: a plain interleaved pixel buffer.
+//! [`Image`]: a plain interleaved pixel buffer, and [`ImageView`], the same layout borrowed
+//! (from an `Image`, or from memory the caller owns, such as a numpy array).
+//!
+//! The warps, the morph, the resize and the sampler read their input through an `ImageView`
+//! (taking anything that converts into one, `&Image` included), so a binding can warp pixels
+//! where they are without copying them into an owned buffer first.
+//!
+//! ```
+//! use morphkit::raster::{Image, ImageView};
+//! let pixels = vec![0u8; 4 * 3 * 3];
+//! let view = ImageView::new(4, 3, 3, &pixels).unwrap();
+//! assert_eq!(view.row(2).len(), 12);
+//! let owned = Image::<u8>::new(4, 3, 3);
+//! assert_eq!(owned.view(), view);
+//! ```
 
 /// A sample type: `u8`, `u16` or `f32` (0 … 1, not clamped: the bindings' float images),
 /// with its maximum value.
@@ -20,7 +34,7 @@ pub trait Sample: Copy + Default + Send + Sync + 'static {
     /// when this sample type has none.
     #[doc(hidden)]
     fn bilinear_span(
-        _img: &Image<Self>,
+        _img: ImageView<'_, Self>,
         _out: &mut [Self],
         _out_channels: usize,
         _start: [f64; 2],
@@ -33,8 +47,8 @@ pub trait Sample: Copy + Default + Send + Sync + 'static {
     /// returns the run of pixels it wrote (empty when this sample type has none).
     #[doc(hidden)]
     fn bilinear_blend_span(
-        _a: &Image<Self>,
-        _b: &Image<Self>,
+        _a: ImageView<'_, Self>,
+        _b: ImageView<'_, Self>,
         _out: &mut [Self],
         _spans: [([f64; 2], [f64; 2]); 2],
         _t8: u32,
@@ -58,23 +72,23 @@ impl Sample for u8 {
         ((u32::from(a) * (65536 - tb) + u32::from(b) * tb + 32768) >> 16) as u8
     }
     fn bilinear_span(
-        img: &Image<u8>,
+        img: ImageView<'_, u8>,
         out: &mut [u8],
         out_channels: usize,
         start: [f64; 2],
         step: [f64; 2],
     ) -> bool {
-        super::bilinear_fixed::bilinear_span_u8(img.plane(), out, out_channels, start, step);
+        super::bilinear_fixed::bilinear_span_u8(img, out, out_channels, start, step);
         true
     }
     fn bilinear_blend_span(
-        a: &Image<u8>,
-        b: &Image<u8>,
+        a: ImageView<'_, u8>,
+        b: ImageView<'_, u8>,
         out: &mut [u8],
         spans: [([f64; 2], [f64; 2]); 2],
         t8: u32,
     ) -> std::ops::Range<usize> {
-        super::bilinear_fixed::bilinear_blend_span_u8(a.plane(), b.plane(), out, spans, t8)
+        super::bilinear_fixed::bilinear_blend_span_u8(a, b, out, spans, t8)
     }
 }
 
@@ -129,9 +143,20 @@ impl<T: Sample> Image<T> {
         }
     }
 
+    /// The image borrowed as an [`ImageView`].
+    #[inline(always)]
+    pub fn view(&self) -> ImageView<'_, T> {
+        ImageView {
+            width: self.width,
+            height: self.height,
+            channels: self.channels,
+            data: &self.data,
+        }
+    }
+
     /// True for grey + alpha and RGBA.
     pub fn has_alpha(&self) -> bool {
-        self.channels == 2 || self.channels == 4
+        self.view().has_alpha()
     }
 
     /// The samples of pixel (x, y).
@@ -150,8 +175,66 @@ impl<T: Sample> Image<T> {
 
     /// This image with an alpha channel added (opaque), or itself if it has one.
     pub fn with_alpha(&self) -> Image<T> {
+        self.view().with_alpha()
+    }
+}
+
+/// An image borrowed: the layout of [`Image`] (rows of `width` pixels of `channels`
+/// interleaved samples, contiguous, no padding) over a slice the caller owns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ImageView<'a, T> {
+    pub width: usize,
+    pub height: usize,
+    pub channels: usize,
+    pub data: &'a [T],
+}
+
+impl<'a, T: Sample> ImageView<'a, T> {
+    /// `data` as a `width` × `height` image of `channels` samples per pixel; `None` unless
+    /// `channels` is 1–4 and `data` holds exactly width × height × channels samples.
+    pub fn new(width: usize, height: usize, channels: usize, data: &'a [T]) -> Option<Self> {
+        let len = width.checked_mul(height)?.checked_mul(channels)?;
+        ((1..=4).contains(&channels) && data.len() == len).then_some(ImageView {
+            width,
+            height,
+            channels,
+            data,
+        })
+    }
+
+    /// True for grey + alpha and RGBA.
+    pub fn has_alpha(&self) -> bool {
+        self.channels == 2 || self.channels == 4
+    }
+
+    /// The samples of pixel (x, y).
+    #[inline(always)]
+    pub fn pixel(&self, x: usize, y: usize) -> &'a [T] {
+        let i = (y * self.width + x) * self.channels;
+        &self.data[i..i + self.channels]
+    }
+
+    /// One row of samples.
+    #[inline(always)]
+    pub fn row(&self, y: usize) -> &'a [T] {
+        let n = self.width * self.channels;
+        &self.data[y * n..(y + 1) * n]
+    }
+
+    /// A copy that owns its samples.
+    pub fn to_image(&self) -> Image<T> {
+        Image {
+            width: self.width,
+            height: self.height,
+            channels: self.channels,
+            data: crate::buffer::copy_of(self.data),
+        }
+    }
+
+    /// This image with an alpha channel added (opaque), or a copy of it if it has one.
+    pub fn with_alpha(&self) -> Image<T> {
         if self.has_alpha() {
-            return self.clone();
+            return self.to_image();
         }
         let opaque = T::from_f32(T::MAX);
         let mut data = Vec::with_capacity(self.width * self.height * (self.channels + 1));
@@ -199,23 +282,17 @@ macro_rules! map_image {
     };
 }
 
+impl<'a, T: Sample> From<&'a Image<T>> for ImageView<'a, T> {
+    fn from(img: &'a Image<T>) -> Self {
+        img.view()
+    }
+}
+
 /// An image of either sample depth, as read from a file.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum AnyImage {
     U8(Image<u8>),
     U16(Image<u16>),
-}
-
-impl Image<u8> {
-    /// The buffer borrowed as plain data, for the fixed-point kernels.
-    pub(crate) fn plane(&self) -> super::bilinear_fixed::Plane<'_> {
-        super::bilinear_fixed::Plane {
-            data: &self.data,
-            width: self.width,
-            height: self.height,
-            channels: self.channels,
-        }
-    }
 }
 
 impl AnyImage {
@@ -241,5 +318,52 @@ impl AnyImage {
             AnyImage::U8(i) => i.channels,
             AnyImage::U16(i) => 2 * i.channels,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_view_needs_one_to_four_channels_and_exactly_its_samples() {
+        let data = [7u16; 24];
+        let v = ImageView::new(4, 3, 2, &data).unwrap();
+        assert_eq!((v.width, v.height, v.channels), (4, 3, 2));
+        assert!(v.has_alpha());
+        assert_eq!(v.pixel(3, 2), &[7, 7]);
+        assert!(
+            ImageView::new(4, 3, 3, &data).is_none(),
+            "36 samples needed, 24 given"
+        );
+        assert!(
+            ImageView::new(4, 3, 1, &data).is_none(),
+            "12 samples needed, 24 given"
+        );
+        assert!(
+            ImageView::new(12, 2, 0, &data[..0]).is_none(),
+            "no channels"
+        );
+        assert!(ImageView::new(2, 2, 6, &data).is_none(), "6 channels");
+        assert!(
+            ImageView::new(usize::MAX, 2, 3, &data).is_none(),
+            "overflow"
+        );
+    }
+
+    #[test]
+    fn a_view_and_its_owned_copy_hold_the_same_pixels() {
+        let img = Image {
+            width: 3,
+            height: 2,
+            channels: 3,
+            data: (0..18).collect::<Vec<u8>>(),
+        };
+        let v = img.view();
+        assert_eq!(v.to_image(), img);
+        assert_eq!(v.row(1), img.row(1));
+        assert_eq!(v.with_alpha(), img.with_alpha());
+        assert_eq!(v.with_alpha().pixel(2, 1), &[15, 16, 17, 255]);
+        assert_eq!(ImageView::from(&img), v);
     }
 }

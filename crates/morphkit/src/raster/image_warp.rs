@@ -22,7 +22,7 @@
 //! assert!(deviation <= 0.05);
 //! ```
 
-use super::{AnyImage, Image, Interpolation, Sample};
+use super::{AnyImage, Image, ImageView, Interpolation, Sample};
 
 /// How an image is warped, per call. Default: bilinear, no anti-aliasing, 0.05 px
 /// tolerance, no added alpha.
@@ -67,8 +67,17 @@ pub struct Warped<T> {
 
 /// An image warp prepared once, applicable to any number of images.
 pub trait Warp {
-    /// Warps `img` into an image of the same size.
-    fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T>;
+    /// Warps `img` into an image of the same size: what each warp implements.
+    fn warp_view<T: Sample>(&self, img: ImageView<'_, T>, settings: &WarpSettings) -> Warped<T>;
+
+    /// [`warp_view`](Self::warp_view) of an [`Image`] or an [`ImageView`].
+    fn warp_image<'v, T: Sample>(
+        &self,
+        img: impl Into<ImageView<'v, T>>,
+        settings: &WarpSettings,
+    ) -> Warped<T> {
+        self.warp_view(img.into(), settings)
+    }
 
     /// [`warp_image`](Self::warp_image) for either sample depth; returns the image and its
     /// [`max_deviation`](Warped::max_deviation).

@@ -11,7 +11,7 @@
 //! | [`digits`] | numbers in a built-in 3 × 5 pixel font, for labelling points in overlays |
 //! | [`draw`] | anti-aliased lines for debugging overlays |
 //! | [`image_warp`] | [`Warp`](image_warp::Warp): the interface of every image warp, its settings and result |
-//! | [`image`] | [`Image`]: an interleaved 8- or 16-bit buffer with 1–4 channels |
+//! | [`image`] | [`Image`]: an interleaved 8-, 16-bit or float buffer with 1–4 channels; [`ImageView`]: the same, borrowed |
 //! | [`image_limits`] | [`ImageLimits`](image_limits::ImageLimits): the largest image decoded, against decompression bombs |
 //! | [`io`] | decoding and encoding PNG, JPEG, TIFF, WebP, GIF through the `image` crate |
 //! | [`resize`] | resizing with a box filter when shrinking |
@@ -42,5 +42,5 @@ pub mod span;
 pub mod triangle_scan;
 pub mod video;
 
-pub use self::image::{AnyImage, Image, Sample};
+pub use self::image::{AnyImage, Image, ImageView, Sample};
 pub use sample::Interpolation;

@@ -32,7 +32,7 @@
 use super::affine_triangles::supersampling;
 use super::image_warp::{WarpSettings, Warped};
 use super::span::{affine_span, supersampled_span, Span};
-use super::{Image, Interpolation, Sample};
+use super::{Image, ImageView, Interpolation, Sample};
 use rayon::prelude::*;
 
 /// Side of the coarse evaluation cells, pixels.
@@ -56,14 +56,15 @@ const EXACT_AT: usize = 4;
 ///
 /// # Panics
 /// When `out.channels` is neither `img.channels` nor `img.channels + 1`.
-pub fn warp_by_map<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
+pub fn warp_by_map<'v, T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
     map: &F,
-    img: &Image<T>,
+    img: impl Into<ImageView<'v, T>>,
     out: &mut Image<T>,
     interpolation: Interpolation,
     tolerance: f64,
     antialias: bool,
 ) -> f64 {
+    let img = img.into();
     assert!(
         out.channels == img.channels || out.channels == img.channels + 1,
         "output channels"
@@ -117,11 +118,12 @@ pub fn warp_by_map<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
 /// [`warp_by_map`] into a new image of `img`'s size and channels, with `settings`'
 /// interpolation, tolerance and anti-aliasing: the [`Warp`](super::image_warp::Warp) of
 /// every map warped on the refined grid (thin-plate spline, moving least squares).
-pub fn warped_by_map<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
+pub fn warped_by_map<'v, T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
     map: &F,
-    img: &Image<T>,
+    img: impl Into<ImageView<'v, T>>,
     settings: &WarpSettings,
 ) -> Warped<T> {
+    let img = img.into();
     let mut image = Image::new(img.width, img.height, img.channels);
     let max_deviation = warp_by_map(
         map,
@@ -140,7 +142,7 @@ pub fn warped_by_map<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
 /// What every cell of one warp shares.
 struct Context<'a, T, F> {
     map: &'a F,
-    img: &'a Image<T>,
+    img: ImageView<'a, T>,
     w: usize,
     oc: usize,
     interpolation: Interpolation,

@@ -13,17 +13,18 @@
 //! ```
 
 use super::span::{affine_span, supersampled_span, Span};
-use super::{Image, Interpolation, Sample};
+use super::{Image, ImageView, Interpolation, Sample};
 use crate::geom::Point2;
 use rayon::prelude::*;
 
 /// `img` resized to `width` × `height`.
-pub fn resize<T: Sample>(
-    img: &Image<T>,
+pub fn resize<'v, T: Sample>(
+    img: impl Into<ImageView<'v, T>>,
     width: usize,
     height: usize,
     interpolation: Interpolation,
 ) -> Image<T> {
+    let img = img.into();
     let mut out = Image::new(width, height, img.channels);
     if width == 0 || height == 0 || img.width == 0 || img.height == 0 {
         return out;

@@ -15,7 +15,9 @@
 //! contributing pixel is fully transparent the colour is interpolated with the plain weights,
 //! so that sampling exactly at a pixel centre always returns that pixel unchanged.
 
-use super::image::{Image, Sample};
+#[cfg(test)]
+use super::image::Image;
+use super::image::{ImageView, Sample};
 
 /// Interpolation method. Default value: bilinear.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -42,13 +44,14 @@ fn keys(t: f32) -> f32 {
 /// Samples `img` at (x, y) into `out` (one value per channel, in the sample's own range
 /// 0 … `T::MAX`, not yet rounded).
 #[inline]
-pub fn sample<T: Sample>(
-    img: &Image<T>,
+pub fn sample<'a, T: Sample>(
+    img: impl Into<ImageView<'a, T>>,
     x: f32,
     y: f32,
     interpolation: Interpolation,
     out: &mut [f32],
 ) {
+    let img = img.into();
     let (w, h) = (img.width as isize, img.height as isize);
     let clamp_x = |i: isize| i.clamp(0, w - 1) as usize;
     let clamp_y = |j: isize| j.clamp(0, h - 1) as usize;

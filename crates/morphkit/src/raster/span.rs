@@ -9,7 +9,7 @@
 //! [`sample`](crate::raster::sample::sample).
 
 use crate::raster::sample::{sample, Interpolation};
-use crate::raster::{Image, Sample};
+use crate::raster::{ImageView, Sample};
 
 /// Where an output row's samples come from and go to.
 pub struct Span<'a, T> {
@@ -25,7 +25,11 @@ pub struct Span<'a, T> {
 }
 
 /// Fills `span.out` from `img` along the source positions `start + k·step`.
-pub fn affine_span<T: Sample>(img: &Image<T>, span: Span<'_, T>, interpolation: Interpolation) {
+pub fn affine_span<T: Sample>(
+    img: ImageView<'_, T>,
+    span: Span<'_, T>,
+    interpolation: Interpolation,
+) {
     let Span {
         out,
         out_channels,
@@ -57,7 +61,7 @@ pub fn affine_span<T: Sample>(img: &Image<T>, span: Span<'_, T>, interpolation: 
 /// a k × k subdivision of the pixel, mapped through the linear part `jacobian` (output →
 /// source): a box filter over the pixel's footprint, for anti-aliasing where the warp shrinks.
 pub fn supersampled_span<T: Sample>(
-    img: &Image<T>,
+    img: ImageView<'_, T>,
     span: Span<'_, T>,
     jacobian: [[f64; 2]; 2],
     k: usize,
@@ -113,6 +117,7 @@ pub fn supersampled_span<T: Sample>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::raster::Image;
 
     fn noise(w: usize, h: usize, seed: u64) -> Image<u8> {
         let mut r = crate::random::Rng::new(seed);
@@ -128,7 +133,7 @@ mod tests {
     fn assert_span_matches_sampler(img: &Image<u8>, start: [f64; 2], step: [f64; 2], n: usize) {
         let mut fast = vec![0u8; n * 3];
         affine_span(
-            img,
+            img.view(),
             Span {
                 out: &mut fast,
                 out_channels: 3,

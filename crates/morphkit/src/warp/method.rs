@@ -18,7 +18,7 @@ use super::{
 };
 use super::{WarpError, WarpWarning};
 use crate::raster::image_warp::{Warp, WarpSettings, Warped};
-use crate::raster::{Image, Sample};
+use crate::raster::{ImageView, Sample};
 
 /// Which control-point warp. Default value: piecewise affine.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -113,11 +113,11 @@ impl ControlPointWarp {
 }
 
 impl Warp for ControlPointWarp {
-    fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T> {
+    fn warp_view<T: Sample>(&self, img: ImageView<'_, T>, settings: &WarpSettings) -> Warped<T> {
         match self {
-            ControlPointWarp::PiecewiseAffine(w) => w.warp_image(img, settings),
-            ControlPointWarp::ThinPlateSpline(w) => w.warp_image(img, settings),
-            ControlPointWarp::MovingLeastSquares(w) => w.warp_image(img, settings),
+            ControlPointWarp::PiecewiseAffine(w) => w.warp_view(img, settings),
+            ControlPointWarp::ThinPlateSpline(w) => w.warp_view(img, settings),
+            ControlPointWarp::MovingLeastSquares(w) => w.warp_view(img, settings),
         }
     }
 }
@@ -126,6 +126,7 @@ impl Warp for ControlPointWarp {
 mod tests {
     use super::*;
     use crate::geom::Point2;
+    use crate::raster::Image;
 
     #[test]
     fn names_round_trip_and_every_method_warps() {

@@ -25,7 +25,7 @@ use super::outside_hull::warped_within;
 use super::{ControlPoints, WarpError};
 use crate::geom::{orient2d, Point2};
 use crate::raster::image_warp::{Warp, WarpSettings, Warped};
-use crate::raster::{Image, Interpolation, Sample};
+use crate::raster::{Image, ImageView, Interpolation, Sample};
 
 /// The kind of transformation fitted around each point.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -143,12 +143,13 @@ impl MovingLeastSquares {
 
     /// Warps `img` into an image of the same size, within `tolerance` pixels of the exact map.
     /// Returns the image and the largest deviation measured at the check points.
-    pub fn warp<T: Sample>(
+    pub fn warp<'v, T: Sample>(
         &self,
-        img: &Image<T>,
+        img: impl Into<ImageView<'v, T>>,
         interpolation: Interpolation,
         tolerance: f64,
     ) -> (Image<T>, f64) {
+        let img = img.into();
         let settings = WarpSettings {
             interpolation,
             antialias: self.antialias,
@@ -165,7 +166,7 @@ impl Warp for MovingLeastSquares {
     /// output pixel is defined, except outside the hull with
     /// [`Outside::Transparent`](super::Outside::Transparent) (there 0, with an alpha channel
     /// added if `settings.add_alpha`).
-    fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T> {
+    fn warp_view<T: Sample>(&self, img: ImageView<'_, T>, settings: &WarpSettings) -> Warped<T> {
         warped_within(
             &|x, y| self.source_at(x, y),
             img,

@@ -11,18 +11,19 @@ use crate::geom::convex_hull::hull_contains;
 use crate::geom::Point2;
 use crate::raster::image_warp::{WarpSettings, Warped};
 use crate::raster::refined_grid::{warp_by_map, warped_by_map};
-use crate::raster::{Image, Sample};
+use crate::raster::{Image, ImageView, Sample};
 use rayon::prelude::*;
 
 /// A smooth warp's image: the backward map `map` drawn on the refined grid
 /// ([`warped_by_map`]), then, with a `hull`, the pixels outside it cleared — with an added
 /// alpha channel (opaque inside) when `settings.add_alpha` and the input has none.
-pub fn warped_within<T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
+pub fn warped_within<'v, T: Sample, F: Fn(f64, f64) -> [f64; 2] + Sync>(
     map: &F,
-    img: &Image<T>,
+    img: impl Into<ImageView<'v, T>>,
     settings: &WarpSettings,
     hull: Option<&[Point2]>,
 ) -> Warped<T> {
+    let img = img.into();
     let Some(hull) = hull else {
         return warped_by_map(map, img, settings);
     };

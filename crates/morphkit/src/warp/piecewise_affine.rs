@@ -38,7 +38,7 @@ use crate::geom::{from_barycentric, orient2d, Point2};
 use crate::raster::affine_triangles::{affine_between, start_of, AffineTriangles};
 use crate::raster::image_warp::{Warp, WarpSettings, Warped};
 use crate::raster::span::{affine_span, Span};
-use crate::raster::{Image, Interpolation, Sample};
+use crate::raster::{Image, ImageView, Interpolation, Sample};
 use crate::triangulation::{delaunay, locate, Triangulation};
 
 /// A piecewise affine warp, prepared once and applicable to any number of images.
@@ -104,12 +104,13 @@ impl PiecewiseAffine {
     /// Warps `img` into an image of the same size. With `add_alpha` an image without alpha
     /// gets an alpha channel: opaque inside the hull, transparent (0) outside; pixels outside
     /// the hull are 0 in every channel either way.
-    pub fn warp<T: Sample>(
+    pub fn warp<'v, T: Sample>(
         &self,
-        img: &Image<T>,
+        img: impl Into<ImageView<'v, T>>,
         interpolation: Interpolation,
         add_alpha: bool,
     ) -> Image<T> {
+        let img = img.into();
         let settings = WarpSettings {
             interpolation,
             antialias: self.antialias,
@@ -124,12 +125,13 @@ impl PiecewiseAffine {
     ///
     /// # Panics
     /// When `out.channels` is neither `img.channels` nor `img.channels + 1`.
-    pub fn warp_into<T: Sample>(
+    pub fn warp_into<'v, T: Sample>(
         &self,
-        img: &Image<T>,
+        img: impl Into<ImageView<'v, T>>,
         out: &mut Image<T>,
         interpolation: Interpolation,
     ) {
+        let img = img.into();
         self.triangles
             .draw_into(img, out, interpolation, self.antialias);
     }
@@ -142,14 +144,16 @@ impl PiecewiseAffine {
     /// # Panics
     /// When `sources_b` has a different length from the control points, or the images differ
     /// in size or channels.
-    pub fn warp_blend<T: Sample>(
+    pub fn warp_blend<'v, T: Sample>(
         &self,
-        img_a: &Image<T>,
-        img_b: &Image<T>,
+        img_a: impl Into<ImageView<'v, T>>,
+        img_b: impl Into<ImageView<'v, T>>,
         sources_b: &[Point2],
         t: f64,
         interpolation: Interpolation,
     ) -> Image<T> {
+        let img_a = img_a.into();
+        let img_b = img_b.into();
         assert_eq!(
             sources_b.len(),
             self.points.src.len(),
@@ -246,7 +250,7 @@ impl PiecewiseAffine {
 impl Warp for PiecewiseAffine {
     /// The warp with `settings` (its anti-aliasing replaces [`PiecewiseAffine::antialias`];
     /// the tolerance is not used: the map is exact).
-    fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T> {
+    fn warp_view<T: Sample>(&self, img: ImageView<'_, T>, settings: &WarpSettings) -> Warped<T> {
         let alpha = settings.add_alpha && !img.has_alpha();
         let mut out = Image::new(img.width, img.height, img.channels + usize::from(alpha));
         self.triangles

@@ -24,7 +24,7 @@ use super::{ControlPoints, WarpError};
 use crate::geom::{orient2d, Point2};
 use crate::raster::image_warp::{Warp, WarpSettings, Warped};
 use crate::raster::refined_grid::warp_by_map;
-use crate::raster::{Image, Interpolation, Sample};
+use crate::raster::{Image, ImageView, Interpolation, Sample};
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 
@@ -232,12 +232,13 @@ impl ThinPlateSpline {
     /// Warps `img` into an image of the same size, interpolating the map within `tolerance`
     /// pixels of the exact spline. Returns the image and the largest deviation measured at
     /// the check points (see [`refined_grid`](crate::raster::refined_grid)).
-    pub fn warp<T: Sample>(
+    pub fn warp<'v, T: Sample>(
         &self,
-        img: &Image<T>,
+        img: impl Into<ImageView<'v, T>>,
         interpolation: Interpolation,
         tolerance: f64,
     ) -> (Image<T>, f64) {
+        let img = img.into();
         let settings = WarpSettings {
             interpolation,
             antialias: self.antialias,
@@ -251,13 +252,14 @@ impl ThinPlateSpline {
     /// [`warp`](Self::warp) into a given output image (any size; the input's channels or one
     /// more, an opaque alpha). Every output pixel is written. Returns the largest measured
     /// deviation.
-    pub fn warp_into<T: Sample>(
+    pub fn warp_into<'v, T: Sample>(
         &self,
-        img: &Image<T>,
+        img: impl Into<ImageView<'v, T>>,
         out: &mut Image<T>,
         interpolation: Interpolation,
         tolerance: f64,
     ) -> f64 {
+        let img = img.into();
         warp_by_map(
             &|x, y| self.source_at(x, y),
             img,
@@ -274,7 +276,7 @@ impl Warp for ThinPlateSpline {
     /// output pixel is defined, except outside the hull with
     /// [`Outside::Transparent`](super::Outside::Transparent) (there 0, with an alpha channel
     /// added if `settings.add_alpha`).
-    fn warp_image<T: Sample>(&self, img: &Image<T>, settings: &WarpSettings) -> Warped<T> {
+    fn warp_view<T: Sample>(&self, img: ImageView<'_, T>, settings: &WarpSettings) -> Warped<T> {
         warped_within(
             &|x, y| self.source_at(x, y),
             img,

@@ -6,7 +6,7 @@
 //! several photos, per vertex the weighted mean of what each photo shows).
 
 use super::camera::FitCamera;
-use super::image_fit::{fit_image, FitState, ImageFitOptions, ImageView};
+use super::image_fit::{fit_image, FitState, ImageFitOptions, LandmarkedPhoto};
 use super::landmark_fit::{fit_landmarks, LandmarkFitOptions, LandmarkView, ReprojectionError};
 use super::landmark_map::Correspondence;
 use super::light_fit::{fit_light_and_color, illumination_of, photometric_rms, LightFitOptions};
@@ -184,17 +184,17 @@ pub fn fit_face_with_progress(
                     .collect()
             })
             .collect();
-        let image_views: Vec<ImageView> = inputs
+        let photos: Vec<LandmarkedPhoto> = inputs
             .iter()
             .enumerate()
-            .map(|(k, i)| ImageView {
+            .map(|(k, i)| LandmarkedPhoto {
                 photo: i.photo,
                 points: &points[k],
                 landmark_vertices: &vertices[k],
                 sigma_px: lf.sigma_px[k],
             })
             .collect();
-        let fitted = fit_image(model, &image_views, &state, image, progress)?;
+        let fitted = fit_image(model, &photos, &state, image, progress)?;
         stages.push(Stage {
             name: "analysis-by-synthesis",
             iterations: fitted.losses.len(),

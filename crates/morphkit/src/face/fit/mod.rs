@@ -44,7 +44,7 @@ pub mod visibility;
 pub use camera::{CameraModel, FitCamera};
 pub use face_fit::{fit_face, fit_face_with_progress, FaceFit, FitInput, FitOptions, ViewFit};
 pub use fit_file::{fit_from_json, fit_to_json, FitFile, FitProvenance};
-pub use image_fit::{fit_image, FitState, ImageFitOptions, ImageView};
+pub use image_fit::{fit_image, FitState, ImageFitOptions, LandmarkedPhoto};
 pub use landmark_fit::{fit_landmarks, CameraKind, LandmarkFit, LandmarkFitOptions, LandmarkView};
 pub use landmark_map::{Correspondence, LandmarkMap};
 pub use photo::Photo;

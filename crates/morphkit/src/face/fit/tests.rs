@@ -438,7 +438,7 @@ fn image_fit_gradients_match_finite_differences() {
         let camera = true_camera(model);
         let (photo, points) = photo_of(m, &truth, camera, light, 0.0);
         let ids: Vec<u32> = (0..points.len() as u32).collect();
-        let view = ImageView {
+        let view = LandmarkedPhoto {
             photo: &photo,
             points: &points,
             landmark_vertices: &ids,

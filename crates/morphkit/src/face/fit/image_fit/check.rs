@@ -8,7 +8,7 @@ use super::*;
 /// difference and how many albedo-bound rows are active.
 pub(crate) fn worst_gradient_error(
     model: &FaceModel,
-    views: &[ImageView],
+    views: &[LandmarkedPhoto],
     state: &FitState,
     samples: usize,
 ) -> (f64, usize) {

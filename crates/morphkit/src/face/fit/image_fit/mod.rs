@@ -117,7 +117,7 @@ impl Default for ImageFitOptions {
 /// One photo of the face with its landmarks (`points[l]` is the image of model vertex
 /// `landmark_vertices[l]`) and their noise σ in pixels.
 #[derive(Clone, Copy, Debug)]
-pub struct ImageView<'a> {
+pub struct LandmarkedPhoto<'a> {
     pub photo: &'a Photo,
     pub points: &'a [Point2],
     pub landmark_vertices: &'a [u32],
@@ -149,7 +149,7 @@ pub struct ImageFit {
 /// `progress` hears of each iteration.
 pub fn fit_image(
     model: &FaceModel,
-    views: &[ImageView],
+    views: &[LandmarkedPhoto],
     start: &FitState,
     options: &ImageFitOptions,
     progress: &Progress,
@@ -268,7 +268,7 @@ struct Geometry {
 
 struct Problem<'a, 'm> {
     model: &'m FaceModel,
-    views: &'a [ImageView<'a>],
+    views: &'a [LandmarkedPhoto<'a>],
     options: &'a ImageFitOptions,
     /// Per photo, its pyramid (level 0 = the photo).
     pyramids: Vec<Vec<Photo>>,
@@ -284,7 +284,7 @@ struct Problem<'a, 'm> {
 impl<'a, 'm> Problem<'a, 'm> {
     fn new(
         model: &'m FaceModel,
-        views: &'a [ImageView<'a>],
+        views: &'a [LandmarkedPhoto<'a>],
         start: &FitState,
         options: &'a ImageFitOptions,
     ) -> Self {
