@@ -112,6 +112,24 @@ def test_strided_inputs_equal_their_contiguous_copies():
         assert np.array_equal(got, morphkit.warp(np.ascontiguousarray(view), src, dst))
 
 
+def test_a_contiguous_input_is_read_in_place_and_left_as_it_was():
+    # warp and cage_warp read a C-contiguous array where it is: read-only arrays work, the
+    # input is unchanged and the result is memory of its own.
+    rng = np.random.default_rng(3)
+    img = rng.integers(0, 256, (60, 80, 3), dtype=np.uint8)
+    before = img.copy()
+    img.flags.writeable = False
+    src = [[10.0, 10], [60, 12], [35, 40], [20, 30]]
+    dst = [[12.0, 9], [58, 14], [36, 38], [22, 31]]
+    cage = [[5.0, 5], [70, 5], [70, 50], [5, 50]]
+    moved = [[8.0, 5], [70, 9], [66, 50], [5, 46]]
+    for out in [morphkit.warp(img, src, dst), morphkit.cage_warp(img, cage, moved)]:
+        assert not np.shares_memory(out, img)
+        assert out.flags.c_contiguous and out.flags.writeable
+    assert np.array_equal(img, before)
+    assert np.array_equal(morphkit.warp(img, src, dst), morphkit.warp(before, src, dst))
+
+
 @pytest.mark.parametrize(
     "image, message",
     [
