@@ -10,7 +10,7 @@ use morphkit::cage::binding::{Binding, Coords, Storage};
 use morphkit::cage::deform_mesh::deform_mesh;
 use morphkit::cage::distance::min_distance;
 use morphkit::cage::inside::check_enclosed;
-use morphkit::cage::make::{box_cage, make_cage, MakeOptions};
+use morphkit::cage::make::{cage_around, CageShape};
 use morphkit::cage::validate::validate;
 use morphkit::cage::{Cage3, CageError};
 use morphkit::mesh::{encode_mesh, read_mesh, Mesh, MeshFormat, WriteOptions};
@@ -193,21 +193,18 @@ fn make(args: MakeArgs) -> Result<()> {
         .map(|k| (bbox[1][k] - bbox[0][k]).powi(2))
         .sum::<f64>()
         .sqrt();
-    let margin = args.margin * diagonal;
     let start = Instant::now();
-    let cage = match (args.faces, args.box_divisions) {
-        (Some(faces), _) => {
-            let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
-            let options = MakeOptions {
-                faces,
-                margin,
-                resolution: args.resolution,
-            };
-            make_cage(&mesh.positions, &triangles, &options).map_err(|e| explain(e, &name))?
-        }
-        (None, Some(k)) => box_cage(bbox, k, margin).map_err(|e| explain(e, &name))?,
+    let shape = match (args.faces, args.box_divisions) {
+        (Some(faces), _) => CageShape::Envelope {
+            faces,
+            resolution: args.resolution,
+        },
+        (None, Some(divisions)) => CageShape::Box { divisions },
         (None, None) => unreachable!("clap requires --faces or --box"),
     };
+    let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
+    let cage = cage_around(&mesh.positions, &triangles, &shape, args.margin)
+        .map_err(|e| explain(e, &name))?;
     let seconds = start.elapsed().as_secs_f64();
     write_cage(&cage, &args.output, format)?;
     let distance = min_distance(&mesh.positions, &cage).map_or(f64::NAN, |(d, _)| d);

@@ -72,3 +72,52 @@ pub(crate) fn bind(
         inner: b.map_err(input)?,
     })
 }
+
+/// Makes a closed triangle cage around a mesh (vertices [n, 3], triangles [m, 3] or None for
+/// a point cloud): `faces=N`, at most N triangles following the shape (a voxel envelope
+/// simplified by edge collapse; `resolution` voxels along the longest side, default 3√N
+/// clamped to 16–128), or `box=K`, the bounding box with each side cut into K × K squares.
+/// margin: the smallest distance between the mesh's vertices and the cage, as a fraction of
+/// the bounding-box diagonal (for a box: how far it is enlarged). Every vertex is checked
+/// inside. Returns {"vertices": [k, 3], "triangles": [t, 3]}, ready for `bind`. As
+/// `morphkit cage make`.
+///
+/// >>> import numpy as np, morphkit
+/// >>> pts = np.random.default_rng(0).uniform(0, 1, (50, 3))
+/// >>> morphkit.make_cage(pts, box=2)["triangles"].shape
+/// (48, 3)
+#[pyfunction]
+#[pyo3(signature = (vertices, triangles = None, faces = None, r#box = None, margin = 0.02, resolution = None))]
+pub(crate) fn make_cage<'py>(
+    py: Python<'py>,
+    vertices: &Bound<'py, PyAny>,
+    triangles: Option<&Bound<'py, PyAny>>,
+    faces: Option<usize>,
+    r#box: Option<usize>,
+    margin: f64,
+    resolution: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use morphkit::cage::make::{cage_around, CageShape};
+    let shape = match (faces, r#box) {
+        (Some(faces), None) => CageShape::Envelope { faces, resolution },
+        (None, Some(divisions)) if resolution.is_none() => CageShape::Box { divisions },
+        (None, Some(_)) => return Err(input("resolution: only for faces=N, not box=K")),
+        _ => {
+            return Err(input(
+                "expected one of faces=N (an envelope) or box=K (the bounding box)",
+            ))
+        }
+    };
+    let positions = rows::<3>(vertices, "vertices")?;
+    let tris = match triangles {
+        Some(t) => self::triangles(t, "triangles")?,
+        None => Vec::new(),
+    };
+    let cage = py
+        .allow_threads(|| cage_around(&positions, &tris, &shape, margin))
+        .map_err(input)?;
+    let d = PyDict::new(py);
+    d.set_item("vertices", rows_out(py, &cage.vertices)?)?;
+    d.set_item("triangles", triangles_out(py, &cage.triangles)?)?;
+    Ok(d)
+}

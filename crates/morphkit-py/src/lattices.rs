@@ -214,3 +214,81 @@ pub(crate) fn ffd<'py>(
         Some(d) => Ok((out, array_out(py, d, &[n])?).into_pyobject(py)?.into_any()),
     }
 }
+
+/// One Lattice, or a list of them applied in order, as the library's sequence.
+fn sequence(lattices: &Bound<'_, PyAny>) -> PyResult<morphkit::ffd::Sequence> {
+    let list: Vec<Lattice> = match lattices.extract::<Lattice>() {
+        Ok(one) => vec![one],
+        Err(_) => lattices.extract().map_err(|_| {
+            input("lattice: expected a Lattice or a list of Lattices (applied in order)")
+        })?,
+    };
+    if list.is_empty() {
+        return Err(input(
+            "lattice: the list is empty; expected at least one Lattice",
+        ));
+    }
+    let stages = list
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            morphkit::ffd::Ffd::new(&l.inner).map_err(|e| input(format!("lattice {}: {e}", k + 1)))
+        })
+        .collect::<PyResult<_>>()?;
+    Ok(morphkit::ffd::Sequence::new(stages))
+}
+
+/// Deforms image ([h, w] or [h, w, c], uint8, uint16 or float32) by 2D lattices: the content
+/// at X moves to F(X) (lattice coordinates are pixels: x right, y down, the top-left pixel's
+/// centre at (0, 0)). lattice: a Lattice or a list of them, applied in order. Each output
+/// pixel samples the input at F⁻¹(pixel) (Newton's method), evaluated on a refined grid within
+/// `tolerance` pixels. Warns (RuntimeWarning) when the lattice folds the image over itself.
+/// As `morphkit ffd apply IMAGE --lattice L.json …`.
+///
+/// >>> import numpy as np, morphkit
+/// >>> lat = morphkit.Lattice([0, 0], [63, 47], divisions=[2, 2]).move("1,1", [4, -3])
+/// >>> morphkit.ffd_warp(np.zeros((48, 64, 3), np.uint8), lat).shape
+/// (48, 64, 3)
+#[pyfunction]
+#[pyo3(signature = (image, lattice, interp = "bilinear", tolerance = 0.05, antialias = false))]
+pub(crate) fn ffd_warp<'py>(
+    py: Python<'py>,
+    image: &Bound<'py, PyAny>,
+    lattice: &Bound<'py, PyAny>,
+    interp: &str,
+    tolerance: f64,
+    antialias: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    use morphkit::ffd::image_warp::{fold_count, warp_image};
+    let seq = sequence(lattice)?;
+    if let Some(k) = seq.stages.iter().position(|f| f.dim() != 2) {
+        return Err(input(format!(
+            "lattice {}: 3D; an image needs 2D lattices",
+            k + 1
+        )));
+    }
+    let interpolation = interpolation(interp)?;
+    check_tolerance(tolerance)?;
+    let (img, flat) = array_in(image, "image")?;
+    let ((w, h), view) = (img.size(), img.view());
+    let (out, folds) = py
+        .allow_threads(|| -> Result<_, String> {
+            let folds = fold_count(&seq, w, h, 4);
+            let out = with_view!(view, i => {
+                warp_image(&seq, i, interpolation, tolerance, antialias)
+                    .map_err(|e| e.to_string())?
+                    .0
+            });
+            Ok((out, folds))
+        })
+        .map_err(input)?;
+    if folds.0 > 0 {
+        let warning = py.get_type::<pyo3::exceptions::PyRuntimeWarning>();
+        let msg = format!(
+            "the lattice folds the image over itself (det J ≤ 0 at {} of the points of a 4-pixel grid; smallest det J {:.3})",
+            folds.0, folds.1
+        );
+        PyErr::warn(py, &warning, &std::ffi::CString::new(msg)?, 1)?;
+    }
+    image_out(py, out, flat)
+}

@@ -75,6 +75,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(write_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(ffd, m)?)?;
     m.add_function(wrap_pyfunction!(bind, m)?)?;
+    m.add_function(wrap_pyfunction!(make_cage, m)?)?;
+    m.add_function(wrap_pyfunction!(ffd_warp, m)?)?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(attribute_direction, m)?)?;
     m.add_function(wrap_pyfunction!(landmarks, m)?)?;

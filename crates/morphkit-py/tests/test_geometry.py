@@ -161,3 +161,65 @@ def test_render_buffers():
     assert red["image"][32, 32, 0] == 255 and red["image"][32, 32, 1] == 0
     with pytest.raises(morphkit.InputError, match="vertex 5"):
         morphkit.render(v, [[0, 1, 5]])
+
+
+def test_ffd_warp_of_an_image_equals_the_cli(cli, tmp_path):
+    img = morphkit.read_image(DATA / "grace_hopper.jpg")
+    lat = morphkit.Lattice.from_json((DATA / "grace_hopper_lattice.json").read_text())
+    chin, _ = lat.drag([[271, 333]], [[271, 370]])
+    wider = lat.move("1,*", [-12, 0])
+    (tmp_path / "chin.json").write_text(chin.to_json())
+    (tmp_path / "wider.json").write_text(wider.to_json())
+    for lattices, files, kw, flags in [
+        (chin, ["chin.json"], {}, []),
+        ([chin, wider], ["chin.json", "wider.json"], {"interp": "bicubic", "antialias": True}, ["--interp", "bicubic", "--antialias"]),
+    ]:
+        got = morphkit.ffd_warp(img, lattices, **kw)
+        args = [x for f in files for x in ("--lattice", tmp_path / f)]
+        cli("ffd", "apply", DATA / "grace_hopper.jpg", *args, *flags, "-o", tmp_path / "out.png")
+        want = morphkit.read_image(tmp_path / "out.png")
+        assert got.dtype == np.uint8 and got.shape == img.shape
+        assert np.array_equal(got, want), f"{files} {kw}"
+        assert np.abs(got.astype(int) - img).max() > 50, "the chin moved"
+
+
+def test_ffd_warp_errors_and_the_fold_warning():
+    img = np.zeros((40, 60), np.uint16)
+    flat = morphkit.Lattice([0, 0], [59, 39], divisions=[1, 1])
+    assert morphkit.ffd_warp(img, flat).shape == (40, 60)
+    with pytest.raises(morphkit.InputError, match="2D lattices"):
+        morphkit.ffd_warp(img, morphkit.Lattice([0, 0, 0], [1, 1, 1]))
+    with pytest.raises(morphkit.InputError, match="a Lattice or a list"):
+        morphkit.ffd_warp(img, "lattice.json")
+    with pytest.raises(morphkit.InputError, match="empty"):
+        morphkit.ffd_warp(img, [])
+    with pytest.raises(morphkit.InputError, match="tolerance"):
+        morphkit.ffd_warp(img, flat, tolerance=0)
+    # Pull the right edge over the left one: the lattice folds.
+    folded = flat.move("1,*", [-90, 0])
+    with pytest.warns(RuntimeWarning, match="folds the image over itself"):
+        morphkit.ffd_warp(img, folded)
+
+
+def test_make_cage_equals_the_cli(cli, tmp_path):
+    mesh = morphkit.read_mesh(DATA / "peanut.obj")
+    v, t = mesh["vertices"], mesh["triangles"]
+    for kw, flags in [({"faces": 120}, ["--faces", 120]), ({"box": 3, "margin": 0.05}, ["--box", 3, "--margin", 0.05])]:
+        cage = morphkit.make_cage(v, t, **kw)
+        cli("cage", "make", DATA / "peanut.obj", *flags, "-o", tmp_path / "cage.ply")
+        want = morphkit.read_mesh(tmp_path / "cage.ply")
+        assert np.array_equal(cage["triangles"], want["triangles"])
+        assert np.abs(cage["vertices"] - want["vertices"]).max() < 1e-5
+        # A cage that binds: every vertex inside, so the coordinates reproduce the mesh.
+        b = morphkit.bind(v, cage["vertices"], cage["triangles"])
+        assert np.abs(b.deform(cage["vertices"]) - v).max() < 1e-5
+    assert len(morphkit.make_cage(v, t, faces=120)["triangles"]) <= 120
+    assert len(morphkit.make_cage(v, box=3)["triangles"]) == 12 * 9
+    with pytest.raises(morphkit.InputError, match="one of faces=N"):
+        morphkit.make_cage(v, t)
+    with pytest.raises(morphkit.InputError, match="one of faces=N"):
+        morphkit.make_cage(v, t, faces=100, box=2)
+    with pytest.raises(morphkit.InputError, match="at least 4"):
+        morphkit.make_cage(v, t, faces=3)
+    with pytest.raises(morphkit.InputError, match="margin"):
+        morphkit.make_cage(v, t, box=2, margin=-1)

@@ -102,6 +102,14 @@ def ffd(
     points: ArrayLike, lattice: Lattice, jacobian: Literal[True], progress: Progress = None
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 
+def ffd_warp(
+    image: Image,
+    lattice: Union[Lattice, Sequence[Lattice]],
+    interp: Interp = "bilinear",
+    tolerance: float = 0.05,
+    antialias: bool = False,
+) -> Image: ...
+
 class Binding:
     def deform(self, cage_vertices: ArrayLike) -> npt.NDArray[np.float64]: ...
     @property
@@ -116,6 +124,14 @@ def bind(
     coords: Literal["mvc", "green"] = "mvc",
     progress: Progress = None,
 ) -> Binding: ...
+def make_cage(
+    vertices: ArrayLike,
+    triangles: Optional[ArrayLike] = None,
+    faces: Optional[int] = None,
+    box: Optional[int] = None,
+    margin: float = 0.02,
+    resolution: Optional[int] = None,
+) -> dict[str, npt.NDArray[Any]]: ...
 def render(
     vertices: ArrayLike,
     triangles: ArrayLike,

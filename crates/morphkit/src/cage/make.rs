@@ -18,6 +18,9 @@
 //! divided into K × K squares of two triangles, vertices shared: 6K² + 2 vertices and 12K²
 //! triangles.
 //!
+//! **[`cage_around`]**: either of the two with the margin given as a fraction of the mesh's
+//! bounding-box diagonal (what `morphkit cage make` and the Python binding take).
+//!
 //! Costs: the envelope is O(resolution³); the simplification O(F log F) in the envelope's
 //! F faces, plus the mesh vertices near each collapse.
 //!
@@ -151,6 +154,56 @@ pub fn make_cage(
     }
 }
 
+/// Which cage [`cage_around`] makes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CageShape {
+    /// [`make_cage`]: at most `faces` triangles following the shape; `resolution` as in
+    /// [`MakeOptions`].
+    Envelope {
+        faces: usize,
+        resolution: Option<usize>,
+    },
+    /// [`box_cage`]: the bounding box, each side divided into `divisions` × `divisions`
+    /// squares.
+    Box { divisions: usize },
+}
+
+/// A cage around the mesh, `margin` being a fraction of its bounding-box diagonal (the
+/// smallest distance from every vertex to the envelope; how far the box is enlarged).
+///
+/// ```
+/// use morphkit::cage::make::{cage_around, CageShape};
+/// let square = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 1.0]];
+/// let c = cage_around(&square, &[], &CageShape::Box { divisions: 1 }, 0.1).unwrap();
+/// assert_eq!(c.triangles.len(), 12);
+/// ```
+pub fn cage_around(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    shape: &CageShape,
+    margin: f64,
+) -> Result<Cage3, CageError> {
+    check_margin(margin)?;
+    let b = bounds(positions)?;
+    let diagonal = (0..3)
+        .map(|k| (b[1][k] - b[0][k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let margin = margin * diagonal;
+    match *shape {
+        CageShape::Envelope { faces, resolution } => make_cage(
+            positions,
+            triangles,
+            &MakeOptions {
+                faces,
+                margin,
+                resolution,
+            },
+        ),
+        CageShape::Box { divisions } => box_cage(b, divisions, margin),
+    }
+}
+
 /// The final checks: valid, every point inside, at least `margin` away.
 fn finish(cage: Cage3, points: &[[f64; 3]], margin: f64) -> Result<Cage3, CageError> {
     validate(&cage)?;
@@ -267,6 +320,32 @@ mod tests {
         }
         assert!(box_cage([[0.0; 3], [1.0, 1.0, 0.0]], 2, 0.0).is_err());
         assert!(box_cage([[0.0; 3], [1.0; 3]], 0, 0.0).is_err());
+    }
+
+    #[test]
+    fn cage_around_takes_the_margin_as_a_fraction_of_the_diagonal() {
+        // A 3 × 4 × 12 box: diagonal 13, so a margin of 0.1 is 1.3.
+        let corners = [
+            [0.0, 0.0, 0.0],
+            [3.0, 4.0, 12.0],
+            [3.0, 0.0, 0.0],
+            [0.0, 4.0, 6.0],
+        ];
+        let shape = CageShape::Box { divisions: 2 };
+        let c = cage_around(&corners, &[], &shape, 0.1).unwrap();
+        assert_eq!(c, box_cage([[0.0; 3], [3.0, 4.0, 12.0]], 2, 1.3).unwrap());
+        let t = torus(1.0, 0.3, 32, 16).unwrap();
+        let envelope = CageShape::Envelope {
+            faces: 150,
+            resolution: None,
+        };
+        let c = cage_around(&t.positions, &triangles(&t), &envelope, 0.01).unwrap();
+        let diagonal = (2.6f64.powi(2) * 2.0 + 0.6f64.powi(2)).sqrt();
+        let (d, _) = min_distance(&t.positions, &c).unwrap();
+        assert!(d >= 0.01 * diagonal * (1.0 - 1e-9), "{d}");
+        assert!(c.triangles.len() <= 150);
+        assert!(cage_around(&corners, &[], &shape, -0.1).is_err());
+        assert!(cage_around(&[], &[], &shape, 0.1).is_err());
     }
 
     fn check_made(m: &Mesh, faces: usize, margin: f64) -> Cage3 {
