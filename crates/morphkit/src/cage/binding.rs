@@ -590,6 +590,28 @@ mod tests {
     }
 
     #[test]
+    fn sparsifying_many_chunks_equals_sparsifying_each_point_alone() {
+        // Three chunks of points, the last one partial: each point's sparse row and the
+        // dropped sums must be those of the point bound and sparsified alone.
+        let coords = Tet { face_weight: 0.01 };
+        let pts = points(2 * CHUNK + 300);
+        let mut all = Binding::bind(&coords, "tet", &cage(), &pts, &|_| {});
+        all.sparsify(0.05, 4);
+        let mut dropped = [0.0f64; 2];
+        for p in 0..pts.len() {
+            let mut one = Binding::bind(&coords, "tet", &cage(), &pts[p..=p], &|_| {});
+            one.sparsify(0.05, 4);
+            assert_eq!(all.row(p), one.row(0), "point {p}");
+            dropped = [
+                dropped[0].max(one.dropped[0]),
+                dropped[1].max(one.dropped[1]),
+            ];
+        }
+        assert_eq!(all.dropped, dropped);
+        assert!(dropped[0] > 0.0 && dropped[1] > 0.0);
+    }
+
+    #[test]
     fn sparse_stays_within_its_bound_and_keeps_the_partition() {
         let coords = Tet { face_weight: 0.01 };
         let pts = points(500);
