@@ -4,6 +4,11 @@ The manifest is the one `morphkit batch` reads: JSON lines, one job a line,
 
     {"image": "a.jpg", "from": "a.pts", "to": "a_smile.pts", "output": "a.png", "method": "tps"}
 
+or, for a file named *.csv, CSV with a header naming the columns:
+
+    image,from,to,output,method
+    a.jpg,a.pts,a_smile.pts,a.png,tps
+
 (paths relative to the manifest's folder; outputs to --output-dir when given). Each Dask
 task runs one job with `morphkit.run_job` (the library's batch job: the GIL released, the
 output written atomically); its InputError is the job's failure. A job whose output exists is skipped, so a re-run does only
@@ -69,7 +74,7 @@ def run_batch(manifest: str, client, output_dir: str | None = None) -> Report:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("manifest", help="JSON lines, one job a line")
+    p.add_argument("manifest", help="JSON lines, one job a line; or CSV with a header (*.csv)")
     p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
     p.add_argument("--workers", type=int, default=2, help="worker processes of the local cluster")
     p.add_argument("--output-dir", help="folder for relative outputs (default: the manifest's)")

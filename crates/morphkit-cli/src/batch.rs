@@ -9,7 +9,7 @@ use morphkit::batch::{read_manifest, run_job, Summary};
 use rayon::prelude::*;
 use std::path::PathBuf;
 
-/// Run the warp jobs of a manifest (JSON lines) on all cores.
+/// Run the warp jobs of a manifest (JSON lines, or CSV) on all cores.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
   morphkit batch examples/data/batch.jsonl --output-dir warped
@@ -18,8 +18,10 @@ use std::path::PathBuf;
 The manifest has one job a line, a JSON object:
   {\"image\": \"grace_hopper.jpg\", \"from\": \"grace_hopper.pts\", \"to\": \"grace_hopper_smile.pts\", \"output\": \"smile.png\", \"method\": \"tps\"}
 (method is optional: affine, the default, tps, mls-affine, mls-similarity, mls-rigid; each
-method with its default outside, as `morphkit warp`). Blank lines and lines starting with #
-are skipped. Relative paths are relative to the manifest's folder; outputs to --output-dir
+method with its default outside, as `morphkit warp`). A manifest named *.csv is CSV instead:
+a header naming the columns (image,from,to,output and optionally method, in any order), then
+one job a row; fields may be double-quoted. Blank lines and lines starting with # are
+skipped. Relative paths are relative to the manifest's folder; outputs to --output-dir
 when given (created if missing).
 
 A job whose output exists is skipped, so running the same manifest again (the second
@@ -30,7 +32,7 @@ file, points that do not match, a bad line) does not stop the others: every fail
 listed on stderr as MANIFEST line N: message, and the exit code is then 2. The last line on
 stdout is the tally: N written, N skipped (output exists), N failed.")]
 pub struct Args {
-    /// The manifest: JSON lines, one job a line.
+    /// The manifest: JSON lines, one job a line (or CSV with a header, for a *.csv file).
     manifest: PathBuf,
     /// Folder for relative outputs (default: the manifest's folder).
     #[arg(long, value_name = "DIR")]

@@ -66,6 +66,54 @@ fn batch_writes_every_job_skips_on_rerun_and_matches_warp() {
 }
 
 #[test]
+fn a_csv_manifest_runs_the_same_jobs() {
+    let dir = scratch("batch-csv");
+    save(&dir.join("in.png"), &picture(64, 48));
+    std::fs::write(dir.join("a.txt"), SRC).unwrap();
+    std::fs::write(dir.join("b.txt"), DST).unwrap();
+    let csv = "method,image,from,to,output\n\
+               tps,in.png,a.txt,b.txt,\"tps, smooth.png\"\n\
+               ,in.png,a.txt,b.txt,affine.png\n\
+               rigid,in.png,a.txt,b.txt,bad.png\n";
+    std::fs::write(dir.join("jobs.csv"), csv).unwrap();
+    let o = morphkit(&["batch", "jobs.csv"], &dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(
+        stdout(&o).trim(),
+        "2 written, 0 skipped (output exists), 1 failed"
+    );
+    assert!(
+        stderr(&o).contains("error: jobs.csv line 4: method \"rigid\""),
+        "{}",
+        stderr(&o)
+    );
+    for (file, method) in [("tps, smooth.png", "tps"), ("affine.png", "affine")] {
+        let w = morphkit(
+            &[
+                "warp", "in.png", "--from", "a.txt", "--to", "b.txt", "--method", method, "-o",
+                "w.png",
+            ],
+            &dir,
+        );
+        assert!(w.status.success(), "{}", stderr(&w));
+        assert_eq!(
+            read_image(&dir.join(file)).unwrap(),
+            read_image(&dir.join("w.png")).unwrap(),
+            "{method}"
+        );
+    }
+    std::fs::write(dir.join("bad.csv"), "image,from,to\nin.png,a.txt,b.txt\n").unwrap();
+    let o = morphkit(&["batch", "bad.csv"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("error: bad.csv line 1: header: no \"output\" column"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn bad_jobs_are_reported_by_line_and_the_rest_still_run() {
     let dir = scratch("batch-bad");
     save(&dir.join("in.png"), &picture(64, 48));

@@ -16,7 +16,8 @@ pub(crate) fn job_dict<'py>(
     Ok(d)
 }
 
-/// The jobs of a batch manifest (JSON lines, as `morphkit batch` reads it; relative paths
+/// The jobs of a batch manifest (JSON lines, or CSV with a header for a *.csv file, as
+/// `morphkit batch` reads it; relative paths
 /// resolved against the manifest's folder), in line order: dicts with "line", "image",
 /// "from", "to", "output", "method" — or, for a line that is not a valid job, "line" and
 /// "error" (the message). Relative outputs go to output_dir when given (as

@@ -143,3 +143,26 @@ def test_the_cli_batch_gives_the_same_outputs_and_report(manifest, tmp_path, cli
         assert (out / name).read_bytes() == (script_out / name).read_bytes(), name
     again = cli("batch", path, "--output-dir", out, check=False)
     assert again.stdout.strip().splitlines()[-1] == "0 written, 45 skipped (output exists), 5 failed"
+
+
+def test_a_csv_manifest_holds_the_same_jobs(manifest, tmp_path):
+    path, good, bad = manifest
+    jsonl = morphkit.read_manifest(path)
+    rows = ["output,image,from,to,method"]
+    for line in path.read_text().splitlines():
+        try:
+            job = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        if isinstance(job, dict) and set(job) <= {"image", "from", "to", "output", "method"}:
+            rows.append(",".join([job["output"], job["image"], job["from"], job["to"], job.get("method", "")]))
+    csv = path.with_suffix(".csv")
+    csv.write_text("\n".join(rows) + "\n")
+    jobs = [j for j in morphkit.read_manifest(csv) if "error" not in j]
+    want = [j for j in jsonl if "error" not in j]
+    assert len(jobs) == len(want) >= 45
+    for a, b in zip(jobs, want):
+        assert {k: v for k, v in a.items() if k != "line"} == {k: v for k, v in b.items() if k != "line"}
+    assert [j for j in morphkit.read_manifest(csv) if "error" in j][0]["error"].startswith(f"{csv} line ")
+    done = morphkit.run_job(jobs[0], str(csv))
+    assert done == "done" and morphkit.run_job(jobs[0], str(csv)) == "skipped"

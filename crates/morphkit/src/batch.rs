@@ -5,7 +5,10 @@
 //! The manifest is JSON lines: one object a line,
 //! `{"image": "a.jpg", "from": "a.pts", "to": "b.pts", "output": "out/a.png"}`, with an
 //! optional `"method"` (`affine`, the default, `tps`, `mls-affine`, `mls-similarity`,
-//! `mls-rigid`). Blank lines and lines starting with `#` are skipped. Relative input paths
+//! `mls-rigid`) — or, for a manifest named `*.csv`, CSV: a header naming the columns
+//! (`image,from,to,output` and optionally `method`, in any order), then one job a row;
+//! fields may be double-quoted (`"a, b.jpg"`, `""` for a quote inside), an empty `method` is
+//! the default. Blank lines and lines starting with `#` are skipped. Relative input paths
 //! are relative to the manifest's folder; relative outputs too, or to an output folder
 //! given with the manifest (so that one manifest can be run into several places, or kept
 //! in a read-only folder). A line that cannot be parsed is that job's failure, not the
@@ -67,19 +70,49 @@ pub enum Outcome {
     Skipped,
 }
 
-/// The jobs of manifest text `text` (named `file` in errors), relative paths relative to
-/// `base` (outputs to `outputs` if given), in line order; a line that is not a valid job is
-/// an error in its place.
+/// The jobs of manifest text `text` (named `file` in errors; CSV if `file` ends in `.csv`,
+/// else JSON lines), relative paths relative to `base` (outputs to `outputs` if given), in
+/// line order; a line that is not a valid job is an error in its place (a CSV manifest
+/// whose header is wrong is that one error).
 pub fn parse_manifest(
     text: &str,
     file: &str,
     base: &Path,
     outputs: Option<&Path>,
 ) -> Vec<Result<Job, BatchError>> {
-    text.lines()
+    let outputs = outputs.unwrap_or(base);
+    let mut lines = text
+        .lines()
         .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-        .map(|(i, l)| parse_line(l, i + 1, file, base, outputs.unwrap_or(base)))
+        .map(|(i, l)| (i + 1, l))
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let err = |line: usize, message: String| BatchError {
+        manifest: file.to_string(),
+        line,
+        message,
+    };
+    if !file.to_ascii_lowercase().ends_with(".csv") {
+        return lines
+            .map(|(n, l)| {
+                json_fields(l)
+                    .and_then(|f| job_of(&f, n, base, outputs))
+                    .map_err(|m| err(n, m))
+            })
+            .collect();
+    }
+    let Some((header_line, header)) = lines.next() else {
+        return Vec::new();
+    };
+    let columns = match csv_header(header) {
+        Ok(c) => c,
+        Err(m) => return vec![Err(err(header_line, m))],
+    };
+    lines
+        .map(|(n, l)| {
+            csv_fields(l, &columns)
+                .and_then(|f| job_of(&f, n, base, outputs))
+                .map_err(|m| err(n, m))
+        })
         .collect()
 }
 
@@ -100,50 +133,136 @@ pub fn read_manifest(
     Ok(parse_manifest(&text, &file, base, outputs))
 }
 
-fn parse_line(
-    text: &str,
-    line: usize,
-    file: &str,
-    base: &Path,
-    outputs: &Path,
-) -> Result<Job, BatchError> {
-    let err = |message: String| BatchError {
-        manifest: file.to_string(),
-        line,
-        message,
-    };
+/// The keys a job has; the first four are required.
+const KEYS: [&str; 5] = ["image", "from", "to", "output", "method"];
+
+/// A job's fields by key, from either manifest format.
+type Fields = Vec<(String, String)>;
+
+/// The fields of one JSON line: an object whose values are strings.
+fn json_fields(text: &str) -> Result<Fields, String> {
     let value: serde_json::Value =
-        serde_json::from_str(text).map_err(|e| err(format!("not JSON: {e}")))?;
+        serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
     let obj = value.as_object().ok_or_else(|| {
-        err(r#"expected an object {"image": …, "from": …, "to": …, "output": …}"#.into())
+        r#"expected an object {"image": …, "from": …, "to": …, "output": …}"#.to_string()
     })?;
-    for key in obj.keys() {
-        if !["image", "from", "to", "output", "method"].contains(&key.as_str()) {
-            return Err(err(format!(
-                "unknown key \"{}\"; expected image, from, to, output and optionally method",
-                crate::number_text::shorten(key)
-            )));
+    obj.iter()
+        .map(|(key, v)| {
+            check_key(key)?;
+            match v {
+                serde_json::Value::String(s) => Ok((key.clone(), s.clone())),
+                other if key == "method" => {
+                    Err(format!("\"method\" must be a string, not {other}"))
+                }
+                other => Err(format!(
+                    "\"{key}\" must be a file name (a non-empty string), not {other}"
+                )),
+            }
+        })
+        .collect()
+}
+
+fn check_key(key: &str) -> Result<(), String> {
+    if KEYS.contains(&key) {
+        Ok(())
+    } else {
+        Err(format!(
+            "unknown key \"{}\"; expected image, from, to, output and optionally method",
+            crate::number_text::shorten(key)
+        ))
+    }
+}
+
+/// The column names of a CSV manifest's header: known, none twice, the required ones there.
+fn csv_header(text: &str) -> Result<Vec<String>, String> {
+    let columns = split_csv(text).map_err(|m| format!("header: {m}"))?;
+    for (k, c) in columns.iter().enumerate() {
+        check_key(c).map_err(|m| format!("header: {m}"))?;
+        if columns[..k].contains(c) {
+            return Err(format!("header: column \"{c}\" appears twice"));
         }
     }
-    let path = |key: &str| -> Result<PathBuf, BatchError> {
+    if let Some(missing) = KEYS[..4].iter().find(|k| !columns.iter().any(|c| c == *k)) {
+        return Err(format!(
+            "header: no \"{missing}\" column; expected the columns image,from,to,output and optionally method"
+        ));
+    }
+    Ok(columns)
+}
+
+/// One CSV row as fields named by the header's `columns` (an empty method is left out).
+fn csv_fields(text: &str, columns: &[String]) -> Result<Fields, String> {
+    let values = split_csv(text)?;
+    if values.len() != columns.len() {
+        return Err(format!(
+            "{} fields; the header has {} columns ({})",
+            values.len(),
+            columns.len(),
+            columns.join(",")
+        ));
+    }
+    Ok(columns
+        .iter()
+        .cloned()
+        .zip(values)
+        .filter(|(c, v)| !(c == "method" && v.is_empty()))
+        .collect())
+}
+
+/// The fields of one CSV line: split at commas outside double quotes; a quoted field may
+/// hold commas and doubled quotes (`""` is one `"`). Spaces around fields are kept.
+fn split_csv(text: &str) -> Result<Vec<String>, String> {
+    let mut fields = vec![String::new()];
+    let mut chars = text.trim_end_matches('\r').chars().peekable();
+    let mut quoted = false;
+    while let Some(c) = chars.next() {
+        let field = fields.last_mut().expect("starts with one field");
+        match (c, quoted) {
+            ('"', false) if field.is_empty() => quoted = true,
+            ('"', true) if chars.peek() == Some(&'"') => {
+                chars.next();
+                field.push('"');
+            }
+            ('"', true) => {
+                quoted = false;
+                if !matches!(chars.peek(), None | Some(',')) {
+                    return Err("a closing quote must end its field".into());
+                }
+            }
+            (',', false) => fields.push(String::new()),
+            (c, _) => field.push(c),
+        }
+    }
+    if quoted {
+        return Err("a quoted field is not closed".into());
+    }
+    Ok(fields)
+}
+
+/// The job of `fields` (from manifest line `line`).
+fn job_of(fields: &Fields, line: usize, base: &Path, outputs: &Path) -> Result<Job, String> {
+    let get = |key: &str| {
+        fields
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+    };
+    let path = |key: &str| -> Result<PathBuf, String> {
         let base = if key == "output" { outputs } else { base };
-        match obj.get(key) {
-            Some(serde_json::Value::String(s)) if !s.is_empty() => Ok(base.join(s)),
-            Some(other) => Err(err(format!(
-                "\"{key}\" must be a file name (a non-empty string), not {other}"
-            ))),
-            None => Err(err(format!("\"{key}\" is missing"))),
+        match get(key) {
+            Some("") => Err(format!("\"{key}\" must be a file name, not empty")),
+            Some(s) => Ok(base.join(s)),
+            None => Err(format!("\"{key}\" is missing")),
         }
     };
-    let method = match obj.get("method") {
+    let method = match get("method") {
         None => Method::PiecewiseAffine,
-        Some(serde_json::Value::String(name)) => Method::from_name(name, 0.0).ok_or_else(|| {
-            err(format!(
+        Some(name) => Method::from_name(name, 0.0).ok_or_else(|| {
+            format!(
                 "method \"{}\": expected affine, tps, mls-affine, mls-similarity or mls-rigid",
                 crate::number_text::shorten(name)
-            ))
+            )
         })?,
-        Some(other) => return Err(err(format!("\"method\" must be a string, not {other}"))),
     };
     Ok(Job {
         line,
@@ -254,6 +373,78 @@ impl Summary {
 mod tests {
     use super::*;
     use crate::raster::{AnyImage, Image};
+
+    #[test]
+    fn csv_manifests_name_their_columns_in_a_header() {
+        let base = Path::new("/d");
+        let text = "# jobs\r\noutput,image,to,from,method\r\no1.png,a.jpg,b.pts,a.pts,\r\n\
+                    \"out/x, y.png\",\"say \"\"hi\"\".jpg\",b.pts,a.pts,tps\r\n\
+                    o3.png,a.jpg,b.pts\n\
+                    o4.png,a.jpg,b.pts,a.pts,bogus\n\
+                    o5.png,\"a.jpg\"x,b.pts,a.pts,\n\
+                    o6.png,,b.pts,a.pts,\n";
+        let jobs = parse_manifest(text, "jobs.CSV", base, Some(Path::new("/out")));
+        assert_eq!(jobs.len(), 6);
+        let first = jobs[0].as_ref().unwrap();
+        assert_eq!(first.line, 3);
+        assert_eq!(first.image, Path::new("/d/a.jpg"));
+        assert_eq!(
+            (first.from.as_path(), first.to.as_path()),
+            (Path::new("/d/a.pts"), Path::new("/d/b.pts"))
+        );
+        assert_eq!(first.output, Path::new("/out/o1.png"));
+        assert_eq!(first.method, Method::PiecewiseAffine);
+        let second = jobs[1].as_ref().unwrap();
+        assert_eq!(second.output, Path::new("/out/out/x, y.png"));
+        assert_eq!(second.image, Path::new("/d/say \"hi\".jpg"));
+        assert_eq!(second.method.name(), "tps");
+        let message = |k: usize| jobs[k].as_ref().unwrap_err().to_string();
+        assert_eq!(
+            message(2),
+            "jobs.CSV line 5: 3 fields; the header has 5 columns (output,image,to,from,method)"
+        );
+        assert!(
+            message(3).starts_with("jobs.CSV line 6: method \"bogus\""),
+            "{}",
+            message(3)
+        );
+        assert_eq!(
+            message(4),
+            "jobs.CSV line 7: a closing quote must end its field"
+        );
+        assert_eq!(
+            message(5),
+            "jobs.CSV line 8: \"image\" must be a file name, not empty"
+        );
+        for (header, want) in [
+            ("image,from,to", "no \"output\" column"),
+            (
+                "image,from,to,output,image",
+                "column \"image\" appears twice",
+            ),
+            ("image,from,to,output,size", "unknown key \"size\""),
+            ("\"image,from,to,output", "a quoted field is not closed"),
+        ] {
+            let jobs = parse_manifest(&format!("{header}\na,b,c,d\n"), "m.csv", base, None);
+            assert_eq!(jobs.len(), 1, "{header}");
+            let e = jobs[0].as_ref().unwrap_err();
+            assert_eq!(e.line, 1);
+            assert!(
+                e.message.starts_with("header: ") && e.message.contains(want),
+                "{e}"
+            );
+        }
+        assert!(parse_manifest("# nothing\n", "m.csv", base, None).is_empty());
+        // The same jobs in either format.
+        let jsonl = r#"{"image": "a.jpg", "from": "a.pts", "to": "b.pts", "output": "o.png", "method": "mls-rigid"}"#;
+        let csv = "image,from,to,output,method\na.jpg,a.pts,b.pts,o.png,mls-rigid\n";
+        let a = parse_manifest(jsonl, "m.jsonl", base, None)
+            .remove(0)
+            .unwrap();
+        let b = parse_manifest(csv, "m.csv", base, None).remove(0).unwrap();
+        assert_eq!((a.line, b.line), (1, 2));
+        assert_eq!(Job { line: 2, ..a }, b);
+    }
 
     #[test]
     fn bad_lines_fail_in_place_and_jobs_run_skip_and_fail() {
