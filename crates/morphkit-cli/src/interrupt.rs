@@ -9,7 +9,7 @@
 /// temporaries are left to the old behaviour, which is not worth failing the command for.
 pub fn install() {
     let _ = ctrlc::set_handler(|| {
-        let _locked = crate::output::remove_temporaries();
+        let _locked = morphkit::atomic_write::remove_temporaries();
         eprintln!("interrupted; removed the partial outputs");
         std::process::exit(130);
     });

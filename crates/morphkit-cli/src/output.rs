@@ -1,32 +1,15 @@
-//! Writing outputs: atomically (temporary file + rename), never over an input file, into a
-//! place checked before the work starts.
+//! Writing outputs: atomically (temporary file + rename, [`morphkit::atomic_write`]),
+//! never over an input file, into a place checked before the work starts.
 //!
-//! The temporary files being written are kept in a registry, so that an interrupted run
-//! removes them ([`remove_temporaries`], called on SIGINT/SIGTERM by `interrupt`).
+//! The library keeps the temporary files being written in a registry, so that an
+//! interrupted run removes them (`interrupt` calls
+//! [`remove_temporaries`](morphkit::atomic_write::remove_temporaries) on SIGINT/SIGTERM).
 
 use crate::failure::bad_input;
 use anyhow::{Context, Result};
+use morphkit::atomic_write::temporary_beside;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-
-/// The temporary files being written now.
-static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
-
-/// The registry, also after a panic elsewhere (it holds plain paths).
-fn temporaries() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
-    TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// Removes every temporary file being written: for an interrupted run. The registry stays
-/// locked afterwards, so no write can register (or rename) another one before the exit.
-pub fn remove_temporaries() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
-    let mut live = temporaries();
-    for tmp in live.drain(..) {
-        let _ = std::fs::remove_file(tmp);
-    }
-    live
-}
 
 /// The output kinds a command writes, chosen by extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -88,7 +71,8 @@ pub fn check_writable(output: &Path) -> Result<()> {
             dir.display()
         )));
     }
-    probe(&temporary_beside(output)?, output)
+    let tmp = temporary_beside(output).map_err(|e| bad_input(e.to_string()))?;
+    probe(&tmp, output)
 }
 
 /// Fails (an input error) when files cannot be written into folder `dir`: it is a file, or
@@ -174,58 +158,13 @@ pub fn write_atomic_file(
     path: &Path,
     write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<()>,
 ) -> Result<()> {
-    let tmp = temporary_beside(path)?;
-    temporaries().push(tmp.clone());
-    let result = (|| -> Result<()> {
-        // Readable too: an MP4 writer reads its media data back to move it.
-        let file = std::fs::File::options()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(true)
-            .open(&tmp)
-            .with_context(|| format!("cannot write '{}'", path.display()))?;
-        let mut out = std::io::BufWriter::with_capacity(1 << 20, file);
-        write(&mut out)?;
-        let file = out
-            .into_inner()
-            .map_err(|e| e.into_error())
-            .with_context(|| format!("cannot write '{}'", path.display()))?;
-        file.sync_all()
-            .with_context(|| format!("cannot write '{}'", path.display()))?;
-        // Renamed with the registry locked: an interruption either removes the temporary
-        // before, or finds it renamed and gone from the registry after.
-        let mut live = temporaries();
-        live.retain(|t| *t != tmp);
-        std::fs::rename(&tmp, path).with_context(|| format!("cannot write '{}'", path.display()))
-    })();
-    temporaries().retain(|t| *t != tmp);
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    morphkit::atomic_write::write_atomic_file(path, write)
 }
 
 /// Writes `bytes` to `path` atomically: into a temporary file beside it, then renamed over.
 /// Readers never see a half-written file, and a failed write leaves the old file in place.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    write_atomic_with(path, |out| {
-        out.write_all(bytes)
-            .with_context(|| format!("cannot write '{}'", path.display()))
-    })
-}
-
-/// The temporary file name beside `path` that [`write_atomic_with`] writes first.
-fn temporary_beside(path: &Path) -> Result<PathBuf> {
-    let dir = folder_of(path);
-    let name = path
-        .file_name()
-        .with_context(|| format!("output '{}' has no file name", path.display()))?;
-    Ok(dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    )))
+    Ok(morphkit::atomic_write::write_atomic(path, bytes)?)
 }
 
 /// Removes from `dir` the files an earlier, longer run left: the names `prefix` + k + `suffix`

@@ -559,16 +559,32 @@ fn an_interrupted_write_leaves_no_temporary_file() {
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        let tmp = dir.join(format!(".out.ply.{}.tmp", child.id()));
+        // The temporary: `.out.ply.PID.N.tmp` (N counts the process's writes).
+        let prefix = format!(".out.ply.{}.", child.id());
+        let temporary = || {
+            std::fs::read_dir(&dir)
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .find(|p| {
+                    let name = p.file_name().unwrap().to_string_lossy();
+                    name.starts_with(&prefix) && name.ends_with(".tmp")
+                })
+        };
         let start = Instant::now();
-        while !tmp.exists() {
+        let tmp = loop {
+            if let Some(tmp) = temporary() {
+                break tmp;
+            }
             assert!(
                 child.try_wait().unwrap().is_none(),
                 "the run ended before its output was being written"
             );
-            assert!(start.elapsed() < Duration::from_secs(SECONDS), "no {tmp:?}");
+            assert!(
+                start.elapsed() < Duration::from_secs(SECONDS),
+                "no {prefix}N.tmp"
+            );
             std::thread::sleep(Duration::from_millis(5));
-        }
+        };
         let killed = Command::new("kill")
             .args([&format!("-{signal}"), &child.id().to_string()])
             .status()

@@ -16,7 +16,8 @@
 //!
 //! [`run_job`] skips a job whose output already exists (re-running a batch after a failure
 //! or an interruption does only what is left), writes its output atomically (a temporary
-//! file beside it, renamed when complete) and never over one of the job's inputs.
+//! file beside it, renamed when complete: [`crate::atomic_write`]) and never over one of the
+//! job's inputs.
 //!
 //! ```
 //! use morphkit::batch::parse_manifest;
@@ -28,12 +29,12 @@
 //! assert!(jobs[1].as_ref().unwrap_err().to_string().starts_with("jobs.jsonl line 3: "));
 //! ```
 
+use crate::atomic_write::write_atomic;
 use crate::points::read_points;
 use crate::raster::image_warp::{Warp, WarpSettings};
 use crate::raster::io::{encode_image, output_format, read_image};
 use crate::warp::{ControlPoints, Method};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// One warp job of a manifest.
 #[derive(Clone, Debug, PartialEq)]
@@ -308,31 +309,8 @@ pub fn run_job(job: &Job, manifest: &str) -> Result<Outcome, BatchError> {
         .map_err(|e| err(format!("{names}: {e}")))?;
     let (out, _) = warp.warp_any(&image, &WarpSettings::default());
     let bytes = encode_image(&out, &job.output).map_err(|e| err(e.to_string()))?;
-    write_atomic(&job.output, &bytes).map_err(err)?;
+    write_atomic(&job.output, &bytes).map_err(|e| err(e.to_string()))?;
     Ok(Outcome::Done)
-}
-
-/// Writes `bytes` into a temporary file beside `path` and renames it over `path`: readers
-/// (and a re-run's skip test) never see a half-written output.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(
-        ".{name}.{}.{}.tmp",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let cannot = |e: std::io::Error| format!("cannot write '{}': {e}", path.display());
-    let result = std::fs::write(&tmp, bytes)
-        .map_err(cannot)
-        .and_then(|()| std::fs::rename(&tmp, path).map_err(cannot));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 /// The tally of a batch: outputs written, skipped, and the failures in manifest order.

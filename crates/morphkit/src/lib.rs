@@ -10,7 +10,9 @@
 //! `tests/floors.rs` checks it on the source):
 //! - floor 0: [`geom`] — points, exact predicates (Shewchuk's, via `robust`), barycentric
 //!   coordinates, 3D vectors, segment tests.
-//! - floor 1: [`buffer`] — large fresh buffers on transparent huge pages; [`number_text`] —
+//! - floor 1: [`atomic_write`] — files written through a temporary and a rename, the
+//!   temporaries registered for an interrupted run to remove; [`buffer`] — large fresh
+//!   buffers on transparent huge pages; [`number_text`] —
 //!   numbers in text files; [`progress`] — the progress callback;
 //!   [`random`] — reproducible random numbers and point sets; [`safetensors`] — the container
 //!   of our data files.
@@ -47,6 +49,7 @@
 //! assert!(q.min_angle_deg > 0.0);
 //! ```
 
+pub mod atomic_write;
 pub mod batch;
 pub mod buffer;
 pub mod cage;

@@ -9,6 +9,7 @@ use std::path::Path;
 /// The floor of each top-level module of `crates/morphkit/src`.
 const FLOORS: &[(&str, u32)] = &[
     ("geom", 0),
+    ("atomic_write", 1),
     ("buffer", 1),
     ("number_text", 1),
     ("progress", 1),
