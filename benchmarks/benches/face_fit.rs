@@ -358,9 +358,11 @@ fn one_face(
     let (stage1, fit1) = outcome(&landmarks_only);
     let (full, _) = outcome(&FitOptions::default());
     eprintln!(
-        "face {seed}: vertex error {:.4} → {:.4} cm, PSNR {:.1} → {:.1} dB, rotation {:.2}° → {:.2}°, {:.2} s",
+        "face {seed}: vertex error {:.4} → {:.4} cm, landmarks {:.2} → {:.2} px, PSNR {:.1} → {:.1} dB, rotation {:.2}° → {:.2}°, {:.2} s",
         stage1.vertex_err,
         full.vertex_err,
+        stage1.landmark_rms,
+        full.landmark_rms,
         stage1.psnr_model,
         full.psnr_model,
         stage1.rotation_deg,

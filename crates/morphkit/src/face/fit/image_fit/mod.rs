@@ -46,7 +46,10 @@
 //! Cost per iteration: one z-buffer of the face at the photo's size, O(k·V) for the shape,
 //! O(n·(k + p)²) for the normal equations (n samples, k coefficients, p camera and light
 //! parameters). Failure modes: a stage-1 fit far off (the image term has a small basin:
-//! a few pixels at the finest level); a photo whose lighting is far from one directed light
+//! a few pixels at the finest level); E counts only the vertices the fit itself shows, so a
+//! fit whose outline slides over the face pays nothing for the face's pixels it no longer
+//! covers and can end in a minimum that is lower by E yet farther from the face (2 of the 50
+//! benchmark faces; BENCHMARKS.md); a photo whose lighting is far from one directed light
 //! and ambient (strong specularities, several lights) leaves a residual the shape may try to
 //! explain — the prior and the landmarks limit how far.
 
