@@ -117,3 +117,47 @@ fn sparse_row(row: &[(usize, f32)], tol: f64, vertex_columns: usize) -> SparseRo
     }
     (kept, dropped)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kept_columns(row: &SparseRow) -> Vec<u32> {
+        row.0.iter().map(|k| k.0).collect()
+    }
+
+    #[test]
+    fn the_smallest_weights_go_while_their_sum_stays_within_tol() {
+        // Dyadic weights: every sum is exact. 1/16 + 1/16 = 1/8 ≤ tol drops both; the
+        // next, 1/8, would make 1/4 > tol and stays.
+        let row = [(0, 0.5f32), (1, 0.25), (2, 0.125), (3, 0.0625), (4, 0.0625)];
+        let sparse = sparse_row(&row, 0.125, 5);
+        assert_eq!(kept_columns(&sparse), [0, 1, 2]);
+        assert_eq!(sparse.1, [0.125, 0.0]);
+        // The dropped vertex weight goes to the largest kept one: Σ stays 1.
+        assert_eq!(sparse.0[0], (0, 0.625));
+        // A sum exactly at tol is dropped ("≤ tol"), one just above it is not.
+        let row = [(0, 0.5f32), (1, 0.25), (2, 0.25)];
+        assert_eq!(kept_columns(&sparse_row(&row, 0.25, 3)), [0, 2]);
+        assert_eq!(kept_columns(&sparse_row(&row, 0.2, 3)), [0, 1, 2]);
+    }
+
+    #[test]
+    fn face_weights_are_dropped_but_never_given_the_vertex_weight() {
+        // Columns 0–1 are vertex weights, 2–3 face weights (Green coordinates). The face
+        // weight in column 2 is the largest: the dropped vertex weight still goes to the
+        // largest *vertex* weight, column 0.
+        let row = [(0, 0.75f32), (1, 0.25), (2, -2.0), (3, 0.5)];
+        let sparse = sparse_row(&row, 0.25, 2);
+        assert_eq!(kept_columns(&sparse), [0, 2, 3]);
+        assert_eq!(sparse.0[0], (0, 1.0));
+        assert_eq!(sparse.0[1], (2, -2.0));
+        assert_eq!(sparse.1, [0.25, 0.0]);
+        // A face weight dropped: counted apart, and no vertex weight moves.
+        let row = [(0, 0.75f32), (1, 0.25), (2, -2.0), (3, 0.125)];
+        let sparse = sparse_row(&row, 0.125, 2);
+        assert_eq!(kept_columns(&sparse), [0, 1, 2]);
+        assert_eq!(sparse.1, [0.0, 0.125]);
+        assert_eq!(sparse.0[0], (0, 0.75));
+    }
+}

@@ -140,5 +140,9 @@ mod tests {
         assert_eq!(binomial(10, 0), 1.0);
         assert_eq!(binomial(10, 10), 1.0);
         assert_eq!(binomial(20, 10), 184756.0);
+        // Over the smaller of k and n − k: exact where the long product would round
+        // (58 factors of C(60, i) pass 2⁵³).
+        assert_eq!(binomial(60, 58), 1770.0);
+        assert_eq!(binomial(60, 58), binomial(60, 2));
     }
 }
