@@ -9,11 +9,15 @@ use super::*;
 ///
 /// The camera frames the mesh (its bounding box fills `fill` of the image) after rotating
 /// it by yaw, pitch, roll (degrees); projection "orthographic" or "perspective" (vertical
-/// field of view fov_y_deg). ambient: RGB; lights: a list of (direction, intensity RGB)
+/// field of view fov_y_deg). Or camera: a fitted camera, the "camera" dict of `fit`
+/// ("rotation" [3, 3], "translation" [3], "model" "orthographic" with "scale", or
+/// "perspective" with "focal_px" and "principal"): the mesh is drawn exactly where that
+/// camera projects it (its "matrix"), e.g. a fitted face, edited, back into its photo's frame;
+/// then yaw, pitch, roll, projection, fov_y_deg and fill are not used. ambient: RGB; lights: a list of (direction, intensity RGB)
 /// pairs, direction towards the light in camera coordinates (x right, y up, z towards the
 /// viewer). Default illumination: the library's (one light from the camera).
 #[pyfunction]
-#[pyo3(signature = (vertices, triangles, colors = None, width = 512, height = 512, yaw = 0.0, pitch = 0.0, roll = 0.0, projection = "orthographic", fov_y_deg = 30.0, fill = 0.9, ambient = None, lights = None, background = (0.0, 0.0, 0.0), supersample = 1, shadows = false, cull = true))]
+#[pyo3(signature = (vertices, triangles, colors = None, width = 512, height = 512, yaw = 0.0, pitch = 0.0, roll = 0.0, projection = "orthographic", fov_y_deg = 30.0, fill = 0.9, ambient = None, lights = None, background = (0.0, 0.0, 0.0), supersample = 1, shadows = false, cull = true, camera = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn render<'py>(
     py: Python<'py>,
@@ -34,12 +38,14 @@ pub(crate) fn render<'py>(
     supersample: usize,
     shadows: bool,
     cull: bool,
+    camera: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use morphkit::render::{
         render as draw, Background, Camera, Culling, DirectedLight, Illumination, MeshData, Pose,
         Projection, RenderOptions,
     };
     let pos = rows::<3>(vertices, "vertices")?;
+    let fitted = camera.map(fit_camera).transpose()?;
     let tris = self::triangles(triangles, "triangles")?;
     let cols = colors.map(|c| colors_in(c, "colors")).transpose()?;
     let proj = match projection {
@@ -80,14 +86,17 @@ pub(crate) fn render<'py>(
         ..RenderOptions::default()
     };
     let out = py.allow_threads(|| {
-        let camera = Camera::framing(
-            &pos,
-            Pose::from_euler_deg(yaw, pitch, roll),
-            proj,
-            width,
-            height,
-            fill,
-        );
+        let camera = match &fitted {
+            Some(c) => c.render_camera(width, height, extent(&pos)),
+            None => Camera::framing(
+                &pos,
+                Pose::from_euler_deg(yaw, pitch, roll),
+                proj,
+                width,
+                height,
+                fill,
+            ),
+        };
         let mut mesh = MeshData::new(&pos, &tris);
         if let Some(c) = &cols {
             mesh = mesh.with_colors(c);
@@ -113,4 +122,77 @@ pub(crate) fn render<'py>(
         )?,
     )?;
     Ok(d)
+}
+
+/// The diagonal of the points' bounding box (1 without points): the depth scale of a fitted
+/// orthographic camera.
+fn extent(points: &[[f64; 3]]) -> f64 {
+    let Some(&first) = points.first() else {
+        return 1.0;
+    };
+    let (lo, hi) = points.iter().fold((first, first), |(lo, hi), p| {
+        (
+            std::array::from_fn(|k| lo[k].min(p[k])),
+            std::array::from_fn(|k| hi[k].max(p[k])),
+        )
+    });
+    (0..3)
+        .map(|k| (hi[k] - lo[k]).powi(2))
+        .sum::<f64>()
+        .sqrt()
+        .max(1e-9)
+}
+
+/// A fitted camera from the "camera" dict of `fit` (the inverse of `camera_out`).
+fn fit_camera(obj: &Bound<'_, PyAny>) -> PyResult<morphkit::face::fit::FitCamera> {
+    use morphkit::face::fit::{CameraModel, FitCamera};
+    let d = obj.downcast::<PyDict>().map_err(|_| {
+        input("camera: expected the \"camera\" dict of fit (rotation, translation, model, …)")
+    })?;
+    let item = |key: &str| -> PyResult<Bound<'_, PyAny>> {
+        d.get_item(key)?
+            .ok_or_else(|| input(format!("camera: no \"{key}\"")))
+    };
+    let positive = |key: &str| -> PyResult<f64> {
+        match item(key)?.extract::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+            _ => Err(input(format!("camera: \"{key}\" must be a number > 0"))),
+        }
+    };
+    let rotation = rows::<3>(&item("rotation")?, "camera rotation")?;
+    let rotation: [[f64; 3]; 3] = rotation.try_into().map_err(|r: Vec<[f64; 3]>| {
+        input(format!("camera rotation: {} rows; expected 3", r.len()))
+    })?;
+    let translation: [f64; 3] = item("translation")?
+        .extract()
+        .map_err(|_| input("camera: \"translation\" must be 3 numbers"))?;
+    let model = match item("model")?.extract::<String>()?.as_str() {
+        "orthographic" => CameraModel::Orthographic {
+            scale: positive("scale")?,
+        },
+        "perspective" => CameraModel::Perspective {
+            focal_px: positive("focal_px")?,
+            principal: item("principal")?
+                .extract()
+                .map_err(|_| input("camera: \"principal\" must be 2 numbers"))?,
+        },
+        other => {
+            return Err(input(format!(
+                "camera model '{other}': expected orthographic or perspective"
+            )))
+        }
+    };
+    let finite = rotation
+        .iter()
+        .flatten()
+        .chain(&translation)
+        .all(|v| v.is_finite());
+    if !finite {
+        return Err(input("camera: rotation and translation must be finite"));
+    }
+    Ok(FitCamera {
+        rotation,
+        translation,
+        model,
+    })
 }

@@ -105,6 +105,36 @@ def test_fit_to_a_photo(model):
         morphkit.fit(model, np.zeros((64, 64, 3), np.uint8), stage="landmarks")
 
 
+def test_render_with_a_fitted_camera_draws_the_face_where_the_camera_projects_it(model):
+    img = morphkit.read_image(DATA / "grace_hopper.jpg")
+    pts = read_pts(DATA / "grace_hopper_468.pts")
+    fit = morphkit.fit(model, img, landmarks=pts, stage="landmarks")
+    cam = fit["camera"]
+    v, t = fit["vertices"], model.triangles
+    h, w = img.shape[:2]
+    out = morphkit.render(v, t, width=w, height=h, camera=cam, cull=False)
+    # Every vertex's projection (the camera's 3 × 4 matrix) lies on the drawn face, and the
+    # drawn face's box is the projected vertices' box (to a pixel).
+    uv = (np.c_[v, np.ones(len(v))] @ cam["matrix"].T)[:, :2]
+    covered = out["triangle"] != np.iinfo(np.uint32).max
+    ys, xs = np.nonzero(covered)
+    assert abs(xs.min() - uv[:, 0].min()) <= 1.5 and abs(xs.max() - uv[:, 0].max()) <= 1.5
+    assert abs(ys.min() - uv[:, 1].min()) <= 1.5 and abs(ys.max() - uv[:, 1].max()) <= 1.5
+    inside = np.round(uv).astype(int)
+    assert covered[inside[:, 1], inside[:, 0]].mean() > 0.95
+    # It does not frame the mesh: a framed render of the same mesh covers other pixels.
+    framed = morphkit.render(v, t, width=w, height=h, cull=False)
+    assert (framed["triangle"] != np.iinfo(np.uint32).max).sum() != covered.sum()
+    for bad, message in [
+        ({**cam, "scale": 0}, '"scale" must be a number > 0'),
+        ({k: x for k, x in cam.items() if k != "rotation"}, 'no "rotation"'),
+        ({**cam, "model": "fisheye"}, "camera model 'fisheye'"),
+        ("front", "expected the \"camera\" dict"),
+    ]:
+        with pytest.raises(morphkit.InputError, match=message):
+            morphkit.render(v, t, camera=bad)
+
+
 def test_a_failing_progress_callback_raises_its_error(model):
     img = morphkit.read_image(DATA / "grace_hopper.jpg")
     pts = read_pts(DATA / "grace_hopper_468.pts")

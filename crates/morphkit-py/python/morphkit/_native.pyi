@@ -150,6 +150,7 @@ def render(
     supersample: int = 1,
     shadows: bool = False,
     cull: bool = True,
+    camera: Optional[dict[str, Any]] = None,
 ) -> dict[str, npt.NDArray[Any]]: ...
 
 class FaceModel:
