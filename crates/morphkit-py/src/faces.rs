@@ -92,6 +92,88 @@ impl FaceModel {
         self.inner.units.clone()
     }
 
+    /// FaceModel.build(faces, triangles, colors=None, components=None, variance=None,
+    /// landmarks=None, units="cm", align=True): a model from registered faces (Blanz &
+    /// Vetter's shape and texture vectors): faces, a list of [n, 3] vertex arrays in
+    /// correspondence (the same n, vertex i the same point of every face), sharing
+    /// triangles [t, 3]; colors, a list of [n, 3] in [0, 1] (one per face) or None (then the
+    /// colour model is flat). Aligned by similarity Procrustes first (align=False: as they
+    /// are), then PCA of the shapes and colours: every component (at most m − 1), the first
+    /// `components`, or the fewest explaining `variance` (0, 1] of the variance. landmarks:
+    /// vertices 0..N are the model's landmarks (default 468, MediaPipe's, when the faces have
+    /// that many vertices). As `morphkit face build`.
+    #[staticmethod]
+    #[pyo3(signature = (faces, triangles, colors = None, components = None, variance = None, landmarks = None, units = "cm", align = true))]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn build(
+        py: Python<'_>,
+        faces: Vec<Bound<'_, PyAny>>,
+        triangles: &Bound<'_, PyAny>,
+        colors: Option<Vec<Bound<'_, PyAny>>>,
+        components: Option<usize>,
+        variance: Option<f64>,
+        landmarks: Option<u32>,
+        units: &str,
+        align: bool,
+    ) -> PyResult<FaceModel> {
+        use morphkit::face::build::{landmark_ids, BuildOptions, ModelBuilder};
+        use morphkit::face::pca::ComponentCount;
+        let components = match (components, variance) {
+            (Some(_), Some(_)) => return Err(input("give components or variance, not both")),
+            (Some(k), None) => ComponentCount::Fixed(k),
+            (None, Some(f)) => ComponentCount::Variance(f),
+            (None, None) => ComponentCount::All,
+        };
+        if let Some(c) = &colors {
+            if c.len() != faces.len() {
+                return Err(input(format!(
+                    "{} faces but {} colour arrays; expected one per face",
+                    faces.len(),
+                    c.len()
+                )));
+            }
+        }
+        let tris = self::triangles(triangles, "triangles")?;
+        let mut meshes = Vec::with_capacity(faces.len());
+        for (k, f) in faces.iter().enumerate() {
+            let mut m =
+                morphkit::mesh::Mesh::from_triangles(rows::<3>(f, &format!("faces[{k}]"))?, &tris);
+            if let Some(c) = &colors {
+                m.colors = colors_in(&c[k], &format!("colors[{k}]"))?;
+            }
+            meshes.push(m);
+        }
+        let Some(first) = meshes.first() else {
+            return Err(input("faces: the list is empty; expected registered faces"));
+        };
+        let options = BuildOptions {
+            align,
+            components,
+            landmarks: landmark_ids(landmarks, first.positions.len()),
+            units: units.to_string(),
+            ..BuildOptions::default()
+        };
+        let model = py
+            .allow_threads(|| -> Result<_, morphkit::face::FaceError> {
+                let mut b = ModelBuilder::new(options);
+                for (k, m) in meshes.into_iter().enumerate() {
+                    b.add(m, &format!("faces[{k}]"))?;
+                }
+                b.finish()
+            })
+            .map_err(input)?;
+        Ok(FaceModel { inner: model })
+    }
+
+    /// save(path): writes the model file (.safetensors, as `morphkit face build`), atomically.
+    pub(crate) fn save(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+        py.allow_threads(|| {
+            let bytes = morphkit::face::model_file::encode_model(&self.inner);
+            morphkit::atomic_write::write_atomic(&path, &bytes)
+        })
+        .map_err(input)
+    }
+
     /// sample(seed=0, sigma=1.0) -> dict: random coefficients αᵢ, βᵢ, γᵢ ~ N(0, sigma²)
     /// ("shape", "color", "expression" arrays), reproducible from the seed.
     #[pyo3(signature = (seed = 0, sigma = 1.0))]

@@ -20,7 +20,8 @@ pub(crate) fn read_image<'py>(
 }
 
 /// Writes a uint8 or uint16 image ([h, w] or [h, w, c]) in the format of the path's
-/// extension, with the library's encoder (as the CLI writes it).
+/// extension, with the library's encoder (as the CLI writes it), atomically (a temporary
+/// file, then a rename).
 #[pyfunction]
 pub(crate) fn write_image(
     py: Python<'_>,
@@ -30,7 +31,7 @@ pub(crate) fn write_image(
     let img = photo_in(image)?;
     py.allow_threads(|| -> Result<(), String> {
         let bytes = morphkit::raster::io::encode_image(&img, &path).map_err(|e| e.to_string())?;
-        std::fs::write(&path, bytes).map_err(|e| format!("cannot write '{}': {e}", path.display()))
+        morphkit::atomic_write::write_atomic(&path, &bytes).map_err(|e| e.to_string())
     })
     .map_err(input)
 }

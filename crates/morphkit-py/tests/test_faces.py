@@ -144,3 +144,34 @@ def test_a_failing_progress_callback_raises_its_error(model):
 
     with pytest.raises(RuntimeError, match="stop here"):
         morphkit.fit(model, img, landmarks=pts, iterations=1, progress=boom)
+
+
+def test_a_model_built_from_arrays_equals_the_clis(cli, tmp_path):
+    cli("face", "synth", "--count", 12, "--seed", 3, "--subdivisions", 0, "-o", tmp_path / "faces")
+    files = sorted((tmp_path / "faces").glob("face_*.ply"))
+    meshes = [morphkit.read_mesh(f) for f in files]
+    cli("face", "build", tmp_path / "faces", "--components", 6, "-o", tmp_path / "cli.safetensors")
+    built = morphkit.FaceModel.build(
+        [m["vertices"] for m in meshes], meshes[0]["triangles"], colors=[m["colors"] for m in meshes], components=6
+    )
+    assert built.num_vertices == 468 and built.num_components[:2] == (6, 6)
+    assert built.landmarks == list(range(468)) and built.units == "cm"
+    built.save(tmp_path / "py.safetensors")
+    a = morphkit.FaceModel.load(tmp_path / "py.safetensors")
+    b = morphkit.FaceModel.load(tmp_path / "cli.safetensors")
+    for seed in range(3):
+        c = b.sample(seed=seed)
+        for x, y in zip(a.instance(c["shape"], c["color"]), b.instance(c["shape"], c["color"])):
+            assert np.array_equal(x, y)
+    # Every face of the training set is the mean plus its own coefficients (all 11 kept).
+    full = morphkit.FaceModel.build([m["vertices"] for m in meshes], meshes[0]["triangles"], align=False)
+    p = full.project(meshes[4]["vertices"])
+    assert np.abs(full.instance(p["shape"])[0] - meshes[4]["vertices"]).max() < 1e-4
+    with pytest.raises(morphkit.InputError, match="not both"):
+        morphkit.FaceModel.build([m["vertices"] for m in meshes], meshes[0]["triangles"], components=2, variance=0.9)
+    with pytest.raises(morphkit.InputError, match="12 faces but 2 colour arrays"):
+        morphkit.FaceModel.build([m["vertices"] for m in meshes], meshes[0]["triangles"], colors=[meshes[0]["colors"]] * 2)
+    with pytest.raises(morphkit.InputError, match="empty"):
+        morphkit.FaceModel.build([], meshes[0]["triangles"])
+    with pytest.raises(morphkit.InputError):
+        morphkit.FaceModel.build([meshes[0]["vertices"], meshes[1]["vertices"][:-1]], meshes[0]["triangles"])

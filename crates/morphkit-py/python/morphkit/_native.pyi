@@ -166,6 +166,18 @@ class FaceModel:
     def landmarks(self) -> list[int]: ...
     @property
     def units(self) -> str: ...
+    @staticmethod
+    def build(
+        faces: Sequence[ArrayLike],
+        triangles: ArrayLike,
+        colors: Optional[Sequence[ArrayLike]] = None,
+        components: Optional[int] = None,
+        variance: Optional[float] = None,
+        landmarks: Optional[int] = None,
+        units: str = "cm",
+        align: bool = True,
+    ) -> FaceModel: ...
+    def save(self, path: Path) -> None: ...
     def sample(self, seed: int = 0, sigma: float = 1.0) -> dict[str, npt.NDArray[np.float64]]: ...
     def instance(
         self, shape: Optional[ArrayLike] = None, color: Optional[ArrayLike] = None, expression: Optional[ArrayLike] = None
