@@ -165,6 +165,22 @@ impl FaceModel {
         Ok(FaceModel { inner: model })
     }
 
+    /// FaceModel.import_bfm(path, units="mm"): a Basel Face Model 2017/2019 .h5 file (shape,
+    /// colour and expression PCAs), in mm (its own unit), cm or m. As
+    /// `morphkit face import-bfm`.
+    #[staticmethod]
+    #[pyo3(signature = (path, units = "mm"))]
+    pub(crate) fn import_bfm(
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        units: &str,
+    ) -> PyResult<FaceModel> {
+        let inner = py
+            .allow_threads(|| morphkit::face::bfm::import_bfm(&path, units))
+            .map_err(input)?;
+        Ok(FaceModel { inner })
+    }
+
     /// save(path): writes the model file (.safetensors, as `morphkit face build`), atomically.
     pub(crate) fn save(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
         py.allow_threads(|| {
@@ -510,5 +526,47 @@ pub(crate) fn illumination_out<'py>(
     d.set_item("contrast", l.contrast)?;
     d.set_item("gains", l.gains.to_vec())?;
     d.set_item("offsets", l.offsets.to_vec())?;
+    Ok(d)
+}
+
+/// synth_faces(count=200, seed=1, subdivisions=3) -> dict: a synthetic population of
+/// registered faces (MediaPipe's canonical face, subdivided, deformed by smooth random bumps
+/// and painted; vertices 0–467 are its landmarks; cm): "faces" a list of [n, 3] vertex
+/// arrays, "colors" a list of [n, 3] in [0, 1], "triangles" [t, 3] (shared), "labels"
+/// [count, 3] and "attributes" (the label names: weight, masculinity, smile). The same faces
+/// as `morphkit face synth`, ready for FaceModel.build and attribute_direction.
+#[pyfunction]
+#[pyo3(signature = (count = 200, seed = 1, subdivisions = 3))]
+pub(crate) fn synth_faces<'py>(
+    py: Python<'py>,
+    count: usize,
+    seed: u64,
+    subdivisions: u32,
+) -> PyResult<Bound<'py, PyDict>> {
+    use morphkit::face::synth::{Generator, ATTRIBUTES};
+    if subdivisions > 5 {
+        return Err(input(format!(
+            "subdivisions {subdivisions}: expected 0 to 5"
+        )));
+    }
+    let faces = py.allow_threads(|| Generator::new(subdivisions).population(seed, count));
+    let d = PyDict::new(py);
+    let vertices = PyList::empty(py);
+    let colors = PyList::empty(py);
+    for f in &faces {
+        vertices.append(rows_out(py, &f.mesh.positions)?)?;
+        let c: Vec<[f64; 3]> = f.mesh.colors.iter().map(|c| c.map(f64::from)).collect();
+        colors.append(rows_out(py, &c)?)?;
+    }
+    let triangles: Vec<[u32; 3]> = faces
+        .first()
+        .map(|f| f.mesh.triangles().collect())
+        .unwrap_or_default();
+    d.set_item("faces", vertices)?;
+    d.set_item("colors", colors)?;
+    d.set_item("triangles", triangles_out(py, &triangles)?)?;
+    let labels: Vec<[f64; 3]> = faces.iter().map(|f| f.labels).collect();
+    d.set_item("labels", rows_out(py, &labels)?)?;
+    d.set_item("attributes", ATTRIBUTES.to_vec())?;
     Ok(d)
 }

@@ -79,6 +79,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ffd_warp, m)?)?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(attribute_direction, m)?)?;
+    m.add_function(wrap_pyfunction!(synth_faces, m)?)?;
     m.add_function(wrap_pyfunction!(landmarks, m)?)?;
     m.add_function(wrap_pyfunction!(fit, m)?)?;
     m.add_function(wrap_pyfunction!(read_image, m)?)?;

@@ -175,3 +175,28 @@ def test_a_model_built_from_arrays_equals_the_clis(cli, tmp_path):
         morphkit.FaceModel.build([], meshes[0]["triangles"])
     with pytest.raises(morphkit.InputError):
         morphkit.FaceModel.build([meshes[0]["vertices"], meshes[1]["vertices"][:-1]], meshes[0]["triangles"])
+
+
+def test_synthetic_faces_and_the_bfm_import_equal_the_clis(cli, tmp_path):
+    got = morphkit.synth_faces(count=3, seed=5, subdivisions=0)
+    cli("face", "synth", "--count", 3, "--seed", 5, "--subdivisions", 0, "-o", tmp_path / "faces")
+    assert got["attributes"] == ["weight", "masculinity", "smile"]
+    rows = (tmp_path / "faces" / "labels.csv").read_text().splitlines()[1:]
+    assert np.allclose(got["labels"], [[float(x) for x in r.split(",")[1:]] for r in rows], atol=1e-9)
+    for k, f in enumerate(sorted((tmp_path / "faces").glob("face_*.ply"))):
+        m = morphkit.read_mesh(f)
+        assert np.abs(got["faces"][k] - m["vertices"]).max() < 1e-5
+        assert np.abs(got["colors"][k] - m["colors"]).max() < 1e-2
+        assert np.array_equal(got["triangles"], m["triangles"])
+    with pytest.raises(morphkit.InputError, match="subdivisions 6"):
+        morphkit.synth_faces(count=1, subdivisions=6)
+    bfm = DATA / "bfm_fixture.h5"
+    cli("face", "import-bfm", bfm, "--units", "cm", "-o", tmp_path / "bfm.safetensors")
+    a = morphkit.FaceModel.import_bfm(bfm, units="cm")
+    b = morphkit.FaceModel.load(tmp_path / "bfm.safetensors")
+    assert a.num_components == b.num_components and a.units == "cm"
+    c = b.sample(seed=1)
+    for x, y in zip(a.instance(c["shape"], c["color"], c["expression"]), b.instance(c["shape"], c["color"], c["expression"])):
+        assert np.abs(x - y).max() < 1e-5
+    with pytest.raises(morphkit.InputError):
+        morphkit.FaceModel.import_bfm(DATA / "points.csv")
