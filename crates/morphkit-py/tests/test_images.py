@@ -225,6 +225,39 @@ def test_morph_and_average_equal_the_cli(cli, tmp_path, photo):
     assert np.allclose(shape, (pa + pb) / 2)
 
 
+def test_videos_of_morph_frames_equal_the_clis(cli, tmp_path, photo):
+    other = morphkit.read_image(DATA / "astronaut.jpg")
+    a, b = photo[:256, :256], other[:256, :256]
+    morphkit.write_image(tmp_path / "a.png", a)
+    morphkit.write_image(tmp_path / "b.png", b)
+    pa = np.array([[40.0, 40], [200, 50], [120, 200], [60, 150]])
+    pb = pa + [[5, -3], [-4, 6], [3, 3], [-6, 2]]
+    write_txt(tmp_path / "pa.txt", pa)
+    write_txt(tmp_path / "pb.txt", pb)
+    for ext in ["gif", "mp4", "webp"]:
+        cli("morph", "a.png", "b.png", "--points-a", "pa.txt", "--points-b", "pb.txt", "--frames", 6, "--delay", 50, "-o", f"cli.{ext}", cwd=tmp_path)
+        n = morphkit.write_video(tmp_path / f"py.{ext}", morphkit.morph_frames(a, b, pa, pb, frames=6), delay_ms=50)
+        assert n == 6
+        assert (tmp_path / f"py.{ext}").read_bytes() == (tmp_path / f"cli.{ext}").read_bytes(), ext
+    # Any iterable; a generator of greys.
+    assert morphkit.write_video(tmp_path / "g.gif", (np.full((20, 30), 20 * k, np.uint8) for k in range(4))) == 4
+    assert morphkit.read_image(tmp_path / "g.gif").shape[:2] == (20, 30)
+    for frames, message in [
+        ([], "none given"),
+        ([a, a[:100]], r"frames\[1\]"),
+        ([a.astype(np.float32)], "float32"),
+        (3, "an iterable of images"),
+    ]:
+        with pytest.raises(morphkit.InputError, match=message):
+            morphkit.write_video(tmp_path / "bad.gif", frames)
+    assert not (tmp_path / "bad.gif").exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
+    with pytest.raises(morphkit.InputError, match="expected a .gif, .mp4 or .webp"):
+        morphkit.write_video(tmp_path / "x.avi", [a])
+    with pytest.raises(morphkit.InputError, match="delay_ms 0"):
+        morphkit.write_video(tmp_path / "x.gif", [a], delay_ms=0)
+
+
 def test_image_files_round_trip(tmp_path):
     img = np.arange(4 * 5 * 3, dtype=np.uint16).reshape(4, 5, 3) * 1000
     morphkit.write_image(tmp_path / "x.png", img)

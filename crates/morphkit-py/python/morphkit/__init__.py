@@ -42,6 +42,7 @@ from ._native import (
     warp,
     write_image,
     write_mesh,
+    write_video,
 )
 
 __all__ = [
@@ -74,4 +75,5 @@ __all__ = [
     "warp",
     "write_image",
     "write_mesh",
+    "write_video",
 ]
