@@ -35,6 +35,27 @@ impl Binding {
     pub(crate) fn points(&self) -> usize {
         self.inner.points
     }
+
+    /// save(path): the binding file (as `morphkit cage bind -o FILE.binding` writes it, read
+    /// by `morphkit cage deform --binding`), atomically.
+    pub(crate) fn save(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+        py.allow_threads(|| morphkit::atomic_write::write_atomic(&path, &self.inner.encode()))
+            .map_err(input)
+    }
+
+    /// Binding.load(path): a binding file written by `save` or `morphkit cage bind`.
+    #[staticmethod]
+    pub(crate) fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Binding> {
+        let inner = py
+            .allow_threads(|| -> Result<_, String> {
+                let bytes = std::fs::read(&path)
+                    .map_err(|e| format!("cannot read '{}': {e}", path.display()))?;
+                morphkit::cage::binding::Binding::parse(&bytes, &path.display().to_string())
+                    .map_err(|e| e.to_string())
+            })
+            .map_err(input)?;
+        Ok(Binding { inner })
+    }
 }
 
 /// Binds points [n, 3] to a closed, consistently oriented triangle cage (vertices [k, 3],

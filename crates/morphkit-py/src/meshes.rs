@@ -15,6 +15,11 @@ pub(crate) fn read_mesh<'py>(
     let mesh = py
         .allow_threads(|| morphkit::mesh::read_mesh(&path))
         .map_err(input)?;
+    mesh_out(py, &mesh)
+}
+
+/// A mesh as the dict of [`read_mesh`].
+fn mesh_out<'py>(py: Python<'py>, mesh: &morphkit::mesh::Mesh) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("vertices", rows_out(py, &mesh.positions)?)?;
     let tris: Vec<[u32; 3]> = mesh.triangles().collect();
@@ -70,4 +75,43 @@ pub(crate) fn write_mesh(
     mesh.validate().map_err(input)?;
     py.allow_threads(|| morphkit::mesh::write_mesh(&mesh, &path))
         .map_err(input)
+}
+
+/// A generated mesh, as the dict of `read_mesh`: "icosphere" (a subdivided icosahedron of
+/// `radius`; 20·4^subdivisions triangles, subdivisions 0–10), "torus" (around the z axis,
+/// radii `major` and `minor`, nu × nv quads) or "box" (an axis-aligned cube of side `size`
+/// centred on the origin, 6 quads). As `morphkit mesh primitive`.
+///
+/// >>> morphkit.primitive("icosphere", subdivisions=1)["triangles"].shape
+/// (80, 3)
+#[pyfunction]
+#[pyo3(signature = (shape, subdivisions = 3, radius = 1.0, major = 1.0, minor = 0.25, nu = 48, nv = 24, size = 1.0))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn primitive<'py>(
+    py: Python<'py>,
+    shape: &str,
+    subdivisions: u32,
+    radius: f64,
+    major: f64,
+    minor: f64,
+    nu: u32,
+    nv: u32,
+    size: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use morphkit::mesh::primitives;
+    let mesh = match shape {
+        "icosphere" => primitives::icosphere(subdivisions, radius),
+        "torus" => primitives::torus(major, minor, nu, nv),
+        "box" => {
+            let h = 0.5 * size;
+            primitives::cuboid([-h; 3], [h; 3])
+        }
+        other => {
+            return Err(input(format!(
+                "shape '{other}': expected icosphere, torus or box"
+            )))
+        }
+    }
+    .map_err(input)?;
+    mesh_out(py, &mesh)
 }

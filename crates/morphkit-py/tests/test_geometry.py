@@ -141,6 +141,17 @@ def test_cage_binding_equals_the_cli(cli, tmp_path):
         "--deformed", DATA / "peanut_cage_bent.obj", "-o", tmp_path / "bent.ply")
     want = morphkit.read_mesh(tmp_path / "bent.ply")["vertices"]
     assert np.abs(got - want).max() < 1e-5
+    # The binding file: saved from Python, used by the CLI; written by the CLI, loaded here.
+    b.save(tmp_path / "py.binding")
+    cli("cage", "deform", DATA / "peanut.obj", "--binding", tmp_path / "py.binding",
+        "--deformed", DATA / "peanut_cage_bent.obj", "-o", tmp_path / "bent2.ply")
+    assert np.abs(morphkit.read_mesh(tmp_path / "bent2.ply")["vertices"] - want).max() < 1e-5
+    cli("cage", "bind", DATA / "peanut.obj", "--cage", DATA / "peanut_cage.obj", "-o", tmp_path / "cli.binding")
+    loaded = morphkit.Binding.load(tmp_path / "cli.binding")
+    assert loaded.points == b.points and loaded.coords == "mvc"
+    assert np.abs(loaded.deform(bent["vertices"]) - got).max() < 1e-5
+    with pytest.raises(morphkit.InputError, match="peanut.obj"):
+        morphkit.Binding.load(DATA / "peanut.obj")
     with pytest.raises(morphkit.InputError, match="coords 'x'"):
         morphkit.bind(mesh["vertices"], cage["vertices"], cage["triangles"], coords="x")
     with pytest.raises(morphkit.InputError):
@@ -223,3 +234,22 @@ def test_make_cage_equals_the_cli(cli, tmp_path):
         morphkit.make_cage(v, t, faces=3)
     with pytest.raises(morphkit.InputError, match="margin"):
         morphkit.make_cage(v, t, box=2, margin=-1)
+
+
+def test_primitives_equal_the_clis(cli, tmp_path):
+    for shape, kw, flags in [
+        ("icosphere", {"subdivisions": 2, "radius": 2.0}, ["--subdivisions", 2, "--radius", 2.0]),
+        ("torus", {"major": 1.5, "minor": 0.4, "nu": 12, "nv": 8}, ["--major", 1.5, "--minor", 0.4, "--nu", 12, "--nv", 8]),
+        ("box", {"size": 3.0}, ["--size", 3.0]),
+    ]:
+        got = morphkit.primitive(shape, **kw)
+        cli("mesh", "primitive", shape, *flags, "-o", tmp_path / f"{shape}.ply")
+        want = morphkit.read_mesh(tmp_path / f"{shape}.ply")
+        assert np.abs(got["vertices"] - want["vertices"]).max() < 1e-6, shape
+        assert np.array_equal(got["face_indices"], want["face_indices"]), shape
+        assert np.array_equal(got["face_offsets"], want["face_offsets"]), shape
+    assert len(morphkit.primitive("icosphere", subdivisions=1)["triangles"]) == 80
+    with pytest.raises(morphkit.InputError, match="shape 'cone'"):
+        morphkit.primitive("cone")
+    with pytest.raises(morphkit.InputError):
+        morphkit.primitive("icosphere", subdivisions=11)
