@@ -157,6 +157,70 @@ impl Lattice {
         Ok((Lattice { inner: d.lattice }, d.max_miss))
     }
 
+    /// preserve_volume(vertices, triangles, target=None, tolerance=1e-4) -> (Lattice, info):
+    /// this 3D lattice changed as little as possible so that the closed mesh (vertices
+    /// [n, 3], triangles [m, 3]) deformed by it encloses `target` (default: the volume of
+    /// the mesh as given), to within `tolerance` (relative; 1e-4 is 0.01 %). info: "target",
+    /// "before" and "after" (the volumes deformed by this lattice and by the new one),
+    /// "iterations". As `morphkit ffd apply MESH --preserve-volume` with one lattice.
+    #[pyo3(signature = (vertices, triangles, target = None, tolerance = morphkit::ffd::apply_mesh::DEFAULT_VOLUME_TOLERANCE))]
+    pub(crate) fn preserve_volume<'py>(
+        &self,
+        py: Python<'py>,
+        vertices: &Bound<'py, PyAny>,
+        triangles: &Bound<'py, PyAny>,
+        target: Option<f64>,
+        tolerance: f64,
+    ) -> PyResult<(Lattice, Bound<'py, PyDict>)> {
+        if self.inner.dim != 3 {
+            return Err(input(
+                "preserve_volume: a 3D lattice is needed (volumes are 3D)",
+            ));
+        }
+        if !(tolerance > 0.0 && tolerance.is_finite()) {
+            return Err(input(format!(
+                "tolerance {tolerance}: expected a relative tolerance > 0"
+            )));
+        }
+        let positions = rows::<3>(vertices, "vertices")?;
+        let tris = self::triangles(triangles, "triangles")?;
+        if let Some(&bad) = tris
+            .iter()
+            .flatten()
+            .find(|&&i| i as usize >= positions.len())
+        {
+            return Err(input(format!(
+                "triangles: vertex {bad}, but there are {} vertices",
+                positions.len()
+            )));
+        }
+        let kept = py
+            .allow_threads(|| {
+                let target = target.unwrap_or_else(|| {
+                    morphkit::mesh::volume::triangles_volume(&positions, tris.iter().copied())
+                });
+                morphkit::ffd::volume::preserve_volume(
+                    &self.inner,
+                    &positions,
+                    &tris,
+                    target,
+                    tolerance,
+                )
+            })
+            .map_err(input)?;
+        let d = PyDict::new(py);
+        d.set_item("target", kept.target)?;
+        d.set_item("before", kept.before)?;
+        d.set_item("after", kept.after)?;
+        d.set_item("iterations", kept.iterations)?;
+        Ok((
+            Lattice {
+                inner: kept.lattice,
+            },
+            d,
+        ))
+    }
+
     pub(crate) fn __repr__(&self) -> String {
         format!(
             "Lattice({}D {}, {} control points)",

@@ -126,6 +126,14 @@ def test_ffd_of_a_mesh_equals_the_cli(cli, tmp_path):
     got = morphkit.ffd(mesh["vertices"], lat)
     assert np.abs(got - want).max() < 1e-4
     assert np.abs(got - mesh["vertices"]).max() > 0.1
+    # Volume kept: as `ffd apply --preserve-volume` (to 0.01 %).
+    kept, info = lat.preserve_volume(v, mesh["triangles"])
+    assert abs(info["after"] - info["target"]) <= 1e-4 * abs(info["target"]) < abs(info["before"] - info["target"])
+    cli("ffd", "apply", DATA / "peanut.obj", "--lattice", tmp_path / "lat.json", "--preserve-volume", "-o", tmp_path / "kept.ply")
+    want = morphkit.read_mesh(tmp_path / "kept.ply")["vertices"]
+    assert np.abs(morphkit.ffd(v, kept) - want).max() < 1e-4
+    with pytest.raises(morphkit.InputError, match="3D lattice"):
+        morphkit.Lattice([0, 0], [1, 1]).preserve_volume(v, mesh["triangles"])
 
 
 def test_cage_binding_equals_the_cli(cli, tmp_path):
