@@ -67,6 +67,9 @@ def main() -> None:
                 cwd=d, capture_output=True, text=True, check=True,
             ).stdout
             cli_ms = float(re.search(r"([0-9.]+) ms", out).group(1))
+            # The previous output is freed before the timer starts, as warp_call frees each
+            # output after its timer stops (unmapping 48 MiB takes about a millisecond).
+            got = None
             t = time.perf_counter()
             got = morphkit.warp(img, src, dst, method=a.method)
             py_ms = (time.perf_counter() - t) * 1e3
