@@ -1,5 +1,5 @@
 //! Interruption (Ctrl-C, SIGINT, SIGTERM, SIGHUP): the temporary files of outputs being
-//! written are removed, so an interrupted run leaves no `.NAME.PID.tmp` behind, and the
+//! written are removed, so an interrupted run leaves no `.NAME.PID.N.tmp` behind, and the
 //! process exits with 130 (the shell's code for an interrupted command).
 //!
 //! The `ctrlc` crate runs the handler on a thread of its own, outside the signal context, so

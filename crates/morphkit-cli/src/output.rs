@@ -7,7 +7,6 @@
 
 use crate::failure::bad_input;
 use anyhow::{Context, Result};
-use morphkit::atomic_write::temporary_beside;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -71,7 +70,15 @@ pub fn check_writable(output: &Path) -> Result<()> {
             dir.display()
         )));
     }
-    let tmp = temporary_beside(output).map_err(|e| bad_input(e.to_string()))?;
+    // A name of its own (not a write's temporary), beside the output.
+    let name = output
+        .file_name()
+        .ok_or_else(|| bad_input(format!("output '{shown}' has no file name")))?;
+    let tmp = dir.join(format!(
+        ".{}.{}.probe.tmp",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
     probe(&tmp, output)
 }
 

@@ -566,8 +566,10 @@ fn an_interrupted_write_leaves_no_temporary_file() {
                 .unwrap()
                 .map(|e| e.unwrap().path())
                 .find(|p| {
-                    let name = p.file_name().unwrap().to_string_lossy();
-                    name.starts_with(&prefix) && name.ends_with(".tmp")
+                    let name = p.file_name().unwrap().to_string_lossy().into_owned();
+                    name.strip_prefix(&prefix)
+                        .and_then(|rest| rest.strip_suffix(".tmp"))
+                        .is_some_and(|n| n.parse::<u64>().is_ok())
                 })
         };
         let start = Instant::now();

@@ -81,7 +81,8 @@ pub(crate) fn write_video(
             _ => Box::new(WebpWriter::new(file, delay_ms, &shown)),
         };
         for frame in frames {
-            let frame = photo_in(&frame?).map_err(|e| input(format!("frames[{count}]: {e}")))?;
+            let frame = photo_in(&frame?)
+                .map_err(|e| input(format!("frames[{count}]: {}", e.value(py))))?;
             py.allow_threads(|| sink.push(frame))
                 .map_err(|e| input(format!("frames[{count}]: {e}")))?;
             count += 1;
@@ -91,6 +92,14 @@ pub(crate) fn write_video(
         }
         py.allow_threads(|| sink.finish()).map_err(input)?;
         Ok(())
+    })
+    // A file that cannot be written is bad input here, as for write_image.
+    .map_err(|e| {
+        if e.is_instance_of::<pyo3::exceptions::PyOSError>(py) {
+            input(e.value(py).to_string())
+        } else {
+            e
+        }
     })?;
     Ok(count)
 }

@@ -39,7 +39,8 @@ pub(crate) fn check_tolerance(tolerance: f64) -> PyResult<()> {
 /// Warps image ([h, w] or [h, w, c], uint8, uint16 or float32) so that the content at each
 /// source point src[i] (pixels: x right, y down, the top-left pixel's centre at (0, 0))
 /// ends up at dst[i]. Returns an image of the same size and dtype, exactly as
-/// `morphkit warp` computes it.
+/// `morphkit warp` computes it. A C-contiguous image is read in place with the GIL released
+/// (no copy): do not write to it from another thread during the call.
 ///
 /// method: "affine" (piecewise affine over the Delaunay triangulation of dst), "tps"
 /// (thin-plate spline; regularization λ ≥ 0 smooths), "mls-affine", "mls-similarity",
@@ -102,7 +103,8 @@ pub(crate) fn warp<'py>(
 /// order, moved[k, 2] the same vertices moved. coords: "mvc" (mean value coordinates) or
 /// "green" (Green coordinates, inside the cage only). outside: "extend" (mvc's default),
 /// "transparent" (green's default; adds alpha) or "keep" (the warped inside drawn over the
-/// original). As `morphkit warp --cage … --to-cage …`.
+/// original). As `morphkit warp --cage … --to-cage …`. A C-contiguous image is read in place
+/// with the GIL released: do not write to it from another thread during the call.
 #[pyfunction]
 #[pyo3(signature = (image, cage, moved, coords = "mvc", outside = None, interp = "bilinear", antialias = false, tolerance = 0.05))]
 #[allow(clippy::too_many_arguments)]

@@ -194,6 +194,15 @@ impl Lattice {
                 positions.len()
             )));
         }
+        if let Some(t) = target {
+            if !(t.is_finite() && t != 0.0) {
+                return Err(input(format!("target {t}: expected a finite volume ≠ 0")));
+            }
+        }
+        let mesh = morphkit::mesh::Mesh::from_triangles(positions.clone(), &tris);
+        if let Err(defect) = morphkit::mesh::volume::closedness(&mesh) {
+            return Err(input(morphkit::ffd::FfdError::NotClosed(defect)));
+        }
         let kept = py
             .allow_threads(|| {
                 let target = target.unwrap_or_else(|| {
@@ -307,6 +316,8 @@ fn sequence(lattices: &Bound<'_, PyAny>) -> PyResult<morphkit::ffd::Sequence> {
 /// centre at (0, 0)). lattice: a Lattice or a list of them, applied in order. Each output
 /// pixel samples the input at F⁻¹(pixel) (Newton's method), evaluated on a refined grid within
 /// `tolerance` pixels. Warns (RuntimeWarning) when the lattice folds the image over itself.
+/// A C-contiguous image is read in place with the GIL released: do not write to it from
+/// another thread during the call.
 /// As `morphkit ffd apply IMAGE --lattice L.json …`.
 ///
 /// >>> import numpy as np, morphkit

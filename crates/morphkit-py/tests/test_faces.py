@@ -162,7 +162,8 @@ def test_a_model_built_from_arrays_equals_the_clis(cli, tmp_path):
     for seed in range(3):
         c = b.sample(seed=seed)
         for x, y in zip(a.instance(c["shape"], c["color"]), b.instance(c["shape"], c["color"])):
-            assert np.array_equal(x, y)
+            # (The same PCA in two processes: equal to rounding, not necessarily bit for bit.)
+            assert np.allclose(x, y, rtol=1e-6, atol=1e-9)
     # Every face of the training set is the mean plus its own coefficients (all 11 kept).
     full = morphkit.FaceModel.build([m["vertices"] for m in meshes], meshes[0]["triangles"], align=False)
     p = full.project(meshes[4]["vertices"])

@@ -134,6 +134,10 @@ def test_ffd_of_a_mesh_equals_the_cli(cli, tmp_path):
     assert np.abs(morphkit.ffd(v, kept) - want).max() < 1e-4
     with pytest.raises(morphkit.InputError, match="3D lattice"):
         morphkit.Lattice([0, 0], [1, 1]).preserve_volume(v, mesh["triangles"])
+    with pytest.raises(morphkit.InputError, match="target 0"):
+        lat.preserve_volume(v, mesh["triangles"], target=0.0)
+    with pytest.raises(morphkit.InputError, match="closed"):
+        lat.preserve_volume(v, mesh["triangles"][1:])
 
 
 def test_cage_binding_equals_the_cli(cli, tmp_path):

@@ -112,9 +112,9 @@ def test_strided_inputs_equal_their_contiguous_copies():
         assert np.array_equal(got, morphkit.warp(np.ascontiguousarray(view), src, dst))
 
 
-def test_a_contiguous_input_is_read_in_place_and_left_as_it_was():
-    # warp and cage_warp read a C-contiguous array where it is: read-only arrays work, the
-    # input is unchanged and the result is memory of its own.
+def test_a_read_only_contiguous_input_is_left_as_it_was_and_the_result_is_new_memory():
+    # (warp and cage_warp read a C-contiguous array where it is; this checks what a user can
+    # see of that: read-only arrays work, the input is unchanged, the result is its own.)
     rng = np.random.default_rng(3)
     img = rng.integers(0, 256, (60, 80, 3), dtype=np.uint8)
     before = img.copy()
@@ -245,7 +245,7 @@ def test_videos_of_morph_frames_equal_the_clis(cli, tmp_path, photo):
     for frames, message in [
         ([], "none given"),
         ([a, a[:100]], r"frames\[1\]"),
-        ([a.astype(np.float32)], "float32"),
+        ([a.astype(np.float32)], r"^frames\[0\]: image: float32"),
         (3, "an iterable of images"),
     ]:
         with pytest.raises(morphkit.InputError, match=message):
@@ -254,6 +254,8 @@ def test_videos_of_morph_frames_equal_the_clis(cli, tmp_path, photo):
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
     with pytest.raises(morphkit.InputError, match="expected a .gif, .mp4 or .webp"):
         morphkit.write_video(tmp_path / "x.avi", [a])
+    with pytest.raises(morphkit.InputError, match="cannot write"):
+        morphkit.write_video(tmp_path / "no" / "such" / "x.gif", [a])
     with pytest.raises(morphkit.InputError, match="delay_ms 0"):
         morphkit.write_video(tmp_path / "x.gif", [a], delay_ms=0)
 

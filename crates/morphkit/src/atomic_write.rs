@@ -78,15 +78,23 @@ pub fn write_atomic_file<E: From<io::Error>>(
     write: impl FnOnce(&mut BufWriter<File>) -> Result<(), E>,
 ) -> Result<(), E> {
     let tmp = temporary_beside(path)?;
-    temporaries().push(tmp.clone());
-    let result = (|| -> Result<(), E> {
-        let file = File::options()
+    // Created and registered with the registry locked: an interruption either comes before
+    // (no file yet) or finds it registered.
+    let opened = {
+        let mut live = temporaries();
+        let opened = File::options()
             .read(true)
             .write(true)
             .create(true)
             .truncate(true)
-            .open(&tmp)
-            .map_err(|e| cannot_write(path, e))?;
+            .open(&tmp);
+        if opened.is_ok() {
+            live.push(tmp.clone());
+        }
+        opened
+    };
+    let result = (|| -> Result<(), E> {
+        let file = opened.map_err(|e| cannot_write(path, e))?;
         let mut out = BufWriter::with_capacity(1 << 20, file);
         write(&mut out)?;
         let file = out

@@ -82,6 +82,8 @@ pub fn parse_manifest(
     outputs: Option<&Path>,
 ) -> Vec<Result<Job, BatchError>> {
     let outputs = outputs.unwrap_or(base);
+    // A byte-order mark (spreadsheets' "CSV UTF-8") is not part of the first line.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text
         .lines()
         .enumerate()
@@ -413,6 +415,9 @@ mod tests {
             );
         }
         assert!(parse_manifest("# nothing\n", "m.csv", base, None).is_empty());
+        // A byte-order mark before the header (a spreadsheet's "CSV UTF-8") is not a column.
+        let bom = "\u{feff}image,from,to,output\na.jpg,a.pts,b.pts,o.png\n";
+        assert!(parse_manifest(bom, "m.csv", base, None)[0].is_ok());
         // The same jobs in either format.
         let jsonl = r#"{"image": "a.jpg", "from": "a.pts", "to": "b.pts", "output": "o.png", "method": "mls-rigid"}"#;
         let csv = "image,from,to,output,method\na.jpg,a.pts,b.pts,o.png,mls-rigid\n";

@@ -110,7 +110,10 @@ fn ceil_div(a: i64, b: i64) -> i64 {
 fn vector_range(img: Plane<'_>, span: [i64; 4], inner: &Range<usize>) -> Range<usize> {
     let none = inner.end..inner.end;
     #[cfg(target_arch = "x86_64")]
+    // The vector kernels read without bounds checks: only a view that holds every sample its
+    // size promises (`ImageView`'s fields are public) may take them.
     if img.channels == 3
+        && img.data.len() == img.width * img.height * 3
         && img.width < 32_768
         && img.height < 32_768
         && img.data.len() < (1 << 31) - 64
