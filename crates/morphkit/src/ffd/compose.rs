@@ -74,3 +74,81 @@ impl Sequence {
         transform_normal(self.jacobian(x), n)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ffd::{Basis, Lattice};
+
+    /// Two different bent lattices over the same box.
+    fn two_stages() -> Sequence {
+        let stage = |phase: f64| {
+            let mut lat = Lattice::rest(
+                Basis::Bernstein,
+                [0.0; 3],
+                [[2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.5]],
+                [2, 2, 3],
+            )
+            .unwrap();
+            for (n, p) in lat.control_points.iter_mut().enumerate() {
+                p[0] += 0.15 * (n as f64 * 0.7 + phase).sin();
+                p[1] += 0.1 * (n as f64 * 1.3 + phase).cos();
+                p[2] += 0.1 * (n as f64 * 0.4 + phase).sin();
+            }
+            Ffd::new(&lat).unwrap()
+        };
+        Sequence::new(vec![stage(0.0), stage(1.0)])
+    }
+
+    #[test]
+    fn progress_counts_the_points_of_every_stage_in_turn() {
+        let seq = two_stages();
+        let n = 50_000;
+        let mut points: Vec<[f64; 3]> = (0..n)
+            .map(|i| {
+                let t = i as f64 / n as f64;
+                [2.0 * t, (7.0 * t).fract(), 1.5 * (13.0 * t).fract()]
+            })
+            .collect();
+        let want: Vec<[f64; 3]> = points.iter().map(|&p| seq.deform(p)).collect();
+        let seen = std::sync::Mutex::new(Vec::new());
+        seq.deform_points(&mut points, &|done| seen.lock().unwrap().push(done));
+        for (p, q) in points.iter().zip(&want) {
+            assert!((0..3).all(|k| (p[k] - q[k]).abs() < 1e-12));
+        }
+        let seen = seen.into_inner().unwrap();
+        assert_eq!(
+            seen.iter().max(),
+            Some(&(2 * n)),
+            "both stages counted: 2n in all"
+        );
+        assert!(
+            seen.iter().any(|&d| d <= n),
+            "the first stage reports 0 … n"
+        );
+        assert!(seen.iter().any(|&d| d > n), "the second n … 2n");
+    }
+
+    #[test]
+    fn a_normal_is_carried_through_both_stages() {
+        // The normal of a tiny triangle at x, deformed by both stages, is the transformed
+        // normal (to first order in its size).
+        let seq = two_stages();
+        let x = [1.1, 0.4, 0.8];
+        let n = [0.3, -0.5, 0.81];
+        let t1 = [0.5, 0.3, 0.0];
+        let t2 = crate::geom::vec3::cross(n, t1);
+        let h = 1e-5;
+        let at = |t: [f64; 3]| seq.deform(std::array::from_fn(|k| x[k] + h * t[k]));
+        let o = seq.deform(x);
+        let (a, b) = (at(t1), at(t2));
+        let d = |p: [f64; 3]| -> [f64; 3] { std::array::from_fn(|k| p[k] - o[k]) };
+        let want = crate::geom::vec3::normalize(crate::geom::vec3::cross(d(a), d(b)));
+        let got = crate::geom::vec3::normalize(seq.transform_normal(x, n));
+        let dot: f64 = (0..3).map(|k| want[k] * got[k]).sum();
+        assert!(dot > 1.0 - 1e-8, "{got:?} against {want:?}");
+        let single = crate::geom::vec3::normalize(seq.stages[0].transform_normal(x, n));
+        let apart: f64 = (0..3).map(|k| want[k] * single[k]).sum();
+        assert!(apart < 1.0 - 1e-6, "the second stage changes the normal");
+    }
+}
