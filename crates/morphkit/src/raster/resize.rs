@@ -70,6 +70,19 @@ mod tests {
     use super::*;
 
     #[test]
+    fn empty_images_resize_to_black_and_to_empty() {
+        for (w, h) in [(0, 5), (5, 0), (0, 0)] {
+            let out = resize(&Image::<u8>::new(w, h, 3), 4, 3, Interpolation::Bilinear);
+            assert_eq!((out.width, out.height, out.channels), (4, 3, 3));
+            assert!(out.data.iter().all(|&v| v == 0), "{w} × {h}");
+        }
+        for (w, h) in [(0, 3), (4, 0)] {
+            let out = resize(&Image::<u8>::new(8, 6, 1), w, h, Interpolation::Bilinear);
+            assert_eq!((out.width, out.height, out.data.len()), (w, h, 0));
+        }
+    }
+
+    #[test]
     fn same_size_is_identity_and_points_follow_the_frame() {
         let mut img = Image::<u8>::new(10, 6, 1);
         img.data
