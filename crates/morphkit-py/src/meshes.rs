@@ -115,3 +115,46 @@ pub(crate) fn primitive<'py>(
     .map_err(input)?;
     mesh_out(py, &mesh)
 }
+
+/// What `morphkit mesh info` tells of a triangle mesh (vertices [n, 3], triangles [m, 3]):
+/// a dict with "vertices", "triangles" (counts), "bbox" ([min, max] corners, None without
+/// vertices), "closed" (every edge used by exactly two triangles, in opposite directions),
+/// "defect" (why not, or None) and "volume" (the enclosed, signed volume; None unless
+/// closed).
+///
+/// >>> morphkit.mesh_info(**{k: v for k, v in morphkit.primitive("box", size=2.0).items() if k in ("vertices", "triangles")})["volume"]
+/// 8.0
+#[pyfunction]
+pub(crate) fn mesh_info<'py>(
+    py: Python<'py>,
+    vertices: &Bound<'py, PyAny>,
+    triangles: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use morphkit::mesh::volume::{closedness, signed_volume};
+    let mesh = morphkit::mesh::Mesh::from_triangles(
+        rows::<3>(vertices, "vertices")?,
+        &self::triangles(triangles, "triangles")?,
+    );
+    mesh.validate().map_err(input)?;
+    let d = PyDict::new(py);
+    d.set_item("vertices", mesh.positions.len())?;
+    d.set_item("triangles", mesh.num_triangles())?;
+    match mesh.bounding_box() {
+        Some(b) => d.set_item("bbox", rows_out(py, &b)?)?,
+        None => d.set_item("bbox", py.None())?,
+    }
+    let closed = closedness(&mesh);
+    let is_closed = closed.is_ok() && mesh.num_faces() > 0;
+    d.set_item("closed", is_closed)?;
+    match closed {
+        Err(defect) => d.set_item("defect", defect.to_string())?,
+        Ok(()) if !is_closed => d.set_item("defect", "no faces")?,
+        Ok(()) => d.set_item("defect", py.None())?,
+    }
+    if is_closed {
+        d.set_item("volume", signed_volume(&mesh))?;
+    } else {
+        d.set_item("volume", py.None())?;
+    }
+    Ok(d)
+}

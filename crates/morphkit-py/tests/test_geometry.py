@@ -265,3 +265,20 @@ def test_primitives_equal_the_clis(cli, tmp_path):
         morphkit.primitive("cone")
     with pytest.raises(morphkit.InputError):
         morphkit.primitive("icosphere", subdivisions=11)
+
+
+def test_mesh_info_tells_what_the_cli_prints(cli):
+    mesh = morphkit.read_mesh(DATA / "peanut.obj")
+    info = morphkit.mesh_info(mesh["vertices"], mesh["triangles"])
+    text = cli("mesh", "info", DATA / "peanut.obj").stdout
+    volume = float(text.split("volume: ")[1].split()[0])
+    assert info["closed"] and info["defect"] is None and info["volume"] == pytest.approx(volume, rel=1e-12)
+    assert info["vertices"] == len(mesh["vertices"]) and info["triangles"] == len(mesh["triangles"])
+    assert np.array_equal(info["bbox"], [mesh["vertices"].min(axis=0), mesh["vertices"].max(axis=0)])
+    box = morphkit.primitive("box", size=2.0)
+    assert morphkit.mesh_info(box["vertices"], box["triangles"])["volume"] == pytest.approx(8.0)
+    holed = morphkit.mesh_info(box["vertices"], box["triangles"][1:])
+    assert not holed["closed"] and holed["volume"] is None
+    assert isinstance(holed["defect"], str) and holed["defect"], holed
+    with pytest.raises(morphkit.InputError):
+        morphkit.mesh_info(box["vertices"], [[0, 1, 99]])
