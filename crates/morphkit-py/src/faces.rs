@@ -181,6 +181,76 @@ impl FaceModel {
         Ok(FaceModel { inner })
     }
 
+    /// edit(direction, amount, shape=None, color=None, expression=None) -> dict: the face
+    /// of the coefficients (the mean face without them) moved `amount` label units along an
+    /// attribute direction — the dict of `attribute_direction`, or the path of a direction
+    /// file of `morphkit face attribute`. Returns "vertices", "colors" and the moved "shape",
+    /// "color", "expression" coefficients. As `morphkit face edit`.
+    #[pyo3(signature = (direction, amount, shape = None, color = None, expression = None))]
+    pub(crate) fn edit<'py>(
+        &self,
+        py: Python<'py>,
+        direction: &Bound<'py, PyAny>,
+        amount: f64,
+        shape: Option<Vec<f64>>,
+        color: Option<Vec<f64>>,
+        expression: Option<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        use morphkit::face::attributes::AttributeDirection;
+        if !amount.is_finite() {
+            return Err(input(format!("amount {amount} is not finite")));
+        }
+        let (d, name) = if let Ok(dict) = direction.downcast::<PyDict>() {
+            let get = |key: &str| -> PyResult<Bound<'py, PyAny>> {
+                dict.get_item(key)?
+                    .ok_or_else(|| input(format!("direction: no \"{key}\"")))
+            };
+            let vector = |key: &str| -> PyResult<Vec<f64>> {
+                Ok(f64_array(&get(key)?, key)?
+                    .as_slice()
+                    .map_err(input)?
+                    .to_vec())
+            };
+            let d = AttributeDirection {
+                attribute: get("attribute")?.extract()?,
+                shape: vector("shape")?,
+                color: vector("color")?,
+                shape_coefficients: vector("shape_coefficients")?,
+                color_coefficients: vector("color_coefficients")?,
+                expression_coefficients: vector("expression_coefficients")?,
+                label_mean: get("label_mean")?.extract()?,
+                label_std: get("label_std")?.extract()?,
+                faces: get("faces")?.extract()?,
+            };
+            (d, "direction".to_string())
+        } else {
+            let path: std::path::PathBuf = direction.extract().map_err(|_| {
+                input("direction: expected the dict of attribute_direction or a direction file")
+            })?;
+            let file = path.display().to_string();
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| input(format!("{file}: cannot read: {e}")))?;
+            (
+                AttributeDirection::from_json(&text, &file).map_err(input)?,
+                file,
+            )
+        };
+        d.check(&self.inner, &name).map_err(input)?;
+        let c = match (&shape, &color, &expression) {
+            (None, None, None) => self.inner.mean_coefficients(),
+            _ => coefficients(shape, color, expression),
+        };
+        let (face, moved) = py
+            .allow_threads(|| d.apply(&self.inner, &c, amount))
+            .map_err(input)?;
+        let out = PyDict::new(py);
+        out.set_item("vertices", rows_out(py, &face.positions)?)?;
+        let colors: Vec<[f64; 3]> = face.colors.iter().map(|c| c.map(f64::from)).collect();
+        out.set_item("colors", rows_out(py, &colors)?)?;
+        coefficients_out(py, &moved, &out)?;
+        Ok(out)
+    }
+
     /// save(path): writes the model file (.safetensors, as `morphkit face build`), atomically.
     pub(crate) fn save(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
         py.allow_threads(|| {

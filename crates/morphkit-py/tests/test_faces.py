@@ -201,3 +201,30 @@ def test_synthetic_faces_and_the_bfm_import_equal_the_clis(cli, tmp_path):
         assert np.abs(x - y).max() < 1e-5
     with pytest.raises(morphkit.InputError):
         morphkit.FaceModel.import_bfm(DATA / "points.csv")
+
+
+def test_edit_moves_a_face_as_the_cli_does(cli, tmp_path):
+    faces = tmp_path / "faces"
+    cli("face", "synth", "--count", 16, "--seed", 2, "--subdivisions", 0, "-o", faces)
+    cli("face", "build", faces, "-o", tmp_path / "m.safetensors")
+    cli("face", "attribute", tmp_path / "m.safetensors", "--labels", faces / "labels.csv", "--column", "smile", "-o", tmp_path / "smile.json")
+    cli("face", "edit", tmp_path / "m.safetensors", "--attribute", tmp_path / "smile.json", "--amount", 2, "-o", tmp_path / "smiling.ply")
+    model = morphkit.FaceModel.load(tmp_path / "m.safetensors")
+    got = model.edit(tmp_path / "smile.json", 2.0)
+    want = morphkit.read_mesh(tmp_path / "smiling.ply")
+    assert np.abs(got["vertices"] - want["vertices"]).max() < 1e-5
+    assert np.abs(got["colors"] - want["colors"]).max() < 1e-2
+    # The dict of attribute_direction moves the face the same way as its file.
+    rows = [r.split(",") for r in (faces / "labels.csv").read_text().splitlines()[1:]]
+    meshes = [morphkit.read_mesh(faces / r[0]) for r in rows]
+    d = morphkit.attribute_direction(model, [(m["vertices"], m["colors"]) for m in meshes], [float(r[3]) for r in rows], "smile")
+    again = model.edit(d, 2.0)
+    assert np.abs(again["vertices"] - got["vertices"]).max() < 1e-9
+    mean = model.instance()[0]
+    assert np.abs(model.edit(d, 0.0)["vertices"] - mean).max() < 1e-12
+    moved = model.edit(d, 1.5, shape=got["shape"])
+    assert np.allclose(moved["shape"], got["shape"] + 1.5 * d["shape_coefficients"][: len(got["shape"])])
+    with pytest.raises(morphkit.InputError, match="not finite"):
+        model.edit(d, float("nan"))
+    with pytest.raises(morphkit.InputError, match='no "shape"'):
+        model.edit({k: v for k, v in d.items() if k != "shape"}, 1.0)

@@ -132,6 +132,14 @@ class Binding:
     @property
     def points(self) -> int: ...
     def save(self, path: Path) -> None: ...
+    def edit(
+        self,
+        direction: Union[dict[str, Any], Path],
+        amount: float,
+        shape: Optional[ArrayLike] = None,
+        color: Optional[ArrayLike] = None,
+        expression: Optional[ArrayLike] = None,
+    ) -> dict[str, npt.NDArray[np.float64]]: ...
     @staticmethod
     def load(path: Path) -> Binding: ...
 
