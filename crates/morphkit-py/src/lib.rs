@@ -80,6 +80,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(make_cage, m)?)?;
     m.add_function(wrap_pyfunction!(ffd_warp, m)?)?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
+    m.add_function(wrap_pyfunction!(composite, m)?)?;
     m.add_function(wrap_pyfunction!(attribute_direction, m)?)?;
     m.add_function(wrap_pyfunction!(synth_faces, m)?)?;
     m.add_function(wrap_pyfunction!(landmarks, m)?)?;

@@ -196,3 +196,38 @@ fn fit_camera(obj: &Bound<'_, PyAny>) -> PyResult<morphkit::face::fit::FitCamera
         model,
     })
 }
+
+/// `photo` (uint8, [h, w] grey, [h, w, 3] or [h, w, 4]) with the RGBA `layer` ([h, w, 4]
+/// uint8, the "image" of `render`) drawn over it, the layer's edge feathered over
+/// `feather_px` pixels (default: 1.5 % of the shorter side, as `morphkit face render
+/// --composite`). Returns [h, w, 3] uint8.
+#[pyfunction]
+#[pyo3(signature = (photo, layer, feather_px = None))]
+pub(crate) fn composite<'py>(
+    py: Python<'py>,
+    photo: &Bound<'py, PyAny>,
+    layer: &Bound<'py, PyAny>,
+    feather_px: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let u8_image = |obj: &Bound<'py, PyAny>, name: &str| match image_in(obj, name)?.image {
+        AnyImg::U8(i) => Ok(i),
+        _ => Err(input(format!("{name}: expected uint8"))),
+    };
+    let (photo, layer) = (u8_image(photo, "photo")?, u8_image(layer, "layer")?);
+    if layer.channels != 4 {
+        return Err(input(format!(
+            "layer: {} channels; expected RGBA (the \"image\" of render)",
+            layer.channels
+        )));
+    }
+    if let Some(f) = feather_px {
+        if !(f.is_finite() && f >= 0.0) {
+            return Err(input(format!("feather_px {f}: expected pixels ≥ 0")));
+        }
+    }
+    let feather = feather_px.unwrap_or(0.015 * layer.width.min(layer.height) as f64);
+    let out = py
+        .allow_threads(|| morphkit::face::fit::rerender::composite(&photo, &layer, feather))
+        .map_err(input)?;
+    image_out_t(py, out, false)
+}

@@ -228,3 +228,29 @@ def test_edit_moves_a_face_as_the_cli_does(cli, tmp_path):
         model.edit(d, float("nan"))
     with pytest.raises(morphkit.InputError, match='no "shape"'):
         model.edit({k: v for k, v in d.items() if k != "shape"}, 1.0)
+
+
+def test_composite_draws_a_layer_over_a_photo():
+    rng = np.random.default_rng(8)
+    photo = rng.integers(0, 256, (40, 60, 3), dtype=np.uint8)
+    layer = np.zeros((40, 60, 4), np.uint8)
+    layer[10:30, 20:40] = [200, 100, 50, 255]
+    out = morphkit.composite(photo, layer, feather_px=0)
+    assert out.shape == (40, 60, 3) and out.dtype == np.uint8
+    assert np.array_equal(out[10:30, 20:40], np.broadcast_to([200, 100, 50], (20, 20, 3)))
+    outside = np.ones((40, 60), bool)
+    outside[10:30, 20:40] = False
+    assert np.array_equal(out[outside], photo[outside])
+    # Feathered: the layer's edge blends into the photo, its middle stays the layer.
+    soft = morphkit.composite(photo, layer, feather_px=6)
+    assert np.array_equal(soft[20, 30], [200, 100, 50])
+    assert not np.array_equal(soft[10:30, 20:40], out[10:30, 20:40])
+    assert np.array_equal(soft[outside], photo[outside])
+    grey = morphkit.composite(photo[:, :, 0], layer, feather_px=0)
+    assert np.array_equal(grey[0, 0], [photo[0, 0, 0]] * 3)
+    with pytest.raises(morphkit.InputError, match="RGBA"):
+        morphkit.composite(photo, layer[:, :, :3])
+    with pytest.raises(morphkit.InputError, match="same size"):
+        morphkit.composite(photo[:20], layer)
+    with pytest.raises(morphkit.InputError, match="feather_px -1"):
+        morphkit.composite(photo, layer, feather_px=-1)
