@@ -101,9 +101,9 @@ impl FaceModel {
     /// are), then PCA of the shapes and colours: every component (at most m − 1), the first
     /// `components`, or the fewest explaining `variance` (0, 1] of the variance. landmarks:
     /// vertices 0..N are the model's landmarks (default 468, MediaPipe's, when the faces have
-    /// that many vertices). As `morphkit face build`.
+    /// that many vertices). progress(1) hears of each face taken in. As `morphkit face build`.
     #[staticmethod]
-    #[pyo3(signature = (faces, triangles, colors = None, components = None, variance = None, landmarks = None, units = "cm", align = true))]
+    #[pyo3(signature = (faces, triangles, colors = None, components = None, variance = None, landmarks = None, units = "cm", align = true, progress = None))]
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn build(
         py: Python<'_>,
@@ -115,6 +115,7 @@ impl FaceModel {
         landmarks: Option<u32>,
         units: &str,
         align: bool,
+        progress: Option<Py<PyAny>>,
     ) -> PyResult<FaceModel> {
         use morphkit::face::build::{landmark_ids, BuildOptions, ModelBuilder};
         use morphkit::face::pca::ComponentCount;
@@ -153,16 +154,19 @@ impl FaceModel {
             units: units.to_string(),
             ..BuildOptions::default()
         };
-        let model = py
-            .allow_threads(|| -> Result<_, morphkit::face::FaceError> {
-                let mut b = ModelBuilder::new(options);
-                for (k, m) in meshes.into_iter().enumerate() {
-                    b.add(m, &format!("faces[{k}]"))?;
-                }
-                b.finish()
-            })
-            .map_err(input)?;
-        Ok(FaceModel { inner: model })
+        let cb = Callback::new(progress);
+        let model = py.allow_threads(|| -> Result<_, morphkit::face::FaceError> {
+            let mut b = ModelBuilder::new(options);
+            for (k, m) in meshes.into_iter().enumerate() {
+                b.add(m, &format!("faces[{k}]"))?;
+                cb.add(1);
+            }
+            b.finish()
+        });
+        cb.finish()?;
+        Ok(FaceModel {
+            inner: model.map_err(input)?,
+        })
     }
 
     /// FaceModel.import_bfm(path, units="mm"): a Basel Face Model 2017/2019 .h5 file (shape,

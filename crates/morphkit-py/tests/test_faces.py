@@ -151,9 +151,12 @@ def test_a_model_built_from_arrays_equals_the_clis(cli, tmp_path):
     files = sorted((tmp_path / "faces").glob("face_*.ply"))
     meshes = [morphkit.read_mesh(f) for f in files]
     cli("face", "build", tmp_path / "faces", "--components", 6, "-o", tmp_path / "cli.safetensors")
+    seen = []
     built = morphkit.FaceModel.build(
-        [m["vertices"] for m in meshes], meshes[0]["triangles"], colors=[m["colors"] for m in meshes], components=6
+        [m["vertices"] for m in meshes], meshes[0]["triangles"], colors=[m["colors"] for m in meshes], components=6,
+        progress=seen.append,
     )
+    assert seen == [1] * 12
     assert built.num_vertices == 468 and built.num_components[:2] == (6, 6)
     assert built.landmarks == list(range(468)) and built.units == "cm"
     built.save(tmp_path / "py.safetensors")

@@ -204,6 +204,7 @@ class FaceModel:
         landmarks: Optional[int] = None,
         units: str = "cm",
         align: bool = True,
+        progress: Progress = None,
     ) -> FaceModel: ...
     def save(self, path: Path) -> None: ...
     @staticmethod
