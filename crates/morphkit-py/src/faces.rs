@@ -101,7 +101,8 @@ impl FaceModel {
     /// are), then PCA of the shapes and colours: every component (at most m − 1), the first
     /// `components`, or the fewest explaining `variance` (0, 1] of the variance. landmarks:
     /// vertices 0..N are the model's landmarks (default 468, MediaPipe's, when the faces have
-    /// that many vertices). progress(1) hears of each face taken in. As `morphkit face build`.
+    /// that many vertices). progress(1) hears of each face taken in (checked and stored; the
+    /// alignment and the PCA come after). As `morphkit face build`.
     #[staticmethod]
     #[pyo3(signature = (faces, triangles, colors = None, components = None, variance = None, landmarks = None, units = "cm", align = true, progress = None))]
     #[allow(clippy::too_many_arguments)]
@@ -205,26 +206,35 @@ impl FaceModel {
             return Err(input(format!("amount {amount} is not finite")));
         }
         let (d, name) = if let Ok(dict) = direction.downcast::<PyDict>() {
-            let get = |key: &str| -> PyResult<Bound<'py, PyAny>> {
-                dict.get_item(key)?
-                    .ok_or_else(|| input(format!("direction: no \"{key}\"")))
+            let vector = |key: &str, needed: bool| -> PyResult<Vec<f64>> {
+                let v = match dict.get_item(key)? {
+                    Some(a) => f64_array(&a, key)?.as_slice().map_err(input)?.to_vec(),
+                    None if needed => return Err(input(format!("direction: no \"{key}\""))),
+                    None => Vec::new(),
+                };
+                match v.iter().position(|x| !x.is_finite()) {
+                    Some(i) => Err(input(format!("direction: {key}[{i}] is not finite"))),
+                    None => Ok(v),
+                }
             };
-            let vector = |key: &str| -> PyResult<Vec<f64>> {
-                Ok(f64_array(&get(key)?, key)?
-                    .as_slice()
-                    .map_err(input)?
-                    .to_vec())
-            };
+            // Only the vectors move the face; the rest is kept as given, where it is.
+            let item = |key: &str| dict.get_item(key).ok().flatten();
             let d = AttributeDirection {
-                attribute: get("attribute")?.extract()?,
-                shape: vector("shape")?,
-                color: vector("color")?,
-                shape_coefficients: vector("shape_coefficients")?,
-                color_coefficients: vector("color_coefficients")?,
-                expression_coefficients: vector("expression_coefficients")?,
-                label_mean: get("label_mean")?.extract()?,
-                label_std: get("label_std")?.extract()?,
-                faces: get("faces")?.extract()?,
+                attribute: item("attribute")
+                    .and_then(|v| v.extract().ok())
+                    .unwrap_or_else(|| "attribute".to_string()),
+                shape: vector("shape", true)?,
+                color: vector("color", true)?,
+                shape_coefficients: vector("shape_coefficients", true)?,
+                color_coefficients: vector("color_coefficients", true)?,
+                expression_coefficients: vector("expression_coefficients", false)?,
+                label_mean: item("label_mean")
+                    .and_then(|v| v.extract().ok())
+                    .unwrap_or(f64::NAN),
+                label_std: item("label_std")
+                    .and_then(|v| v.extract().ok())
+                    .unwrap_or(f64::NAN),
+                faces: item("faces").and_then(|v| v.extract().ok()).unwrap_or(0),
             };
             (d, "direction".to_string())
         } else {

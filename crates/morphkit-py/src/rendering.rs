@@ -214,6 +214,9 @@ pub(crate) fn composite<'py>(
         _ => Err(input(format!("{name}: expected uint8"))),
     };
     let (photo, layer) = (u8_image(photo, "photo")?, u8_image(layer, "layer")?);
+    if photo.channels == 2 {
+        return Err(input("photo: grey with alpha; expected grey, RGB or RGBA"));
+    }
     if layer.channels != 4 {
         return Err(input(format!(
             "layer: {} channels; expected RGBA (the \"image\" of render)",

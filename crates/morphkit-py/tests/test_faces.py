@@ -231,6 +231,11 @@ def test_edit_moves_a_face_as_the_cli_does(cli, tmp_path):
         model.edit(d, float("nan"))
     with pytest.raises(morphkit.InputError, match='no "shape"'):
         model.edit({k: v for k, v in d.items() if k != "shape"}, 1.0)
+    with pytest.raises(morphkit.InputError, match=r"shape\[3\] is not finite"):
+        model.edit({**d, "shape": np.where(np.arange(len(d["shape"])) == 3, np.inf, d["shape"])}, 0.0)
+    # The statistics of the labels are not needed to move a face.
+    slim = {k: d[k] for k in ["shape", "color", "shape_coefficients", "color_coefficients"]}
+    assert np.abs(model.edit(slim, 2.0)["vertices"] - got["vertices"]).max() < 1e-9
 
 
 def test_composite_draws_a_layer_over_a_photo():
@@ -257,3 +262,7 @@ def test_composite_draws_a_layer_over_a_photo():
         morphkit.composite(photo[:20], layer)
     with pytest.raises(morphkit.InputError, match="feather_px -1"):
         morphkit.composite(photo, layer, feather_px=-1)
+    with pytest.raises(morphkit.InputError, match="grey with alpha"):
+        morphkit.composite(photo[:, :, :2], layer)
+    # A feather far past the image's size is as a whole-image blur, and quick.
+    assert morphkit.composite(photo, layer, feather_px=1e12).shape == (40, 60, 3)

@@ -132,14 +132,6 @@ class Binding:
     @property
     def points(self) -> int: ...
     def save(self, path: Path) -> None: ...
-    def edit(
-        self,
-        direction: Union[dict[str, Any], Path],
-        amount: float,
-        shape: Optional[ArrayLike] = None,
-        color: Optional[ArrayLike] = None,
-        expression: Optional[ArrayLike] = None,
-    ) -> dict[str, npt.NDArray[np.float64]]: ...
     @staticmethod
     def load(path: Path) -> Binding: ...
 
@@ -207,6 +199,14 @@ class FaceModel:
         progress: Progress = None,
     ) -> FaceModel: ...
     def save(self, path: Path) -> None: ...
+    def edit(
+        self,
+        direction: Union[dict[str, Any], Path],
+        amount: float,
+        shape: Optional[ArrayLike] = None,
+        color: Optional[ArrayLike] = None,
+        expression: Optional[ArrayLike] = None,
+    ) -> dict[str, npt.NDArray[np.float64]]: ...
     @staticmethod
     def import_bfm(path: Path, units: Literal["mm", "cm", "m"] = "mm") -> FaceModel: ...
     def sample(self, seed: int = 0, sigma: float = 1.0) -> dict[str, npt.NDArray[np.float64]]: ...

@@ -178,7 +178,8 @@ pub fn composite(
         .chunks_exact(4)
         .map(|p| p[3] as f32 / 255.0)
         .collect();
-    let radius = (feather_px.max(0.0) / 2.0).round() as usize;
+    // A radius past the image's size blurs no further (and keeps the cost bounded).
+    let radius = (feather_px.max(0.0) / 2.0).min(w.max(h) as f64).round() as usize;
     if radius > 0 {
         let mask = alpha.clone();
         let mut blurred = box_blur(&mask, w, h, radius);
