@@ -70,6 +70,43 @@ mod tests {
     use super::*;
 
     #[test]
+    fn every_output_pixel_samples_the_input_at_its_mapped_centre() {
+        // An RGB image enlarged 2× across and 1.5× down: output (x, y) is the input sampled
+        // at ((x + ½)·w/W − ½, (y + ½)·h/H − ½), channel by channel.
+        let (w, h) = (8, 6);
+        let img = Image {
+            width: w,
+            height: h,
+            channels: 3,
+            data: (0..w * h * 3).map(|i| (i * 37 % 251) as u8).collect(),
+        };
+        let (big_w, big_h) = (16, 9);
+        let out = resize(&img, big_w, big_h, Interpolation::Bilinear);
+        let (sx, sy) = (w as f64 / big_w as f64, h as f64 / big_h as f64);
+        let mut value = [0.0f32; 4];
+        for y in 0..big_h {
+            for x in 0..big_w {
+                let at = ((x as f64 + 0.5) * sx - 0.5, (y as f64 + 0.5) * sy - 0.5);
+                crate::raster::sample::sample(
+                    &img,
+                    at.0 as f32,
+                    at.1 as f32,
+                    Interpolation::Bilinear,
+                    &mut value,
+                );
+                for c in 0..3 {
+                    let got = f32::from(out.pixel(x, y)[c]);
+                    assert!(
+                        (got - value[c]).abs() <= 1.5,
+                        "({x}, {y}) channel {c}: {got} vs {}",
+                        value[c]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
     fn empty_images_resize_to_black_and_to_empty() {
         for (w, h) in [(0, 5), (5, 0), (0, 0)] {
             let out = resize(&Image::<u8>::new(w, h, 3), 4, 3, Interpolation::Bilinear);
