@@ -94,12 +94,11 @@ mod tests {
                     Interpolation::Bilinear,
                     &mut value,
                 );
-                for c in 0..3 {
+                for (c, want) in value[..3].iter().enumerate() {
                     let got = f32::from(out.pixel(x, y)[c]);
                     assert!(
-                        (got - value[c]).abs() <= 1.5,
-                        "({x}, {y}) channel {c}: {got} vs {}",
-                        value[c]
+                        (got - want).abs() <= 1.5,
+                        "({x}, {y}) channel {c}: {got} vs {want}"
                     );
                 }
             }
