@@ -152,3 +152,71 @@ pub fn vertex_views(
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const W: usize = 8;
+    const H: usize = 6;
+
+    /// A plane far larger than the image, facing the camera either way (both windings), seen
+    /// by an orthographic camera that puts the origin at the image's centre.
+    fn plane() -> (Vec<[f64; 3]>, Vec<[u32; 3]>, FitCamera) {
+        let positions = vec![
+            [-100.0, -100.0, 0.0],
+            [100.0, -100.0, 0.0],
+            [100.0, 100.0, 0.0],
+            [-100.0, 100.0, 0.0],
+            [0.0, 0.0, 0.0],
+        ];
+        let triangles = vec![[0, 1, 2], [0, 2, 3], [0, 2, 1], [0, 3, 2]];
+        let camera = FitCamera {
+            rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            translation: [0.5 * W as f64, 0.5 * H as f64, 0.0],
+            model: CameraModel::Orthographic { scale: 1.0 },
+        };
+        (positions, triangles, camera)
+    }
+
+    #[test]
+    fn a_point_shows_only_on_pixels_of_the_image() {
+        let (positions, triangles, camera) = plane();
+        let depth = FaceDepth::new(&positions, &triangles, &camera, W, H);
+        let centre = depth.screen([0.0, 0.0, 0.0]);
+        assert!(depth.shows(centre));
+        let at = |x: f64, y: f64| ScreenVertex { x, y, ..centre };
+        // Pixel centres are at integers: x = W − 0.6 rounds into the last column, W − 0.4
+        // past it (and likewise for y).
+        assert!(depth.shows(at(W as f64 - 0.6, centre.y)));
+        assert!(!depth.shows(at(W as f64 - 0.4, centre.y)));
+        assert!(depth.shows(at(centre.x, H as f64 - 0.6)));
+        assert!(!depth.shows(at(centre.x, H as f64 - 0.4)));
+        assert!(!depth.shows(at(-0.6, centre.y)));
+        assert!(!depth.shows(at(centre.x, -0.6)));
+        // Behind the surface by more than the tolerance.
+        assert!(!depth.shows(ScreenVertex {
+            depth: centre.depth + 1e6,
+            ..centre
+        }));
+    }
+
+    #[test]
+    fn a_vertex_seen_edge_on_is_not_visible() {
+        let (positions, triangles, camera) = plane();
+        let facing = [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]].map(|n| {
+            let normals = vec![n; positions.len()];
+            vertex_views(&positions, &normals, &triangles, &camera, W, H).visible[4]
+        });
+        assert_eq!(
+            facing.iter().filter(|&&v| v).count(),
+            1,
+            "one side faces the camera"
+        );
+        // A normal in the image plane: cos = 0 exactly.
+        let normals = vec![[1.0, 0.0, 0.0]; positions.len()];
+        let v = vertex_views(&positions, &normals, &triangles, &camera, W, H);
+        assert_eq!(v.cos_view[4], 0.0);
+        assert!(!v.visible[4]);
+    }
+}
