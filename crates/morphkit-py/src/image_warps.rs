@@ -36,6 +36,22 @@ pub(crate) fn check_tolerance(tolerance: f64) -> PyResult<()> {
     }
 }
 
+/// The settings of an image warp from the call's arguments, the tolerance checked.
+fn settings(
+    interp: &str,
+    antialias: bool,
+    tolerance: f64,
+    add_alpha: bool,
+) -> PyResult<WarpSettings> {
+    check_tolerance(tolerance)?;
+    Ok(WarpSettings {
+        interpolation: interpolation(interp)?,
+        antialias,
+        tolerance,
+        add_alpha,
+    })
+}
+
 /// Warps image ([h, w] or [h, w, c], uint8, uint16 or float32) so that the content at each
 /// source point src[i] (pixels: x right, y down, the top-left pixel's centre at (0, 0))
 /// ends up at dst[i]. Returns an image of the same size and dtype, exactly as
@@ -81,13 +97,12 @@ pub(crate) fn warp<'py>(
             )))
         }
     };
-    check_tolerance(tolerance)?;
-    let settings = WarpSettings {
-        interpolation: interpolation(interp)?,
+    let settings = settings(
+        interp,
         antialias,
         tolerance,
-        add_alpha: outside == Outside::Transparent,
-    };
+        outside == Outside::Transparent,
+    )?;
     let (src, dst) = (points2(src, "src")?, points2(dst, "dst")?);
     let (img, flat) = array_in(image, "image")?;
     let ((w, h), view) = (img.size(), img.view());
@@ -141,13 +156,7 @@ pub(crate) fn cage_warp<'py>(
             )))
         }
     };
-    check_tolerance(tolerance)?;
-    let settings = WarpSettings {
-        interpolation: interpolation(interp)?,
-        antialias,
-        tolerance,
-        add_alpha: true,
-    };
+    let settings = settings(interp, antialias, tolerance, true)?;
     let rest = Cage2 {
         vertices: points2(cage, "cage")?,
     };

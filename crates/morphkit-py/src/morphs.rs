@@ -52,6 +52,24 @@ pub(crate) fn morph_points(pa: &[Point2], pb: &[Point2]) -> PyResult<()> {
 /// The morph frame at time t in [0, 1] between images a and b (same shape and dtype) with
 /// corresponding points pa, pb: both warped to (1 − t)·pa + t·pb (the frame anchored) and
 /// cross-dissolved. As one frame of `morphkit morph`.
+/// The arguments `morph` and `morph_frames` share: the method, the settings and the two
+/// point sets, checked.
+fn morph_args(
+    pa: &Bound<'_, PyAny>,
+    pb: &Bound<'_, PyAny>,
+    method: &str,
+    interp: &str,
+) -> PyResult<(Method, WarpSettings, Vec<Point2>, Vec<Point2>)> {
+    let m = self::method(method, 0.0)?;
+    let settings = WarpSettings {
+        interpolation: interpolation(interp)?,
+        ..WarpSettings::default()
+    };
+    let (pa, pb) = (points2(pa, "pa")?, points2(pb, "pb")?);
+    morph_points(&pa, &pb)?;
+    Ok((m, settings, pa, pb))
+}
+
 #[pyfunction]
 #[pyo3(signature = (a, b, pa, pb, t, method = "affine", interp = "bilinear"))]
 #[allow(clippy::too_many_arguments)]
@@ -65,13 +83,7 @@ pub(crate) fn morph<'py>(
     method: &str,
     interp: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let m = self::method(method, 0.0)?;
-    let settings = WarpSettings {
-        interpolation: interpolation(interp)?,
-        ..WarpSettings::default()
-    };
-    let (pa, pb) = (points2(pa, "pa")?, points2(pb, "pb")?);
-    morph_points(&pa, &pb)?;
+    let (m, settings, pa, pb) = morph_args(pa, pb, method, interp)?;
     let (a, b, flat) = same_images(image_in(a, "a")?, image_in(b, "b")?)?;
     let out = py
         .allow_threads(|| morph_one(&a, &b, &pa, &pb, t, m, &settings))
@@ -141,13 +153,7 @@ pub(crate) fn morph_frames(
     method: &str,
     interp: &str,
 ) -> PyResult<MorphFrames> {
-    let m = self::method(method, 0.0)?;
-    let settings = WarpSettings {
-        interpolation: interpolation(interp)?,
-        ..WarpSettings::default()
-    };
-    let (pa, pb) = (points2(pa, "pa")?, points2(pb, "pb")?);
-    morph_points(&pa, &pb)?;
+    let (m, settings, pa, pb) = morph_args(pa, pb, method, interp)?;
     let times = times.unwrap_or_else(|| morphkit::morph::frame_times(frames));
     if let Some(t) = times.iter().find(|t| !(0.0..=1.0).contains(*t)) {
         return Err(input(morphkit::morph::MorphError::TimeOutOfRange(*t)));
